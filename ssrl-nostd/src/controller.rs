@@ -1,0 +1,60 @@
+//! The interface the control loop drives: the learner and the random control alike.
+
+use rand_core::Rng;
+
+use crate::{Config, Error, StepObserver};
+
+/// The largest reward magnitude a controller accepts. Any reward the paper's task
+/// gives is within ±1; the bound keeps every window sum finite for any window length.
+pub const MAX_ABS_REWARD: f32 = 1.0e6;
+
+/// What a controller reports at the end of a trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TrialReport {
+    /// The reward r(τ) the trial earned.
+    pub reward: f32,
+    /// The expected reward r̄(τ) the update compared it with, taken before r(τ) entered
+    /// the window; `None` for a controller that does not learn.
+    pub expected_reward: Option<f32>,
+    /// Control steps taken in the trial.
+    pub steps: u32,
+    /// Trials completed so far, this one included.
+    pub trials: u32,
+}
+
+/// A policy over `I` binary inputs and `O` outputs in [−1, 1], run trial by trial.
+///
+/// The control loop ([`run_trial`](crate::run_trial)) calls [`begin_trial`](Self::begin_trial)
+/// once, [`step`](Self::step) once per control step, then [`end_trial`](Self::end_trial)
+/// once with the trial's reward.
+pub trait Controller<const I: usize, const O: usize> {
+    /// The parameters, among them the activation-to-wheel scale.
+    fn config(&self) -> &Config;
+
+    /// Prepares a trial (the random control redraws its parameters here).
+    fn begin_trial<R: Rng + ?Sized>(&mut self, rng: &mut R);
+
+    /// One control step: sample the weights, compute the activations, update the
+    /// controller's per-trial state, and show the step to `observer`.
+    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+        &mut self,
+        inputs: &[bool; I],
+        rng: &mut R,
+        observer: &mut Obs,
+    ) -> [f32; O];
+
+    /// Ends the trial with its reward. A refused reward leaves every bit of state as it was.
+    fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error>;
+}
+
+/// The reward checks shared by every controller.
+pub(crate) fn check_reward(reward: f32) -> Result<(), Error> {
+    if !reward.is_finite() {
+        Err(Error::NonFiniteReward)
+    } else if reward.abs() > MAX_ABS_REWARD {
+        Err(Error::RewardOutOfRange)
+    } else {
+        Ok(())
+    }
+}

@@ -1,0 +1,227 @@
+//! The SSRL learner (paper §II).
+
+use rand_core::Rng;
+
+use crate::controller::check_reward;
+use crate::network::{activations, sample_weights};
+use crate::{
+    Config, Controller, Error, RewardWindow, StepObserver, StepRecord, Synapses, TrialReport,
+    gaussian,
+};
+
+/// An SSRL learner over `I` binary inputs (bias included), `O` tanh outputs and a
+/// reward window of `W` trials.
+///
+/// Per step (Eq. 1, 2, 4, 7) it samples every weight, computes the outputs and
+/// accumulates both discounted eligibility traces with Ê ← d·Ê + e(t), which is
+/// exactly Σ_k e(k) d^(t−k) in O(1) memory. At the end of a trial (Eq. 3, 5, 6) it
+/// moves μ and σ along the traces by (r − r̄), clamps σ, resets the traces and pushes
+/// r into the window.
+///
+/// ```
+/// use rand_core::SeedableRng;
+/// use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+///
+/// let mut rng = DefaultRng::seed_from_u64(1);
+/// let mut learner = PaperLearner::new(Config::PAPER, &mut rng)?;
+/// let mut inputs = [false; 19];
+/// inputs[18] = true; // the bias
+/// let [left, right] = learner.step(&inputs, &mut rng, &mut ());
+/// assert!((-1.0..=1.0).contains(&left) && (-1.0..=1.0).contains(&right));
+/// let report = learner.end_trial(0.45)?;
+/// assert_eq!((report.expected_reward, report.steps), (Some(0.0), 1));
+/// assert!(learner.end_trial(f32::NAN).is_err()); // refused, nothing changed
+/// # Ok::<(), ssrl_nostd::Error>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Learner<const I: usize, const O: usize, const W: usize> {
+    config: Config,
+    mu: Synapses<I, O>,
+    sigma: Synapses<I, O>,
+    trace_mu: Synapses<I, O>,
+    trace_sigma: Synapses<I, O>,
+    window: RewardWindow<W>,
+    trials: u32,
+    steps: u32,
+}
+
+impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
+    /// A learner at the start of its lifetime: μ ~ U[`mu_init_min`, `mu_init_max`)
+    /// (drawn column by column), σ = `sigma_init`, traces and window zero.
+    pub fn new<R: Rng + ?Sized>(config: Config, rng: &mut R) -> Result<Self, Error> {
+        config.validate()?;
+        let mut mu = Synapses::<I, O>::zeros();
+        for m in mu.iter_mut() {
+            *m = gaussian::uniform_in(rng, config.mu_init_min, config.mu_init_max);
+        }
+        let sigma = Synapses::<I, O>::from_element(config.sigma_init);
+        Self::from_parts(config, mu, sigma)
+    }
+
+    /// A learner with the given μ and σ (to resume a saved learner, or to test with
+    /// hand-computed values). Every μ must be finite and every σ within the bounds.
+    pub fn from_parts(
+        config: Config,
+        mu: Synapses<I, O>,
+        sigma: Synapses<I, O>,
+    ) -> Result<Self, Error> {
+        config.validate()?;
+        let in_bounds = |s: &f32| (config.sigma_min..=config.sigma_max).contains(s);
+        if !mu.iter().all(|m| m.is_finite()) || !sigma.iter().all(in_bounds) {
+            return Err(Error::InvalidSynapses);
+        }
+        Ok(Learner {
+            config,
+            mu,
+            sigma,
+            trace_mu: Synapses::zeros(),
+            trace_sigma: Synapses::zeros(),
+            window: RewardWindow::new(),
+            trials: 0,
+            steps: 0,
+        })
+    }
+
+    /// One control step. Returns the activations a_j ∈ [−1, 1].
+    pub fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+        &mut self,
+        inputs: &[bool; I],
+        rng: &mut R,
+        observer: &mut Obs,
+    ) -> [f32; O] {
+        let weights = sample_weights(&self.mu, &self.sigma, rng);
+        let outputs = activations(inputs, &weights);
+        self.accumulate_traces(inputs, &weights);
+        observer.observe(&StepRecord {
+            step: self.steps,
+            inputs,
+            weights: &weights,
+            activations: &outputs,
+        });
+        self.steps = self.steps.saturating_add(1);
+        outputs
+    }
+
+    /// Ê_μ ← d_μ Ê_μ + x (w − μ) (Eq. 4) and Ê_σ ← d_σ Ê_σ + x (|w − μ| − σ) (Eq. 7).
+    fn accumulate_traces(&mut self, inputs: &[bool; I], weights: &Synapses<I, O>) {
+        let (d_mu, d_sigma) = (self.config.discount_mu, self.config.discount_sigma);
+        let columns = weights
+            .data
+            .0
+            .iter()
+            .zip(&self.mu.data.0)
+            .zip(&self.sigma.data.0);
+        let traces = self
+            .trace_mu
+            .data
+            .0
+            .iter_mut()
+            .zip(self.trace_sigma.data.0.iter_mut());
+        for (((w_col, mu_col), sigma_col), (tm_col, ts_col)) in columns.zip(traces) {
+            let synapses = w_col.iter().zip(mu_col).zip(sigma_col).zip(inputs);
+            for ((((&w, &m), &s), &x), (tm, ts)) in
+                synapses.zip(tm_col.iter_mut().zip(ts_col.iter_mut()))
+            {
+                if x {
+                    let deviation = w - m;
+                    *tm = d_mu * *tm + deviation;
+                    *ts = d_sigma * *ts + (libm::fabsf(deviation) - s);
+                } else {
+                    *tm *= d_mu;
+                    *ts *= d_sigma;
+                }
+            }
+        }
+    }
+
+    /// Ends the trial with reward `reward` (Eq. 3, 5, 6).
+    ///
+    /// r̄ is the window mean *before* `reward` is pushed. The new μ and σ are computed
+    /// aside and committed only when finite, so an `Err` leaves the learner untouched.
+    pub fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error> {
+        check_reward(reward)?;
+        let expected = self.window.mean();
+        let surprise = reward - expected;
+        let mu = self.mu + self.trace_mu * (self.config.eta_mu * surprise);
+        let mut sigma = self.sigma + self.trace_sigma * (self.config.eta_sigma * surprise);
+        if !mu.iter().chain(sigma.iter()).all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteUpdate);
+        }
+        let (low, high) = (self.config.sigma_min, self.config.sigma_max);
+        sigma.apply(|s| *s = s.clamp(low, high));
+
+        self.mu = mu;
+        self.sigma = sigma;
+        self.trace_mu.fill(0.0);
+        self.trace_sigma.fill(0.0);
+        self.window.push(reward);
+        self.trials = self.trials.saturating_add(1);
+        let report = TrialReport {
+            reward,
+            expected_reward: Some(expected),
+            steps: self.steps,
+            trials: self.trials,
+        };
+        self.steps = 0;
+        Ok(report)
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+    /// The weight means μ.
+    pub fn mu(&self) -> &Synapses<I, O> {
+        &self.mu
+    }
+    /// The weight standard deviations σ.
+    pub fn sigma(&self) -> &Synapses<I, O> {
+        &self.sigma
+    }
+    /// The mean eligibility traces Ê_μ of the trial under way.
+    pub fn trace_mu(&self) -> &Synapses<I, O> {
+        &self.trace_mu
+    }
+    /// The standard-deviation eligibility traces Ê_σ of the trial under way.
+    pub fn trace_sigma(&self) -> &Synapses<I, O> {
+        &self.trace_sigma
+    }
+    /// The sliding window of recent rewards.
+    pub fn window(&self) -> &RewardWindow<W> {
+        &self.window
+    }
+    /// The expected reward r̄ the next trial will be judged against.
+    pub fn expected_reward(&self) -> f32 {
+        self.window.mean()
+    }
+    /// Trials completed.
+    pub fn trials(&self) -> u32 {
+        self.trials
+    }
+    /// Steps taken in the trial under way.
+    pub fn steps_this_trial(&self) -> u32 {
+        self.steps
+    }
+}
+
+impl<const I: usize, const O: usize, const W: usize> Controller<I, O> for Learner<I, O, W> {
+    fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// Nothing to do: the traces were reset when the last trial ended.
+    fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {}
+
+    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+        &mut self,
+        inputs: &[bool; I],
+        rng: &mut R,
+        observer: &mut Obs,
+    ) -> [f32; O] {
+        Learner::step(self, inputs, rng, observer)
+    }
+
+    fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error> {
+        Learner::end_trial(self, reward)
+    }
+}

@@ -1,0 +1,108 @@
+//! The paper's control condition: a stochastic-synapse network that never learns.
+
+use rand_core::Rng;
+
+use crate::controller::check_reward;
+use crate::network::{activations, sample_weights};
+use crate::{Config, Controller, Error, StepObserver, StepRecord, Synapses, TrialReport, gaussian};
+
+/// Draws μ ~ U[`mu_init_min`, `mu_init_max`) and σ ~ U[`sigma_min`, `sigma_max`) anew at
+/// the start of *every* trial, then samples its weights each step exactly as the
+/// learner does, with no learning (paper §III-C).
+///
+/// ```
+/// use rand_core::SeedableRng;
+/// use ssrl_nostd::{Config, Controller, DefaultRng, PaperRandomControl};
+///
+/// let mut rng = DefaultRng::seed_from_u64(3);
+/// let mut control = PaperRandomControl::new(Config::PAPER)?;
+/// control.begin_trial(&mut rng);
+/// let first = *control.mu();
+/// control.end_trial(-0.25)?;
+/// control.begin_trial(&mut rng);
+/// assert_ne!(first, *control.mu());
+/// # Ok::<(), ssrl_nostd::Error>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct RandomControl<const I: usize, const O: usize> {
+    config: Config,
+    mu: Synapses<I, O>,
+    sigma: Synapses<I, O>,
+    trials: u32,
+    steps: u32,
+}
+
+impl<const I: usize, const O: usize> RandomControl<I, O> {
+    /// A random control; its parameters are drawn by [`Controller::begin_trial`].
+    /// Until then μ = 0 and σ = `sigma_max`.
+    pub fn new(config: Config) -> Result<Self, Error> {
+        config.validate()?;
+        Ok(RandomControl {
+            config,
+            mu: Synapses::zeros(),
+            sigma: Synapses::from_element(config.sigma_max),
+            trials: 0,
+            steps: 0,
+        })
+    }
+
+    /// The weight means of the trial under way.
+    pub fn mu(&self) -> &Synapses<I, O> {
+        &self.mu
+    }
+    /// The weight standard deviations of the trial under way.
+    pub fn sigma(&self) -> &Synapses<I, O> {
+        &self.sigma
+    }
+    /// Trials completed.
+    pub fn trials(&self) -> u32 {
+        self.trials
+    }
+}
+
+impl<const I: usize, const O: usize> Controller<I, O> for RandomControl<I, O> {
+    fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// Redraws every μ, then every σ (each column by column).
+    fn begin_trial<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let c = self.config;
+        self.mu
+            .apply(|m| *m = gaussian::uniform_in(rng, c.mu_init_min, c.mu_init_max));
+        self.sigma
+            .apply(|s| *s = gaussian::uniform_in(rng, c.sigma_min, c.sigma_max));
+        self.steps = 0;
+    }
+
+    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+        &mut self,
+        inputs: &[bool; I],
+        rng: &mut R,
+        observer: &mut Obs,
+    ) -> [f32; O] {
+        let weights = sample_weights(&self.mu, &self.sigma, rng);
+        let outputs = activations(inputs, &weights);
+        observer.observe(&StepRecord {
+            step: self.steps,
+            inputs,
+            weights: &weights,
+            activations: &outputs,
+        });
+        self.steps = self.steps.saturating_add(1);
+        outputs
+    }
+
+    fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error> {
+        check_reward(reward)?;
+        self.trials = self.trials.saturating_add(1);
+        let report = TrialReport {
+            reward,
+            expected_reward: None,
+            steps: self.steps,
+            trials: self.trials,
+        };
+        self.steps = 0;
+        Ok(report)
+    }
+}
