@@ -1,0 +1,36 @@
+//! Helpers shared by the integration tests of ssrl-nostd.
+#![allow(dead_code)]
+
+use ssrl_nostd::{Learner, StepObserver, StepRecord, Synapses};
+
+/// Every bit of a learner's observable state, for "unchanged" assertions.
+pub fn fingerprint<const I: usize, const O: usize, const W: usize>(
+    learner: &Learner<I, O, W>,
+) -> Vec<u32> {
+    let matrices = [
+        learner.mu(),
+        learner.sigma(),
+        learner.trace_mu(),
+        learner.trace_sigma(),
+    ];
+    let mut bits: Vec<u32> = matrices
+        .iter()
+        .flat_map(|m| m.iter().map(|v| v.to_bits()))
+        .collect();
+    bits.extend(learner.window().oldest_first().map(|v| v.to_bits()));
+    bits.extend([learner.trials(), learner.steps_this_trial()]);
+    bits
+}
+
+/// Records every step's inputs and sampled weights.
+#[derive(Default)]
+pub struct Recorder<const I: usize, const O: usize> {
+    pub steps: Vec<([bool; I], Synapses<I, O>, [f32; O])>,
+}
+
+impl<const I: usize, const O: usize> StepObserver<I, O> for Recorder<I, O> {
+    fn observe(&mut self, record: &StepRecord<'_, I, O>) {
+        self.steps
+            .push((*record.inputs, *record.weights, *record.activations));
+    }
+}

@@ -1,0 +1,111 @@
+//! Camera preprocessing: thresholds, region order, the reached predicate, wheel scaling.
+
+use ssrl_nostd::vision::{
+    BIAS_INPUT, CAMERA_PIXELS, CameraLine, LightColour, Pixel, REGIONS, WheelCommand, encode,
+    input_index, reached_light, region_pixels,
+};
+
+fn blank() -> CameraLine {
+    [Pixel::Background; CAMERA_PIXELS]
+}
+
+#[test]
+fn four_pixels_of_ten_are_not_enough_five_are() {
+    for region in 0..REGIONS {
+        for colour in LightColour::ALL {
+            let pixels = region_pixels(region);
+            let mut line = blank();
+            line[pixels.start..pixels.start + 4].fill(Pixel::Light(colour));
+            assert!(
+                !encode(&line)[input_index(colour, region)],
+                "4 px, region {region}"
+            );
+            // Five pixels, even scattered across the region, register.
+            for p in pixels.clone().step_by(2) {
+                line[p] = Pixel::Light(colour);
+            }
+            let inputs = encode(&line);
+            assert!(inputs[input_index(colour, region)], "5 px, region {region}");
+            assert_eq!(
+                inputs.iter().filter(|&&x| x).count(),
+                2,
+                "only this bit and the bias"
+            );
+        }
+    }
+}
+
+#[test]
+fn regions_run_from_far_left_to_far_right_and_pixel_zero_is_right() {
+    assert_eq!(region_pixels(0), 50..60); // far left: the leftmost pixels
+    assert_eq!(region_pixels(5), 0..10); // far right: pixel 0 looks 30° right
+    let mut line = blank();
+    line[0..10].fill(Pixel::BLUE);
+    let inputs = encode(&line);
+    assert!(inputs[input_index(LightColour::Blue, 5)]);
+    assert!(!inputs[input_index(LightColour::Blue, 0)]);
+    // Input layout: colour-major, then region, then the bias at 18.
+    assert_eq!(input_index(LightColour::Red, 0), 0);
+    assert_eq!(input_index(LightColour::Green, 2), 8);
+    assert_eq!(input_index(LightColour::Blue, 5), 17);
+    assert_eq!(BIAS_INPUT, 18);
+}
+
+#[test]
+fn the_bias_is_always_on() {
+    assert!(encode(&blank())[BIAS_INPUT]);
+    assert_eq!(encode(&blank()).iter().filter(|&&x| x).count(), 1);
+}
+
+#[test]
+fn reached_only_when_all_six_regions_show_the_same_light() {
+    let mut line = [Pixel::GREEN; CAMERA_PIXELS];
+    assert_eq!(reached_light(&encode(&line)), Some(LightColour::Green));
+    // One region drops to 4 green pixels: not reached.
+    line[50..56].fill(Pixel::Background);
+    assert_eq!(reached_light(&encode(&line)), None);
+    // Every region registers a light, but not all the same one.
+    let mut mixed = [Pixel::RED; CAMERA_PIXELS];
+    mixed[0..10].fill(Pixel::BLUE);
+    assert_eq!(reached_light(&encode(&mixed)), None);
+    // 5 of 10 in every region suffices.
+    let mut sparse = blank();
+    for p in (0..CAMERA_PIXELS).step_by(2) {
+        sparse[p] = Pixel::RED;
+    }
+    assert_eq!(reached_light(&encode(&sparse)), Some(LightColour::Red));
+}
+
+#[test]
+fn rgb_classification() {
+    assert_eq!(Pixel::from_rgb(255, 0, 0), Pixel::RED);
+    assert_eq!(Pixel::from_rgb(10, 200, 60), Pixel::GREEN);
+    assert_eq!(Pixel::from_rgb(0, 0, 128), Pixel::BLUE);
+    assert_eq!(Pixel::from_rgb(127, 0, 0), Pixel::Background); // too dark
+    assert_eq!(Pixel::from_rgb(200, 150, 0), Pixel::Background); // not dominant enough
+    assert_eq!(Pixel::from_rgb(255, 255, 255), Pixel::Background);
+}
+
+#[test]
+fn activations_scale_linearly_to_wheel_commands() {
+    assert_eq!(
+        WheelCommand::from_activations([0.0, 0.0], 15.0),
+        WheelCommand::STOP
+    );
+    assert_eq!(
+        WheelCommand::from_activations([-1.0, 0.2], 15.0),
+        WheelCommand {
+            left: -15.0,
+            right: 0.2 * 15.0
+        }
+    );
+    // Out-of-range or non-finite activations cannot command more than full speed.
+    let cmd = WheelCommand::from_activations([7.0, f32::NAN], 15.0);
+    assert_eq!(
+        cmd,
+        WheelCommand {
+            left: 15.0,
+            right: 0.0
+        }
+    );
+}

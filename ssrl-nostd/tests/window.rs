@@ -1,0 +1,52 @@
+//! The sliding reward window: zero start, FIFO order, mean over all slots, r̄ before push.
+
+use rand_core::SeedableRng;
+use ssrl_nostd::{Config, DefaultRng, Learner, RewardWindow, Synapses};
+
+#[test]
+fn starts_as_zeros_and_averages_over_every_slot() {
+    let mut window = RewardWindow::<5>::new();
+    assert!(window.oldest_first().all(|&r| r == 0.0));
+    assert_eq!(window.len(), 5);
+    window.push(1.0);
+    window.push(0.5);
+    // (1 + 0.5 + 0 + 0 + 0) / 5, not / 2.
+    assert_eq!(window.mean(), 0.3);
+}
+
+#[test]
+fn is_a_fifo_of_the_most_recent_rewards() {
+    let mut window = RewardWindow::<3>::new();
+    for r in [1.0, 2.0, 3.0, 4.0, 5.0] {
+        window.push(r);
+    }
+    let kept: Vec<f32> = window.oldest_first().copied().collect();
+    assert_eq!(kept, [3.0, 4.0, 5.0]);
+    assert_eq!(window.mean(), 4.0);
+}
+
+#[test]
+fn expected_reward_is_taken_before_the_reward_is_pushed() {
+    let mut learner = Learner::<1, 1, 2>::from_parts(
+        Config::PAPER,
+        Synapses::from_element(0.5),
+        Synapses::from_element(0.5),
+    )
+    .unwrap();
+    let mut rng = DefaultRng::seed_from_u64(0);
+    let rewards = [0.8f32, -0.25, 0.4, 0.1];
+    let mut history = vec![0.0f32, 0.0];
+    for &r in &rewards {
+        learner.step(&[true], &mut rng, &mut ());
+        let before = learner.expected_reward();
+        let report = learner.end_trial(r).unwrap();
+        let n = history.len();
+        assert_eq!(
+            report.expected_reward,
+            Some((history[n - 2] + history[n - 1]) / 2.0)
+        );
+        assert_eq!(report.expected_reward, Some(before));
+        history.push(r);
+        assert_eq!(learner.expected_reward(), (history[n - 1] + r) / 2.0);
+    }
+}
