@@ -1,0 +1,184 @@
+//! The whole control loop on the host, over a scripted robot: Eq. 8, the timeout
+//! penalty, one update per trial, and HAL faults that leave the learner untouched.
+
+use rand_core::SeedableRng;
+use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::{
+    Config, DefaultRng, Error, LoopError, PaperLearner, PaperRandomControl, TrialLimits, run_trial,
+};
+use ssrl_tests::{Counting, Fault, Injected, ScriptedRobot};
+
+fn learner(seed: u64) -> (Counting<PaperLearner>, DefaultRng) {
+    let mut rng = DefaultRng::seed_from_u64(seed);
+    let learner = PaperLearner::new(Config::PAPER, &mut rng).unwrap();
+    (Counting::new(learner), rng)
+}
+
+#[test]
+fn reaching_a_light_at_step_k_earns_eq_8() {
+    let (mut ctl, mut rng) = learner(1);
+    for (k, raw) in [
+        (1u32, 0.9f32),
+        (37, 0.5),
+        (500, 0.1),
+        (999, 0.9),
+        (1000, 0.5),
+    ] {
+        let mut robot = ScriptedRobot::new(Some(k), LightColour::Blue, raw);
+        let outcome =
+            run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap();
+        let expected = (1000 - k) as f32 / 1000.0 * raw;
+        assert_eq!(outcome.report.reward, expected, "k = {k}");
+        assert_eq!(outcome.reached, Some((LightColour::Blue, raw)));
+        assert_eq!(outcome.report.steps, k);
+        assert_eq!(robot.driven, k);
+        assert_eq!(robot.stops, 1, "the wheels are stopped at the end");
+    }
+    assert_eq!((ctl.begins, ctl.updates, ctl.inner.trials()), (5, 5, 5));
+}
+
+#[test]
+fn a_trial_that_never_reaches_a_light_gets_the_penalty_after_1000_steps() {
+    let (mut ctl, mut rng) = learner(2);
+    let mut robot = ScriptedRobot::new(None, LightColour::Red, 0.9);
+    let outcome = run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap();
+    assert_eq!(outcome.report.reward, -0.25);
+    assert_eq!(outcome.reached, None);
+    assert_eq!(outcome.report.steps, 1000);
+    assert_eq!((robot.driven, robot.captures), (1000, 1001));
+    assert_eq!((ctl.steps, ctl.updates), (1000, 1));
+}
+
+#[test]
+fn the_learner_is_updated_once_per_trial_with_the_loop_s_reward() {
+    let (mut ctl, mut rng) = learner(3);
+    let (mut twin, mut twin_rng) = learner(3);
+    let script = [Some(10), None, Some(250), Some(3), None];
+    for (trial, reach) in script.into_iter().enumerate() {
+        let mut robot = ScriptedRobot::new(reach, LightColour::Green, 0.5);
+        let outcome =
+            run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap();
+        assert_eq!(ctl.updates as usize, trial + 1);
+        // The same learner driven by hand through the same inputs ends identical.
+        let steps = outcome.report.steps;
+        let mut dark = [false; 19];
+        dark[18] = true;
+        for _ in 0..steps {
+            twin.inner.step(&dark, &mut twin_rng, &mut ());
+        }
+        twin.inner.end_trial(outcome.report.reward).unwrap();
+        assert_eq!(ctl.inner.mu(), twin.inner.mu(), "trial {trial}");
+        assert_eq!(ctl.inner.sigma(), twin.inner.sigma(), "trial {trial}");
+        assert_eq!(ctl.inner.expected_reward(), twin.inner.expected_reward());
+    }
+}
+
+#[test]
+fn wheel_commands_are_the_scaled_activations() {
+    let (mut ctl, mut rng) = learner(4);
+    let mut robot = ScriptedRobot::new(Some(50), LightColour::Red, 0.9);
+    run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap();
+    assert_eq!(robot.commands.len(), 50);
+    assert!(
+        robot
+            .commands
+            .iter()
+            .all(|c| c.left.abs() <= 15.0 && c.right.abs() <= 15.0)
+    );
+    // σ = 0.9 on every synapse: the commands vary from step to step.
+    assert!(robot.commands.windows(2).any(|w| w[0] != w[1]));
+}
+
+#[test]
+fn hal_faults_end_the_trial_without_updating_the_learner() {
+    for fault in [
+        Fault::Camera(0),
+        Fault::Camera(20),
+        Fault::Wheels(0),
+        Fault::Wheels(7),
+    ] {
+        let (mut ctl, mut rng) = learner(5);
+        let (mu, sigma) = (*ctl.inner.mu(), *ctl.inner.sigma());
+        let mut robot = ScriptedRobot::new(Some(100), LightColour::Red, 0.9);
+        robot.fault = Some(fault);
+        let err =
+            run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap_err();
+        match fault {
+            Fault::Camera(_) => assert_eq!(err, LoopError::Camera(Injected)),
+            Fault::Wheels(_) => assert_eq!(err, LoopError::Wheels(Injected)),
+        }
+        assert_eq!(ctl.updates, 0);
+        assert_eq!(
+            (mu, sigma, ctl.inner.trials()),
+            (*ctl.inner.mu(), *ctl.inner.sigma(), 0)
+        );
+    }
+}
+
+#[test]
+fn a_non_finite_light_value_is_refused_and_the_learner_keeps_its_state() {
+    let (mut ctl, mut rng) = learner(6);
+    let (mu, sigma) = (*ctl.inner.mu(), *ctl.inner.sigma());
+    let mut robot = ScriptedRobot::new(Some(5), LightColour::Green, f32::NAN);
+    let err = run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap_err();
+    assert_eq!(err, LoopError::Controller(Error::NonFiniteReward));
+    assert_eq!(
+        (mu, sigma, ctl.inner.trials()),
+        (*ctl.inner.mu(), *ctl.inner.sigma(), 0)
+    );
+    assert_eq!(ctl.inner.expected_reward(), 0.0);
+}
+
+#[test]
+fn invalid_limits_are_refused_before_the_robot_moves() {
+    let (mut ctl, mut rng) = learner(7);
+    let mut robot = ScriptedRobot::new(Some(5), LightColour::Green, 0.5);
+    let limits = TrialLimits {
+        max_steps: 0,
+        ..TrialLimits::PAPER
+    };
+    let err = run_trial(&mut ctl, &mut robot, &mut rng, &limits, &mut ()).unwrap_err();
+    assert!(matches!(
+        err,
+        LoopError::Controller(Error::InvalidConfig(_))
+    ));
+    assert_eq!((robot.begins, robot.driven, ctl.begins), (0, 0, 0));
+}
+
+#[test]
+fn the_random_control_runs_through_the_same_loop() {
+    let mut rng = DefaultRng::seed_from_u64(8);
+    let mut ctl = Counting::new(PaperRandomControl::new(Config::PAPER).unwrap());
+    let mut mus = Vec::new();
+    for reach in [Some(12), None, Some(400)] {
+        let mut robot = ScriptedRobot::new(reach, LightColour::Red, 0.1);
+        let outcome =
+            run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap();
+        assert_eq!(outcome.report.expected_reward, None);
+        mus.push(*ctl.inner.mu());
+    }
+    assert_eq!(ctl.updates, 3);
+    // μ is redrawn at the start of every trial.
+    assert!(mus[0] != mus[1] && mus[1] != mus[2]);
+}
+
+#[test]
+fn the_same_seed_replays_the_same_lifetime() {
+    let run = || {
+        let (mut ctl, mut rng) = learner(9);
+        (0..20u32)
+            .map(|t| {
+                let reach = (t % 3 != 0).then_some(5 + 17 * t);
+                let mut robot = ScriptedRobot::new(reach, LightColour::Blue, 0.9);
+                run_trial(&mut ctl, &mut robot, &mut rng, &TrialLimits::PAPER, &mut ()).unwrap();
+                ctl.inner
+                    .mu()
+                    .iter()
+                    .chain(ctl.inner.sigma().iter())
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>()
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(), run());
+}
