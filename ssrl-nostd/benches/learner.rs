@@ -1,0 +1,48 @@
+//! Host time of the learner's hot paths: `cargo bench -p ssrl-nostd`.
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand_core::SeedableRng;
+use ssrl_nostd::vision::{self, CAMERA_PIXELS, Pixel, WheelCommand};
+use ssrl_nostd::{Config, DefaultRng, PaperLearner, gaussian};
+
+/// A typical frame: a green light filling the centre regions.
+fn frame() -> [Pixel; CAMERA_PIXELS] {
+    let mut line = [Pixel::Background; CAMERA_PIXELS];
+    line[20..40].fill(Pixel::GREEN);
+    line
+}
+
+fn benches(c: &mut Criterion) {
+    let mut rng = DefaultRng::seed_from_u64(1);
+    c.bench_function("gaussian::standard_normal", |b| {
+        b.iter(|| gaussian::standard_normal(&mut rng))
+    });
+
+    let mut learner = PaperLearner::new(Config::PAPER, &mut rng).unwrap();
+    let inputs = vision::encode(&frame());
+    c.bench_function("learner step (38 samples, 2 tanh, traces)", |b| {
+        b.iter(|| learner.step(black_box(&inputs), &mut rng, &mut ()))
+    });
+
+    let line = frame();
+    c.bench_function(
+        "control step (encode + learner step + wheel command)",
+        |b| {
+            b.iter(|| {
+                let inputs = vision::encode(black_box(&line));
+                let a = learner.step(&inputs, &mut rng, &mut ());
+                WheelCommand::from_activations(a, 15.0)
+            })
+        },
+    );
+
+    c.bench_function("end of trial (r̄ over 800 slots, μ/σ update)", |b| {
+        b.iter(|| learner.end_trial(black_box(0.3)).unwrap())
+    });
+}
+
+criterion_group!(learner_benches, benches);
+criterion_main!(learner_benches);
