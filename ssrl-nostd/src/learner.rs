@@ -3,7 +3,7 @@
 use rand_core::Rng;
 
 use crate::controller::check_reward;
-use crate::network::{activations, sample_weights};
+use crate::network::forward;
 use crate::{
     Config, Controller, Error, RewardWindow, StepObserver, StepRecord, Synapses, TrialReport,
     gaussian,
@@ -89,9 +89,22 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {
-        let weights = sample_weights(&self.mu, &self.sigma, rng);
-        let outputs = activations(inputs, &weights);
-        self.accumulate_traces(inputs, &weights);
+        // Ê_μ ← d_μ Ê_μ + x (w − μ) (Eq. 4), Ê_σ ← d_σ Ê_σ + x (|w − μ| − σ) (Eq. 7),
+        // folded into the sampling pass.
+        let (d_mu, d_sigma) = (self.config.discount_mu, self.config.discount_sigma);
+        let (mu, sigma) = (&self.mu.data.0, &self.sigma.data.0);
+        let (trace_mu, trace_sigma) = (&mut self.trace_mu.data.0, &mut self.trace_sigma.data.0);
+        let (weights, outputs) = forward(&self.mu, &self.sigma, inputs, rng, |j, i, w| {
+            let (tm, ts) = (&mut trace_mu[j][i], &mut trace_sigma[j][i]);
+            if inputs[i] {
+                let deviation = w - mu[j][i];
+                *tm = d_mu * *tm + deviation;
+                *ts = d_sigma * *ts + (libm::fabsf(deviation) - sigma[j][i]);
+            } else {
+                *tm *= d_mu;
+                *ts *= d_sigma;
+            }
+        });
         observer.observe(&StepRecord {
             step: self.steps,
             inputs,
@@ -100,38 +113,6 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         });
         self.steps = self.steps.saturating_add(1);
         outputs
-    }
-
-    /// Ê_μ ← d_μ Ê_μ + x (w − μ) (Eq. 4) and Ê_σ ← d_σ Ê_σ + x (|w − μ| − σ) (Eq. 7).
-    fn accumulate_traces(&mut self, inputs: &[bool; I], weights: &Synapses<I, O>) {
-        let (d_mu, d_sigma) = (self.config.discount_mu, self.config.discount_sigma);
-        let columns = weights
-            .data
-            .0
-            .iter()
-            .zip(&self.mu.data.0)
-            .zip(&self.sigma.data.0);
-        let traces = self
-            .trace_mu
-            .data
-            .0
-            .iter_mut()
-            .zip(self.trace_sigma.data.0.iter_mut());
-        for (((w_col, mu_col), sigma_col), (tm_col, ts_col)) in columns.zip(traces) {
-            let synapses = w_col.iter().zip(mu_col).zip(sigma_col).zip(inputs);
-            for ((((&w, &m), &s), &x), (tm, ts)) in
-                synapses.zip(tm_col.iter_mut().zip(ts_col.iter_mut()))
-            {
-                if x {
-                    let deviation = w - m;
-                    *tm = d_mu * *tm + deviation;
-                    *ts = d_sigma * *ts + (libm::fabsf(deviation) - s);
-                } else {
-                    *tm *= d_mu;
-                    *ts *= d_sigma;
-                }
-            }
-        }
     }
 
     /// Ends the trial with reward `reward` (Eq. 3, 5, 6).

@@ -36,39 +36,40 @@ impl<const I: usize, const O: usize> StepObserver<I, O> for () {
     fn observe(&mut self, _record: &StepRecord<'_, I, O>) {}
 }
 
-/// Samples every weight, w_ij ~ N(μ_ij, σ_ij) (Eq. 1), output by output (column-major:
-/// all inputs of output 0, then of output 1, …) — the order that fixes the random stream.
-#[inline]
-pub fn sample_weights<const I: usize, const O: usize, R: Rng + ?Sized>(
+/// One forward pass (Eq. 1, 2): samples every weight w_ij ~ N(μ_ij, σ_ij), output by
+/// output (column-major: all inputs of output 0, then of output 1, …, the order that
+/// fixes the random stream), and computes a_j = tanh(Σ_i x_i w_ij), the sum running
+/// over the active inputs in index order.
+///
+/// `per_synapse(j, i, w)` is called once per synapse right after its weight is drawn,
+/// so a learner can fold its trace update into this single pass over the synapses.
+#[inline(always)]
+pub fn forward<const I: usize, const O: usize, R: Rng + ?Sized>(
     mu: &Synapses<I, O>,
     sigma: &Synapses<I, O>,
-    rng: &mut R,
-) -> Synapses<I, O> {
-    let mut weights = Synapses::<I, O>::zeros();
-    for ((w_col, mu_col), sigma_col) in weights.data.0.iter_mut().zip(&mu.data.0).zip(&sigma.data.0)
-    {
-        for ((w, &m), &s) in w_col.iter_mut().zip(mu_col).zip(sigma_col) {
-            *w = gaussian::normal(rng, m, s);
-        }
-    }
-    weights
-}
-
-/// a_j = tanh(Σ_i x_i w_ij) (Eq. 2); the sum runs over the active inputs in index order.
-#[inline]
-pub fn activations<const I: usize, const O: usize>(
     inputs: &[bool; I],
-    weights: &Synapses<I, O>,
-) -> [f32; O] {
-    let mut out = [0.0; O];
-    for (a, w_col) in out.iter_mut().zip(&weights.data.0) {
-        let sum: f32 = w_col
-            .iter()
+    rng: &mut R,
+    mut per_synapse: impl FnMut(usize, usize, f32),
+) -> (Synapses<I, O>, [f32; O]) {
+    let mut weights = Synapses::<I, O>::zeros();
+    let mut outputs = [0.0; O];
+    let columns = weights.data.0.iter_mut().zip(&mu.data.0).zip(&sigma.data.0);
+    for (j, (((w_col, mu_col), sigma_col), a)) in columns.zip(outputs.iter_mut()).enumerate() {
+        let mut sum = 0.0;
+        for (i, (((w, &m), &s), &x)) in w_col
+            .iter_mut()
+            .zip(mu_col)
+            .zip(sigma_col)
             .zip(inputs)
-            .filter(|&(_, &x)| x)
-            .map(|(&w, _)| w)
-            .sum();
+            .enumerate()
+        {
+            *w = gaussian::normal(rng, m, s);
+            if x {
+                sum += *w;
+            }
+            per_synapse(j, i, *w);
+        }
         *a = libm::tanhf(sum);
     }
-    out
+    (weights, outputs)
 }

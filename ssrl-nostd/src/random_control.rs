@@ -3,7 +3,7 @@
 use rand_core::Rng;
 
 use crate::controller::check_reward;
-use crate::network::{activations, sample_weights};
+use crate::network::forward;
 use crate::{Config, Controller, Error, StepObserver, StepRecord, Synapses, TrialReport, gaussian};
 
 /// Draws μ ~ U[`mu_init_min`, `mu_init_max`) and σ ~ U[`sigma_min`, `sigma_max`) anew at
@@ -81,8 +81,7 @@ impl<const I: usize, const O: usize> Controller<I, O> for RandomControl<I, O> {
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {
-        let weights = sample_weights(&self.mu, &self.sigma, rng);
-        let outputs = activations(inputs, &weights);
+        let (weights, outputs) = forward(&self.mu, &self.sigma, inputs, rng, |_, _, _| {});
         observer.observe(&StepRecord {
             step: self.steps,
             inputs,
