@@ -83,8 +83,11 @@ pub type RunError<Bot> =
 /// At each step t = 0, 1, …: capture a line and encode it; if all six regions show
 /// one light, the trial ends with t_c = t and the reward of Eq. 8; if t = t_m, it ends
 /// with the timeout penalty; otherwise the controller acts and the wheels drive one
-/// period. The wheels are stopped at the end. This is the one loop the simulator and
-/// the firmware both run.
+/// period. The wheels are stopped at the end, also when a HAL call fails. This is the
+/// one loop the simulator and the firmware both run.
+///
+/// On `Err` the controller's learned state (μ, σ, window, trial count) is untouched;
+/// what the abandoned trial accumulated is discarded by the next `begin_trial`.
 ///
 /// `robot` is one value offering all three HAL traits, because on a robot as in a
 /// simulator they share one world: driving moves what the camera sees.
@@ -142,31 +145,51 @@ where
     limits.validate().map_err(LoopError::Controller)?;
     Arena::begin_trial(robot).map_err(LoopError::Arena)?;
     controller.begin_trial(rng);
+    let ended = drive_until_reached_or_timeout(controller, robot, rng, limits, observer);
+    // Stop on every path: a robot must not keep its last command after a fault.
+    let stopped = robot.stop().map_err(LoopError::Wheels);
+    let (reward, reached) = ended?;
+    stopped?;
+    let report = controller
+        .end_trial(reward)
+        .map_err(LoopError::Controller)?;
+    Ok(TrialOutcome { reached, report })
+}
+
+/// The steps of a trial: returns its reward and the light reached, if any.
+fn drive_until_reached_or_timeout<Ctl, Bot, R, Obs>(
+    controller: &mut Ctl,
+    robot: &mut Bot,
+    rng: &mut R,
+    limits: &TrialLimits,
+    observer: &mut Obs,
+) -> Result<(f32, Option<(LightColour, f32)>), RunError<Bot>>
+where
+    Ctl: Controller<PAPER_INPUTS, PAPER_OUTPUTS>,
+    Bot: Camera + Wheels + Arena,
+    R: Rng + ?Sized,
+    Obs: StepObserver<PAPER_INPUTS, PAPER_OUTPUTS>,
+{
     let scale = controller.config().wheel_scale;
     let mut line: CameraLine = [Pixel::Background; vision::CAMERA_PIXELS];
     let mut steps = 0;
-    let (reward, reached) = loop {
+    loop {
         robot.capture(&mut line).map_err(LoopError::Camera)?;
         let inputs = vision::encode(&line);
         if let Some(colour) = vision::reached_light(&inputs) {
             let raw_value = robot.light_value(colour).map_err(LoopError::Arena)?;
-            break (
+            return Ok((
                 limits.reward_for(steps, raw_value),
                 Some((colour, raw_value)),
-            );
+            ));
         }
         if steps == limits.max_steps {
-            break (limits.timeout_penalty, None);
+            return Ok((limits.timeout_penalty, None));
         }
         let activations = controller.step(&inputs, rng, observer);
         robot
             .drive(WheelCommand::from_activations(activations, scale))
             .map_err(LoopError::Wheels)?;
         steps += 1;
-    };
-    robot.stop().map_err(LoopError::Wheels)?;
-    let report = controller
-        .end_trial(reward)
-        .map_err(LoopError::Controller)?;
-    Ok(TrialOutcome { reached, report })
+    }
 }

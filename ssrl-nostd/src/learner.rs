@@ -190,8 +190,14 @@ impl<const I: usize, const O: usize, const W: usize> Controller<I, O> for Learne
         &self.config
     }
 
-    /// Nothing to do: the traces were reset when the last trial ended.
-    fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {}
+    /// Starts from zero traces. They are already zero after [`end_trial`](Self::end_trial);
+    /// this also discards what a trial abandoned midway (a HAL fault, a refused
+    /// reward) had accumulated, so it never leaks into the next trial's update.
+    fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {
+        self.trace_mu.fill(0.0);
+        self.trace_sigma.fill(0.0);
+        self.steps = 0;
+    }
 
     fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,

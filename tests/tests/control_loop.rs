@@ -112,6 +112,47 @@ fn hal_faults_end_the_trial_without_updating_the_learner() {
             (mu, sigma, ctl.inner.trials()),
             (*ctl.inner.mu(), *ctl.inner.sigma(), 0)
         );
+        assert_eq!(robot.stops, 1, "a fault still stops the wheels");
+
+        // The next trial's update uses only its own steps: what the abandoned trial
+        // accumulated does not leak into it.
+        let mut robot = ScriptedRobot::new(Some(3), LightColour::Red, 0.9);
+        let mut weights = WeightLog::default();
+        let outcome = run_trial(
+            &mut ctl,
+            &mut robot,
+            &mut rng,
+            &TrialLimits::PAPER,
+            &mut weights,
+        )
+        .unwrap();
+        let surprise = outcome.report.reward - 0.0;
+        for k in 0..38 {
+            let active = k % 19 == 18; // only the bias sees anything in the dark
+            let e = |t: usize| {
+                if active {
+                    weights.0[t].as_slice()[k] - mu.as_slice()[k]
+                } else {
+                    0.0
+                }
+            };
+            let trace = 0.5 * (0.5 * e(0) + e(1)) + e(2);
+            assert_eq!(
+                ctl.inner.mu().as_slice()[k],
+                mu.as_slice()[k] + trace * (0.5 * surprise),
+                "{fault:?}"
+            );
+        }
+    }
+}
+
+/// Records each step's sampled weights.
+#[derive(Default)]
+struct WeightLog(Vec<ssrl_nostd::Synapses<19, 2>>);
+
+impl ssrl_nostd::StepObserver<19, 2> for WeightLog {
+    fn observe(&mut self, record: &ssrl_nostd::StepRecord<'_, 19, 2>) {
+        self.0.push(*record.weights);
     }
 }
 
