@@ -156,14 +156,17 @@ where
     Ok(TrialOutcome { reached, report })
 }
 
-/// The steps of a trial: returns its reward and the light reached, if any.
+/// A trial's reward and the light reached, if any.
+type TrialEnd = (f32, Option<(LightColour, f32)>);
+
+/// The steps of a trial, up to the light or the timeout.
 fn drive_until_reached_or_timeout<Ctl, Bot, R, Obs>(
     controller: &mut Ctl,
     robot: &mut Bot,
     rng: &mut R,
     limits: &TrialLimits,
     observer: &mut Obs,
-) -> Result<(f32, Option<(LightColour, f32)>), RunError<Bot>>
+) -> Result<TrialEnd, RunError<Bot>>
 where
     Ctl: Controller<PAPER_INPUTS, PAPER_OUTPUTS>,
     Bot: Camera + Wheels + Arena,
