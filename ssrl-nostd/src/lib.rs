@@ -65,6 +65,7 @@ pub mod hal;
 pub mod learner;
 pub mod network;
 pub mod random_control;
+pub mod scripted;
 pub mod vision;
 pub mod window;
 #[rustfmt::skip] // generated; `tests/ziggurat_tables.rs` checks it

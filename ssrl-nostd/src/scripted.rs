@@ -1,0 +1,425 @@
+//! A small deterministic scripted world, and the one self-test run on it that the host
+//! and the firmware both execute, so that "same seed, same numbers" can be checked
+//! across targets by comparing one digest.
+//!
+//! [`ScriptedWorld`] is a toy, not a simulator: the robot only turns and moves along
+//! its heading, each light keeps a fixed bearing and only its distance changes, and
+//! a light's apparent half-width is inversely proportional to that distance. It uses
+//! nothing but `f32` `+ − × ÷`, comparisons and `abs` — operations IEEE 754 rounds
+//! identically everywhere — so it feeds the learner bit-identical inputs on every
+//! target. It is allocation-free, has no error path and never panics: any
+//! [`WheelCommand`] is accepted (non-finite speeds count as 0, the rest are clamped
+//! to ±[`MAX_WHEEL`]).
+//!
+//! The camera line depends on the wheel commands (turning sweeps the lights across the
+//! line, driving towards one widens it), some trials reach a light and some time out,
+//! so the learner's updates vary from trial to trial.
+//!
+//! [`self_test`] runs a learner for a number of trials through
+//! [`run_trial`](crate::run_trial) — the real control loop — and returns its
+//! [`Figures`], including an FNV-1a [`digest`] of every μ and σ bit. A [`Probe`] sees
+//! each control step and each end-of-trial update, which is how the firmware counts
+//! their instructions without a second copy of the loop.
+//!
+//! ```
+//! use ssrl_nostd::scripted::{self, SELF_TEST_SEED, SELF_TEST_TRIALS};
+//!
+//! let (mut learner, mut rng) = scripted::init(SELF_TEST_SEED)?;
+//! let mut world = scripted::ScriptedWorld::new();
+//! let figures = scripted::self_test(&mut learner, &mut rng, &mut world, SELF_TEST_TRIALS, &mut ())
+//!     .expect("the scripted world never fails");
+//! assert_eq!(figures.updates, SELF_TEST_TRIALS);
+//! figures.check(learner.config())?; // μ finite, σ in bounds, reached and timed-out trials
+//! // Same seed, same world, same trials: the same bits.
+//! let (mut again, mut rng) = scripted::init(SELF_TEST_SEED)?;
+//! let mut world = scripted::ScriptedWorld::new();
+//! let repeat = scripted::self_test(&mut again, &mut rng, &mut world, SELF_TEST_TRIALS, &mut ())
+//!     .expect("the scripted world never fails");
+//! assert_eq!(figures.digest, repeat.digest);
+//! # Ok::<(), Box<dyn core::error::Error>>(())
+//! ```
+
+use core::convert::Infallible;
+use core::mem::MaybeUninit;
+
+use rand_core::{Rng, SeedableRng};
+
+use crate::hal::{Arena, Camera, Wheels};
+use crate::vision::{CAMERA_PIXELS, CameraLine, LightColour, PAPER_INPUTS, PAPER_OUTPUTS, Pixel};
+use crate::vision::{COLOURS, WheelCommand};
+use crate::{
+    Config, Controller, DefaultRng, Error, PaperLearner, RunError, StepObserver, TrialLimits,
+    TrialOutcome, TrialReport, run_trial,
+};
+
+/// The seed of the self-test both the host and the firmware run.
+pub const SELF_TEST_SEED: u64 = 0x55A1_2026;
+/// The number of trials of that self-test.
+pub const SELF_TEST_TRIALS: u32 = 200;
+
+/// The largest wheel speed the world accepts (the paper's command range).
+pub const MAX_WHEEL: f32 = 15.0;
+/// Degrees of heading change per step per unit of wheel-speed difference.
+const TURN_GAIN: f32 = 0.2;
+/// Distance covered per step per unit of mean wheel speed.
+const SPEED_GAIN: f32 = 0.01;
+/// Apparent half-width of a light, in degrees, times its distance.
+const LIGHT_SIZE: f32 = 150.0;
+/// The closest the robot gets to a light (its half-width is then 50°, wider than the
+/// camera's ±30°).
+const MIN_DISTANCE: f32 = 3.0;
+/// The farthest a light can get (the arena's walls).
+const MAX_DISTANCE: f32 = 60.0;
+/// Where the lights are at the start of a trial: (colour, bearing in degrees
+/// counter-clockwise from the robot's start heading, distance). The robot starts
+/// facing a neutral wall; the lights are behind it, as in the paper's arena.
+const LIGHTS: [(LightColour, f32, f32); COLOURS] = [
+    (LightColour::Red, 140.0, 30.0),
+    (LightColour::Green, 180.0, 25.0),
+    (LightColour::Blue, -140.0, 30.0),
+];
+/// Raw reward r_v of red, green and blue.
+const VALUES: [f32; COLOURS] = [0.9, 0.5, 0.1];
+
+/// Wraps an angle in degrees into [−180, 180) with one add at most (|a| < 540).
+fn wrap(a: f32) -> f32 {
+    if a >= 180.0 {
+        a - 360.0
+    } else if a < -180.0 {
+        a + 360.0
+    } else {
+        a
+    }
+}
+
+/// A wheel speed the world can use: finite, within ±[`MAX_WHEEL`].
+fn sane(speed: f32) -> f32 {
+    if speed.is_finite() {
+        speed.clamp(-MAX_WHEEL, MAX_WHEEL)
+    } else {
+        0.0
+    }
+}
+
+/// The toy world: a robot's heading and its distance to each of three lights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScriptedWorld {
+    /// Degrees counter-clockwise from the start heading, in [−180, 180).
+    heading: f32,
+    /// Distance to each light, in [`MIN_DISTANCE`, `MAX_DISTANCE`].
+    distance: [f32; COLOURS],
+    /// Control periods driven since the world was made.
+    periods: u32,
+}
+
+impl Default for ScriptedWorld {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl ScriptedWorld {
+    /// A world with the robot at its start pose.
+    pub const fn new() -> Self {
+        ScriptedWorld {
+            heading: 0.0,
+            distance: [LIGHTS[0].2, LIGHTS[1].2, LIGHTS[2].2],
+            periods: 0,
+        }
+    }
+
+    /// The robot's heading, degrees counter-clockwise from its start heading.
+    pub fn heading(&self) -> f32 {
+        self.heading
+    }
+
+    /// The robot's distance to the light of `colour`.
+    pub fn distance(&self, colour: LightColour) -> f32 {
+        self.distance[colour as usize]
+    }
+
+    /// Control periods driven so far (over all trials).
+    pub fn periods(&self) -> u32 {
+        self.periods
+    }
+
+    /// Advances one control period with both wheel speeds. Turning follows the
+    /// speed difference; moving changes each light's distance by the forward motion
+    /// times a triangle approximation of the cosine of its relative bearing.
+    pub fn advance(&mut self, command: WheelCommand) {
+        let (left, right) = (sane(command.left), sane(command.right));
+        self.heading = wrap(self.heading + (right - left) * TURN_GAIN);
+        let forward = (left + right) * 0.5 * SPEED_GAIN;
+        for (distance, &(_, bearing, _)) in self.distance.iter_mut().zip(&LIGHTS) {
+            let alignment = 1.0 - wrap(bearing - self.heading).abs() / 90.0;
+            *distance = (*distance - forward * alignment).clamp(MIN_DISTANCE, MAX_DISTANCE);
+        }
+        self.periods = self.periods.wrapping_add(1);
+    }
+
+    /// The camera line: pixel i looks at −30° + i·60°/59 (pixel 0 on the right); it
+    /// shows the nearest light whose apparent disc covers that angle.
+    pub fn line(&self) -> CameraLine {
+        let mut line = [Pixel::Background; CAMERA_PIXELS];
+        for (i, pixel) in line.iter_mut().enumerate() {
+            let angle = -30.0 + i as f32 * (60.0 / 59.0);
+            let mut nearest = MAX_DISTANCE + 1.0;
+            for (&distance, &(colour, bearing, _)) in self.distance.iter().zip(&LIGHTS) {
+                let offset = (wrap(bearing - self.heading) - angle).abs();
+                if offset * distance <= LIGHT_SIZE && distance < nearest {
+                    nearest = distance;
+                    *pixel = Pixel::Light(colour);
+                }
+            }
+        }
+        line
+    }
+}
+
+impl Camera for ScriptedWorld {
+    type Error = Infallible;
+    fn capture(&mut self, line: &mut CameraLine) -> Result<(), Infallible> {
+        *line = self.line();
+        Ok(())
+    }
+}
+
+impl Wheels for ScriptedWorld {
+    type Error = Infallible;
+    fn drive(&mut self, command: WheelCommand) -> Result<(), Infallible> {
+        self.advance(command);
+        Ok(())
+    }
+    fn stop(&mut self) -> Result<(), Infallible> {
+        Ok(())
+    }
+}
+
+impl Arena for ScriptedWorld {
+    type Error = Infallible;
+    /// Back to the start pose; the period count runs on.
+    fn begin_trial(&mut self) -> Result<(), Infallible> {
+        *self = ScriptedWorld {
+            periods: self.periods,
+            ..ScriptedWorld::new()
+        };
+        Ok(())
+    }
+    fn light_value(&mut self, colour: LightColour) -> Result<f32, Infallible> {
+        Ok(VALUES[colour as usize])
+    }
+}
+
+/// Sees the self-test from inside the control loop: each control step, each
+/// end-of-trial update and each finished trial. Every method does nothing by
+/// default; `()` is the probe that sees nothing.
+pub trait Probe {
+    /// Just before the controller's step (sampling, tanh, traces).
+    fn before_step(&mut self) {}
+    /// Just after it.
+    fn after_step(&mut self) {}
+    /// Just before the end-of-trial update (Eq. 3, 5, 6 and the window).
+    fn before_update(&mut self) {}
+    /// Just after it.
+    fn after_update(&mut self) {}
+    /// After a trial has ended.
+    fn trial_done(&mut self, _outcome: &TrialOutcome) {}
+}
+
+impl Probe for () {}
+
+/// A controller that tells a probe when its inner controller steps and updates.
+struct Probed<'a, C, P> {
+    inner: &'a mut C,
+    probe: &'a mut P,
+}
+
+impl<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>, P: Probe> Controller<PAPER_INPUTS, PAPER_OUTPUTS>
+    for Probed<'_, C, P>
+{
+    fn config(&self) -> &Config {
+        self.inner.config()
+    }
+    fn begin_trial<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        self.inner.begin_trial(rng);
+    }
+    #[inline(always)]
+    fn step<R: Rng + ?Sized, Obs: StepObserver<PAPER_INPUTS, PAPER_OUTPUTS>>(
+        &mut self,
+        inputs: &[bool; PAPER_INPUTS],
+        rng: &mut R,
+        observer: &mut Obs,
+    ) -> [f32; PAPER_OUTPUTS] {
+        self.probe.before_step();
+        let out = self.inner.step(inputs, rng, observer);
+        self.probe.after_step();
+        out
+    }
+    #[inline(always)]
+    fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error> {
+        self.probe.before_update();
+        let report = self.inner.end_trial(reward);
+        self.probe.after_update();
+        report
+    }
+}
+
+/// A learner and its generator for the self-test: `Config::PAPER`, μ drawn from
+/// `DefaultRng::seed_from_u64(seed)`, which then drives the trials.
+pub fn init(seed: u64) -> Result<(PaperLearner, DefaultRng), Error> {
+    let mut rng = DefaultRng::seed_from_u64(seed);
+    let learner = PaperLearner::new(Config::PAPER, &mut rng)?;
+    Ok((learner, rng))
+}
+
+/// [`init`] into caller-provided storage (a `static` on a microcontroller), so the
+/// ~3.9 KiB learner is not returned through the stack once more.
+pub fn init_in(
+    slot: &mut MaybeUninit<PaperLearner>,
+    seed: u64,
+) -> Result<(&mut PaperLearner, DefaultRng), Error> {
+    let mut rng = DefaultRng::seed_from_u64(seed);
+    let learner = slot.write(PaperLearner::new(Config::PAPER, &mut rng)?);
+    Ok((learner, rng))
+}
+
+/// FNV-1a (64-bit) over the bits of every μ, then every σ, column-major.
+pub fn digest(learner: &PaperLearner) -> u64 {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for value in learner.mu().iter().chain(learner.sigma().iter()) {
+        for byte in value.to_bits().to_le_bytes() {
+            hash = (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    hash
+}
+
+/// What a self-test run did and where the learner ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Figures {
+    /// Trials run.
+    pub trials: u32,
+    /// End-of-trial updates the learner made (it reports an expected reward).
+    pub updates: u32,
+    /// Trials that reached red, green and blue.
+    pub reached: [u32; COLOURS],
+    /// Trials that timed out.
+    pub timeouts: u32,
+    /// Control steps over all trials.
+    pub steps: u32,
+    /// Sum of the trials' rewards, in trial order.
+    pub reward_sum: f32,
+    /// Smallest and largest σ at the end.
+    pub sigma_range: (f32, f32),
+    /// Smallest and largest μ at the end (NaN-free only when every μ is finite).
+    pub mu_range: (f32, f32),
+    /// Whether every μ is finite.
+    pub mu_finite: bool,
+    /// [`digest`] of the learner at the end.
+    pub digest: u64,
+}
+
+/// Why a self-test's figures are not what a working learner gives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum CheckFailure {
+    /// Some μ is NaN or infinite.
+    MuNotFinite,
+    /// Some σ left [σ_min, σ_max].
+    SigmaOutOfBounds,
+    /// Fewer or more updates than trials.
+    UpdateCount,
+    /// Every trial ended the same way (all reached a light, or all timed out), so the
+    /// run did not exercise both kinds of update.
+    NoVariety,
+}
+
+impl core::fmt::Display for CheckFailure {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            CheckFailure::MuNotFinite => "a mean is not finite",
+            CheckFailure::SigmaOutOfBounds => "a standard deviation left its bounds",
+            CheckFailure::UpdateCount => "updates != trials",
+            CheckFailure::NoVariety => "every trial ended the same way",
+        })
+    }
+}
+
+impl core::error::Error for CheckFailure {}
+
+impl Figures {
+    /// The self-test's own checks: μ finite, σ within `config`'s bounds, one update
+    /// per trial, and both reached and timed-out trials among them.
+    pub fn check(&self, config: &Config) -> Result<(), CheckFailure> {
+        let reached: u32 = self.reached.iter().sum();
+        if !self.mu_finite {
+            Err(CheckFailure::MuNotFinite)
+        } else if !(config.sigma_min <= self.sigma_range.0
+            && self.sigma_range.1 <= config.sigma_max)
+        {
+            Err(CheckFailure::SigmaOutOfBounds)
+        } else if self.updates != self.trials {
+            Err(CheckFailure::UpdateCount)
+        } else if reached == 0 || self.timeouts == 0 {
+            Err(CheckFailure::NoVariety)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+fn range<'a>(values: impl Iterator<Item = &'a f32>) -> (f32, f32) {
+    values.fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
+        (lo.min(v), hi.max(v))
+    })
+}
+
+/// Runs `trials` trials of `learner` in `world` through [`run_trial`] with
+/// [`TrialLimits::PAPER`], showing every step and update to `probe`.
+///
+/// Started from [`init`] and [`ScriptedWorld::new`], the result is the same on every
+/// target, bit for bit.
+pub fn self_test<P: Probe>(
+    learner: &mut PaperLearner,
+    rng: &mut DefaultRng,
+    world: &mut ScriptedWorld,
+    trials: u32,
+    probe: &mut P,
+) -> Result<Figures, RunError<ScriptedWorld>> {
+    let mut figures = Figures {
+        trials: 0,
+        updates: 0,
+        reached: [0; COLOURS],
+        timeouts: 0,
+        steps: 0,
+        reward_sum: 0.0,
+        sigma_range: (0.0, 0.0),
+        mu_range: (0.0, 0.0),
+        mu_finite: false,
+        digest: 0,
+    };
+    for _ in 0..trials {
+        let outcome = {
+            let mut probed = Probed {
+                inner: &mut *learner,
+                probe: &mut *probe,
+            };
+            run_trial(&mut probed, world, rng, &TrialLimits::PAPER, &mut ())?
+        };
+        probe.trial_done(&outcome);
+        figures.trials += 1;
+        figures.updates += u32::from(outcome.report.expected_reward.is_some());
+        match outcome.reached {
+            Some((colour, _)) => figures.reached[colour as usize] += 1,
+            None => figures.timeouts += 1,
+        }
+        figures.steps = figures.steps.saturating_add(outcome.report.steps);
+        figures.reward_sum += outcome.report.reward;
+    }
+    figures.sigma_range = range(learner.sigma().iter());
+    figures.mu_range = range(learner.mu().iter());
+    figures.mu_finite = learner.mu().iter().all(|m| m.is_finite());
+    figures.digest = digest(learner);
+    Ok(figures)
+}
