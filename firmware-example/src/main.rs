@@ -1,0 +1,375 @@
+//! SSRL firmware example for a Cortex-M4F (the e-puck2's STM32F407).
+//!
+//! In QEMU (the default `qemu` feature, `cargo run --release`) it runs a self-test:
+//!
+//! 1. **Scripted run** — [`scripted::self_test`]: the paper's learner, seed
+//!    [`SELF_TEST_SEED`], [`SELF_TEST_TRIALS`] trials of the real control loop
+//!    ([`ssrl_nostd::run_trial`]) in the scripted world, every control step and every
+//!    end-of-trial update timed. The host runs the very same function; the printed
+//!    digest of μ and σ must match the host's bit for bit.
+//! 2. **Board run** — the same learner goes on for [`BOARD_TRIALS`] trials through
+//!    [`board::EpuckRobot`], the embedded-hal 1.0 robot (PWM duty cycles and direction
+//!    pins), here wired to simulated peripherals over the same scripted world.
+//!
+//! It prints `key=value` lines over semihosting (the budgets among them), and exits 0
+//! only when its checks hold; any failure exits 1, and so does a panic.
+//!
+//! With `--no-default-features --features rtt` it is the hardware build: the same
+//! self-test, logs over defmt-rtt, costs in DWT CYCCNT cycles.
+#![no_std]
+#![no_main]
+
+mod board;
+mod measure;
+mod sim;
+
+use core::mem::{MaybeUninit, size_of};
+
+use cortex_m_rt::entry;
+use ssrl_nostd::scripted::{self, Figures, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
+use ssrl_nostd::{PaperLearner, TrialLimits, run_trial};
+
+#[cfg(all(feature = "qemu", feature = "rtt"))]
+compile_error!("choose one of the features `qemu` (default) and `rtt`");
+#[cfg(not(any(feature = "qemu", feature = "rtt")))]
+compile_error!("enable the feature `qemu` (default) or `rtt`");
+
+#[cfg(feature = "qemu")]
+use panic_semihosting as _;
+#[cfg(feature = "rtt")]
+use {defmt_rtt as _, panic_probe as _};
+
+/// Prints one line: semihosting in QEMU, defmt on silicon. Arguments are integers
+/// and `&str` only: float formatting would cost kilobytes of flash.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        #[cfg(feature = "qemu")]
+        cortex_m_semihosting::hprintln!($($arg)*);
+        #[cfg(feature = "rtt")]
+        defmt::println!($($arg)*);
+    }};
+}
+
+/// Trials of the board run.
+pub const BOARD_TRIALS: u32 = 20;
+
+/// A float as a fixed-point integer of millionths, for printing without float
+/// formatting (saturating; NaN prints as 0).
+fn micro(x: f32) -> i32 {
+    (x * 1.0e6) as i32
+}
+
+#[entry]
+fn main() -> ! {
+    let ok = self_test();
+    finish(ok)
+}
+
+#[cfg(feature = "qemu")]
+fn finish(ok: bool) -> ! {
+    use cortex_m_semihosting::debug;
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+#[cfg(feature = "rtt")]
+fn finish(ok: bool) -> ! {
+    // probe-rs stops at the breakpoint; the log's last line says how it went.
+    let _ = ok;
+    loop {
+        cortex_m::asm::bkpt();
+    }
+}
+
+/// The learner in its static home (it is ~3.9 KiB, the stack budget 2 KiB), built by
+/// a function of its own so that the construction's temporaries leave the stack
+/// before the control loop runs.
+#[inline(never)]
+fn init_learner() -> Option<(&'static mut PaperLearner, ssrl_nostd::DefaultRng)> {
+    let slot = cortex_m::singleton!(: MaybeUninit<PaperLearner> = MaybeUninit::uninit())?;
+    scripted::init_in(slot, SELF_TEST_SEED).ok()
+}
+
+fn self_test() -> bool {
+    let Some(mut core) = cortex_m::Peripherals::take() else {
+        say!("error=core peripherals taken");
+        return false;
+    };
+    let sp = measure::stack::paint();
+    measure::start(&mut core);
+
+    say!("ssrl-firmware self-test");
+    say!("seed={} trials={}", SELF_TEST_SEED, SELF_TEST_TRIALS);
+    let calibration = measure::calibrate();
+    say!(
+        "calibration instructions={} ticks={}",
+        measure::CALIBRATION_INSTRUCTIONS,
+        calibration
+    );
+
+    let Some((learner, mut rng)) = init_learner() else {
+        say!("error=learner init");
+        return false;
+    };
+    let stack_init = sp - measure::stack::lowest_used();
+
+    // 1. The scripted run, timed; the host runs the same call.
+    let sp = measure::stack::paint();
+    let mut world = ScriptedWorld::new();
+    let mut probe = measure::CostProbe::default();
+    let figures =
+        match scripted::self_test(learner, &mut rng, &mut world, SELF_TEST_TRIALS, &mut probe) {
+            Ok(figures) => figures,
+            Err(_) => {
+                say!("error=scripted run failed");
+                return false;
+            }
+        };
+    let stack_loop = sp - measure::stack::lowest_used();
+    let stack_total = measure::stack::top() - measure::stack::lowest_used().min(sp - stack_init);
+    print_figures("scripted", &figures);
+    say!("digest={}", figures.digest);
+    let scripted_ok = match figures.check(learner.config()) {
+        Ok(()) => true,
+        Err(failure) => {
+            say!("check_failed={}", failure_name(failure));
+            false
+        }
+    };
+    let steps_ok = probe.step.count == figures.steps && probe.update.count == figures.trials;
+
+    // 2. The board run: the embedded-hal robot on simulated peripherals.
+    let board_ok = board_run(learner, &mut rng);
+
+    // Budgets. Instructions = ticks × calibration instructions / calibration ticks.
+    let to_instructions = |ticks: u64| {
+        ticks * u64::from(measure::CALIBRATION_INSTRUCTIONS) / u64::from(calibration.max(1))
+    };
+    let mean = |s: &measure::Stats| s.sum / u64::from(s.count.max(1));
+    say!("budget learner_bytes={}", size_of::<PaperLearner>());
+    say!("budget rng_bytes={}", size_of::<ssrl_nostd::DefaultRng>());
+    say!("budget world_bytes={}", size_of::<ScriptedWorld>());
+    say!("budget stack_init_bytes={}", stack_init);
+    say!("budget stack_loop_bytes={}", stack_loop);
+    say!("budget stack_total_bytes={}", stack_total);
+    for (name, stats) in [("step", &probe.step), ("update", &probe.update)] {
+        say!(
+            "budget {}_count={} {}_ticks_min={} {}_ticks_max={} {}_ticks_sum={}",
+            name,
+            stats.count,
+            name,
+            stats.min,
+            name,
+            stats.max,
+            name,
+            stats.sum
+        );
+        #[cfg(feature = "qemu")]
+        say!(
+            "budget {}_instructions_max={} {}_instructions_mean={}",
+            name,
+            to_instructions(u64::from(stats.max)),
+            name,
+            to_instructions(mean(stats))
+        );
+        #[cfg(feature = "rtt")]
+        {
+            let _ = (to_instructions, mean);
+            say!(
+                "budget {}_cycles_max={} {}_cycles_mean={}",
+                name,
+                stats.max,
+                name,
+                mean(stats)
+            );
+        }
+    }
+    profile(learner, &rng, to_instructions);
+    let ok = scripted_ok && steps_ok && board_ok;
+    say!(
+        "result={} scripted={} probe_counts={} board={}",
+        if ok { "pass" } else { "fail" },
+        scripted_ok,
+        steps_ok,
+        board_ok
+    );
+    ok
+}
+
+fn print_figures(run: &str, f: &Figures) {
+    say!(
+        "{} trials={} updates={} reached_red={} reached_green={} reached_blue={} timeouts={} steps={}",
+        run,
+        f.trials,
+        f.updates,
+        f.reached[0],
+        f.reached[1],
+        f.reached[2],
+        f.timeouts,
+        f.steps
+    );
+    say!(
+        "{} reward_sum_bits={} reward_sum_micro={} mu_min_micro={} mu_max_micro={} sigma_min_micro={} sigma_max_micro={} mu_finite={}",
+        run,
+        f.reward_sum.to_bits(),
+        micro(f.reward_sum),
+        micro(f.mu_range.0),
+        micro(f.mu_range.1),
+        micro(f.sigma_range.0),
+        micro(f.sigma_range.1),
+        f.mu_finite
+    );
+}
+
+fn failure_name(failure: scripted::CheckFailure) -> &'static str {
+    use scripted::CheckFailure::*;
+    match failure {
+        MuNotFinite => "mu_not_finite",
+        SigmaOutOfBounds => "sigma_out_of_bounds",
+        UpdateCount => "update_count",
+        NoVariety => "no_variety",
+    }
+}
+
+/// [`BOARD_TRIALS`] more trials through [`board::EpuckRobot`] on simulated
+/// peripherals. Checks one update per trial, one control period per step, no refused
+/// duty cycle, μ finite and σ in bounds.
+#[inline(never)]
+fn board_run(learner: &mut PaperLearner, rng: &mut ssrl_nostd::DefaultRng) -> bool {
+    let full_speed = learner.config().wheel_scale;
+    let bus = sim::SimBus::new(full_speed);
+    let mut robot = board::EpuckRobot {
+        left: board::Motor {
+            pwm: sim::SimPwm {
+                bus: &bus,
+                wheel: sim::LEFT,
+            },
+            direction: sim::SimPin {
+                bus: &bus,
+                wheel: sim::LEFT,
+            },
+        },
+        right: board::Motor {
+            pwm: sim::SimPwm {
+                bus: &bus,
+                wheel: sim::RIGHT,
+            },
+            direction: sim::SimPin {
+                bus: &bus,
+                wheel: sim::RIGHT,
+            },
+        },
+        camera: sim::SimWorld(&bus),
+        arena: sim::SimWorld(&bus),
+        tick: sim::SimWorld(&bus),
+        full_speed,
+    };
+    let (mut updates, mut reached, mut steps) = (0u32, 0u32, 0u32);
+    for _ in 0..BOARD_TRIALS {
+        match run_trial(learner, &mut robot, rng, &TrialLimits::PAPER, &mut ()) {
+            Ok(outcome) => {
+                updates += u32::from(outcome.report.expected_reward.is_some());
+                reached += u32::from(outcome.reached.is_some());
+                steps = steps.saturating_add(outcome.report.steps);
+            }
+            Err(_) => {
+                say!("error=board run failed");
+                return false;
+            }
+        }
+    }
+    let config = *learner.config();
+    let mu_finite = learner.mu().iter().all(|m| m.is_finite());
+    let sigma_ok = learner
+        .sigma()
+        .iter()
+        .all(|s| (config.sigma_min..=config.sigma_max).contains(s));
+    say!(
+        "board trials={} updates={} reached={} steps={} periods={} faults={} mu_finite={} sigma_in_bounds={}",
+        BOARD_TRIALS,
+        updates,
+        reached,
+        steps,
+        bus.periods.get(),
+        bus.faults.get(),
+        mu_finite,
+        sigma_ok
+    );
+    updates == BOARD_TRIALS
+        && steps == bus.periods.get()
+        && bus.faults.get() == 0
+        && mu_finite
+        && sigma_ok
+}
+
+/// Where a control step's instructions go: the step's parts timed alone, each averaged
+/// over [`PROFILE_ROUNDS`] calls on the trained learner, with a copy of its generator
+/// (the self-test's stream is not touched). Inputs: the bias and one light region.
+#[inline(never)]
+fn profile(
+    learner: &PaperLearner,
+    rng: &ssrl_nostd::DefaultRng,
+    to_instructions: impl Fn(u64) -> u64,
+) {
+    use core::hint::black_box;
+    use rand_core::Rng;
+    use ssrl_nostd::{gaussian, network, vision};
+    let mut rng = rng.clone();
+    let mut inputs = [false; vision::PAPER_INPUTS];
+    inputs[vision::BIAS_INPUT] = true;
+    inputs[vision::input_index(vision::LightColour::Green, 2)] = true;
+    let time = |f: &mut dyn FnMut()| {
+        let begin = measure::now();
+        for _ in 0..PROFILE_ROUNDS {
+            f();
+        }
+        to_instructions(u64::from(measure::elapsed(begin, measure::now())))
+            / u64::from(PROFILE_ROUNDS)
+    };
+    let next_u32 = time(&mut || {
+        black_box(rng.next_u32());
+    });
+    let mut rng2 = rng.clone();
+    let normal = time(&mut || {
+        black_box(gaussian::normal(&mut rng2, black_box(0.5), black_box(0.9)));
+    });
+    let mut rng3 = rng.clone();
+    let forward = time(&mut || {
+        black_box(network::forward(
+            learner.mu(),
+            learner.sigma(),
+            black_box(&inputs),
+            &mut rng3,
+            |_, _, _| {},
+        ));
+    });
+    let tanh = time(&mut || {
+        black_box(libm::tanhf(black_box(0.7)));
+    });
+    let mut copy = learner.clone();
+    let mut rng4 = rng.clone();
+    let step = time(&mut || {
+        black_box(copy.step(black_box(&inputs), &mut rng4, &mut ()));
+    });
+    let overhead = time(&mut || {});
+    say!(
+        "profile rounds={} overhead={} next_u32={} normal={} tanhf={} forward={} step={} traces_and_rest={}",
+        PROFILE_ROUNDS,
+        overhead,
+        next_u32,
+        normal,
+        tanh,
+        forward,
+        step,
+        step.saturating_sub(forward)
+    );
+}
+
+/// Calls per profiled part.
+const PROFILE_ROUNDS: u32 = 1000;

@@ -1,0 +1,485 @@
+//! The firmware in QEMU: builds `firmware-example/` for thumbv7em-none-eabihf (with
+//! its own toolchain file and `.cargo/config.toml`), runs its self-test under
+//! `qemu-system-arm`, checks the exit status, holds the printed budgets and the ELF's
+//! sizes to upper bounds, and compares the firmware's μ/σ digest with the host's run
+//! of the same function. It also builds the hardware variant (`rtt`), the build that
+//! enables `ssrl-nostd`'s `defmt` feature.
+//!
+//! Without `qemu-system-arm` the firmware tests skip with a message, unless
+//! `SSRL_REQUIRE_QEMU=1` (set by CI), when its absence fails them.
+//!
+//! `SSRL_WRITE_BUDGETS=1` also writes the measured figures to
+//! `firmware-example/BUDGETS.md` (the committed budget report).
+
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use ssrl_nostd::scripted::{self, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
+
+/// QEMU runs the self-test in about 2 s here; anything near this is a hang.
+const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// Upper bounds, set from the figures measured with nightly-2026-11-11 (see
+/// BUDGETS.md) plus a little headroom, so that a regression fails. The issue's
+/// targets are in BUDGETS.md; these bounds hold what the code does today.
+mod bound {
+    /// Flash: .vector_table + .text + .rodata + .data.
+    pub const FLASH_BYTES: u64 = 60 * 1024;
+    /// Static RAM: .data + .bss + .uninit.
+    pub const STATIC_RAM_BYTES: u64 = 4 * 1024 + 512;
+    /// The learner's own RAM (DESIGN.md's budget for 19 × 2 × 800: 4 KiB).
+    pub const LEARNER_BYTES: u64 = 4096;
+    /// Stack of the control loop (run_trial, step, end_trial, the scripted world).
+    pub const STACK_LOOP_BYTES: u64 = 9 * 1024;
+    /// Stack of building the learner.
+    pub const STACK_INIT_BYTES: u64 = 13 * 1024;
+    /// Instructions of the longest control step, and the mean one.
+    pub const STEP_INSTRUCTIONS_MAX: u64 = 4200;
+    pub const STEP_INSTRUCTIONS_MEAN: u64 = 3500;
+    /// Instructions of the longest end-of-trial update.
+    pub const UPDATE_INSTRUCTIONS_MAX: u64 = 6900;
+}
+
+/// The issue's targets.
+mod target {
+    pub const STEP_INSTRUCTIONS: u64 = 1500;
+    pub const FLASH_BYTES: u64 = 32 * 1024;
+    pub const STATIC_RAM_BYTES: u64 = 8 * 1024;
+    pub const STACK_BYTES: u64 = 2 * 1024;
+}
+
+fn firmware_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("firmware-example")
+}
+
+/// Whether to run: true with QEMU present; a printed skip without it, or a failure
+/// when `SSRL_REQUIRE_QEMU=1`.
+fn qemu_present(test: &str) -> bool {
+    let found = Command::new("qemu-system-arm")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    let required = std::env::var("SSRL_REQUIRE_QEMU").is_ok_and(|v| v == "1");
+    if !found {
+        assert!(
+            !required,
+            "SSRL_REQUIRE_QEMU=1 but qemu-system-arm is not on PATH (apt-get install qemu-system-arm)"
+        );
+        eprintln!(
+            "{test}: skipped: qemu-system-arm not found (set SSRL_REQUIRE_QEMU=1 to fail instead)"
+        );
+    }
+    found
+}
+
+/// `cargo build --release` in firmware-example/, free of everything the outer cargo
+/// set, so that the firmware's rust-toolchain.toml and .cargo/config.toml apply.
+/// Returns the ELF.
+fn build_firmware(extra_args: &[&str]) -> PathBuf {
+    let dir = firmware_dir();
+    let mut cargo = Command::new("cargo");
+    cargo
+        .current_dir(&dir)
+        .args(["build", "--release"])
+        .args(extra_args);
+    for (key, _) in std::env::vars_os() {
+        let key = key.to_string_lossy().into_owned();
+        let keep =
+            key == "CARGO_HOME" || key.starts_with("CARGO_NET_") || key.starts_with("CARGO_HTTP_");
+        if (key.starts_with("CARGO") && !keep)
+            || key.starts_with("RUSTC")
+            || key.starts_with("RUSTDOC")
+            || key == "RUSTUP_TOOLCHAIN"
+            || key == "RUSTFLAGS"
+        {
+            cargo.env_remove(&key);
+        }
+    }
+    let status = cargo.status().expect("run cargo for the firmware");
+    assert!(
+        status.success(),
+        "firmware build failed: cargo build --release {extra_args:?}"
+    );
+    dir.join("target/thumbv7em-none-eabihf/release/firmware-example")
+}
+
+/// The QEMU command line of the firmware's cargo runner (one source of truth).
+fn runner() -> Vec<String> {
+    let config = std::fs::read_to_string(firmware_dir().join(".cargo/config.toml"))
+        .expect("read firmware-example/.cargo/config.toml");
+    let line = config
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("runner = \""))
+        .expect("a `runner = \"...\"` line in firmware-example/.cargo/config.toml");
+    line.trim_end_matches('"')
+        .split_whitespace()
+        .map(String::from)
+        .collect()
+}
+
+/// Runs the ELF under QEMU, killing it after [`QEMU_TIMEOUT`]. Returns (exit code, stdout).
+fn run_qemu(elf: &Path) -> (Option<i32>, String) {
+    let runner = runner();
+    let mut child = Command::new(&runner[0])
+        .args(&runner[1..])
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start qemu-system-arm");
+    let mut stdout = child.stdout.take().expect("piped stdout");
+    let reader = std::thread::spawn(move || {
+        let mut out = String::new();
+        stdout.read_to_string(&mut out).map(|_| out)
+    });
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait for qemu") {
+            break status;
+        }
+        if start.elapsed() > QEMU_TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("qemu did not exit within {QEMU_TIMEOUT:?}");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let out = reader
+        .join()
+        .expect("reader thread")
+        .expect("read qemu stdout");
+    (status.code(), out)
+}
+
+/// Every `key=value` of the lines starting with `prefix`.
+fn values(out: &str, prefix: &str) -> BTreeMap<String, String> {
+    out.lines()
+        .filter(|l| l.starts_with(prefix))
+        .flat_map(|l| l.split_whitespace())
+        .filter_map(|t| t.split_once('='))
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
+fn num(map: &BTreeMap<String, String>, key: &str) -> u64 {
+    map.get(key)
+        .unwrap_or_else(|| panic!("the firmware printed no `{key}`"))
+        .parse()
+        .unwrap_or_else(|e| panic!("`{key}` is not a number: {e}"))
+}
+
+/// Section sizes of a little-endian ELF32, by name.
+fn section_sizes(elf: &[u8]) -> BTreeMap<String, u64> {
+    assert!(
+        elf.len() > 0x34 && &elf[..4] == b"\x7fELF" && elf[4] == 1 && elf[5] == 1,
+        "not a LE ELF32"
+    );
+    let u32_at = |o: usize| u32::from_le_bytes(elf[o..o + 4].try_into().expect("4 bytes")) as usize;
+    let u16_at = |o: usize| u16::from_le_bytes(elf[o..o + 2].try_into().expect("2 bytes")) as usize;
+    let (shoff, shentsize, shnum, shstrndx) =
+        (u32_at(0x20), u16_at(0x2e), u16_at(0x30), u16_at(0x32));
+    let strtab = u32_at(shoff + shstrndx * shentsize + 16);
+    (0..shnum)
+        .map(|i| {
+            let header = shoff + i * shentsize;
+            let name_start = strtab + u32_at(header);
+            let name_len = elf[name_start..]
+                .iter()
+                .position(|&b| b == 0)
+                .expect("NUL-terminated name");
+            let name =
+                String::from_utf8_lossy(&elf[name_start..name_start + name_len]).into_owned();
+            (name, u32_at(header + 20) as u64)
+        })
+        .collect()
+}
+
+/// The host half of host = target: the same function, seed, world and trial count.
+fn host_run() -> (scripted::Figures, ssrl_nostd::Config) {
+    let (mut learner, mut rng) = scripted::init(SELF_TEST_SEED).expect("paper config is valid");
+    let figures = scripted::self_test(
+        &mut learner,
+        &mut rng,
+        &mut ScriptedWorld::new(),
+        SELF_TEST_TRIALS,
+        &mut (),
+    )
+    .expect("the scripted world never fails");
+    (figures, *learner.config())
+}
+
+#[test]
+fn host_self_test_passes_its_own_checks() {
+    let (figures, config) = host_run();
+    assert_eq!(figures.trials, SELF_TEST_TRIALS);
+    figures
+        .check(&config)
+        .expect("the host self-test checks hold");
+}
+
+#[test]
+fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
+    if !qemu_present("firmware_runs_in_qemu_within_budgets_and_matches_the_host") {
+        return;
+    }
+    let elf = build_firmware(&[]);
+    let (code, out) = run_qemu(&elf);
+    println!("{out}");
+    assert_eq!(
+        code,
+        Some(0),
+        "the firmware's self-test failed (exit {code:?}):\n{out}"
+    );
+    assert!(
+        out.lines().any(|l| l.starts_with("result=pass")),
+        "no `result=pass` line:\n{out}"
+    );
+
+    // Host = target: same learner, seed, scripted inputs, trials.
+    let (host, _) = host_run();
+    let seed = values(&out, "seed=");
+    assert_eq!(num(&seed, "seed"), SELF_TEST_SEED);
+    assert_eq!(num(&seed, "trials"), u64::from(SELF_TEST_TRIALS));
+    let run = values(&out, "scripted ");
+    assert_eq!(
+        num(&run, "steps"),
+        u64::from(host.steps),
+        "control steps differ"
+    );
+    assert_eq!(
+        [
+            num(&run, "reached_red"),
+            num(&run, "reached_green"),
+            num(&run, "reached_blue"),
+            num(&run, "timeouts")
+        ],
+        [
+            host.reached[0],
+            host.reached[1],
+            host.reached[2],
+            host.timeouts
+        ]
+        .map(u64::from),
+        "trial outcomes differ"
+    );
+    assert_eq!(
+        num(&run, "reward_sum_bits"),
+        u64::from(host.reward_sum.to_bits()),
+        "reward sums differ"
+    );
+    let digest = num(&values(&out, "digest="), "digest");
+    assert_eq!(
+        digest, host.digest,
+        "μ/σ digest: target {digest:#018x}, host {:#018x}",
+        host.digest
+    );
+
+    // Budgets: deterministic figures, held to upper bounds.
+    let b = values(&out, "budget ");
+    let sections = section_sizes(&std::fs::read(&elf).expect("read the ELF"));
+    let size = |name: &str| sections.get(name).copied().unwrap_or(0);
+    let flash = size(".vector_table") + size(".text") + size(".rodata") + size(".data");
+    let static_ram = size(".data") + size(".bss") + size(".uninit");
+    let figures = [
+        ("flash_bytes", flash, bound::FLASH_BYTES),
+        ("static_ram_bytes", static_ram, bound::STATIC_RAM_BYTES),
+        (
+            "learner_bytes",
+            num(&b, "learner_bytes"),
+            bound::LEARNER_BYTES,
+        ),
+        (
+            "stack_loop_bytes",
+            num(&b, "stack_loop_bytes"),
+            bound::STACK_LOOP_BYTES,
+        ),
+        (
+            "stack_init_bytes",
+            num(&b, "stack_init_bytes"),
+            bound::STACK_INIT_BYTES,
+        ),
+        (
+            "step_instructions_max",
+            num(&b, "step_instructions_max"),
+            bound::STEP_INSTRUCTIONS_MAX,
+        ),
+        (
+            "step_instructions_mean",
+            num(&b, "step_instructions_mean"),
+            bound::STEP_INSTRUCTIONS_MEAN,
+        ),
+        (
+            "update_instructions_max",
+            num(&b, "update_instructions_max"),
+            bound::UPDATE_INSTRUCTIONS_MAX,
+        ),
+    ];
+    assert_eq!(
+        num(&b, "step_count"),
+        u64::from(host.steps),
+        "one timed step per control step"
+    );
+    assert_eq!(
+        num(&b, "update_count"),
+        u64::from(host.trials),
+        "one timed update per trial"
+    );
+    if std::env::var("SSRL_WRITE_BUDGETS").is_ok_and(|v| v == "1") {
+        write_report(&out, &sections, flash, static_ram, host.digest == digest);
+    }
+    for (name, measured, bound) in figures {
+        assert!(
+            measured <= bound,
+            "{name} = {measured} exceeds its bound {bound}"
+        );
+    }
+}
+
+#[test]
+fn hardware_build_with_defmt_compiles() {
+    if !qemu_present("hardware_build_with_defmt_compiles") {
+        return;
+    }
+    let elf = build_firmware(&["--no-default-features", "--features", "rtt"]);
+    let sections = section_sizes(&std::fs::read(&elf).expect("read the ELF"));
+    assert!(
+        sections.contains_key(".defmt"),
+        "the rtt build has no .defmt section: {sections:?}"
+    );
+}
+
+/// Writes firmware-example/BUDGETS.md from one run.
+fn write_report(
+    out: &str,
+    sections: &BTreeMap<String, u64>,
+    flash: u64,
+    static_ram: u64,
+    digest_match: bool,
+) {
+    let b = values(out, "budget ");
+    let p = values(out, "profile ");
+    let size = |name: &str| sections.get(name).copied().unwrap_or(0);
+    let verdict = |measured: u64, target: u64| {
+        if measured <= target {
+            format!("met ({} % of target)", measured * 100 / target)
+        } else {
+            format!(
+                "**missed** by {} ({} % of target)",
+                measured - target,
+                measured * 100 / target
+            )
+        }
+    };
+    let step_max = num(&b, "step_instructions_max");
+    let stack_loop = num(&b, "stack_loop_bytes");
+    let stack_init = num(&b, "stack_init_bytes");
+    let mut r = String::new();
+    r += "# Firmware budgets\n\n";
+    r += "Generated by `SSRL_WRITE_BUDGETS=1 cargo test -p ssrl-tests --test firmware_qemu` (do not edit by hand):\n";
+    r += "`firmware-example` built with `cargo build --release` (nightly-2026-11-11, `-Zbuild-std=core`, fat LTO, opt-level 3),\n";
+    r += "run in `qemu-system-arm -machine netduinoplus2 -icount shift=0`. Every figure is deterministic.\n\n";
+    r += "| figure | measured | target | verdict |\n|---|---:|---:|---|\n";
+    r += &format!("| `.text` | {} B | | |\n", size(".text"));
+    r += &format!("| `.rodata` | {} B | | |\n", size(".rodata"));
+    r += &format!("| `.vector_table` | {} B | | |\n", size(".vector_table"));
+    r += &format!("| `.data` | {} B | | |\n", size(".data"));
+    r += &format!("| `.bss` | {} B | | |\n", size(".bss"));
+    r += &format!(
+        "| flash (vectors + text + rodata + data) | {flash} B | {} B | {} |\n",
+        target::FLASH_BYTES,
+        verdict(flash, target::FLASH_BYTES)
+    );
+    r += &format!(
+        "| static RAM (data + bss + uninit) | {static_ram} B | {} B | {} |\n",
+        target::STATIC_RAM_BYTES,
+        verdict(static_ram, target::STATIC_RAM_BYTES)
+    );
+    r += &format!(
+        "| learner RAM, `size_of::<PaperLearner>()` | {} B | 4096 B (DESIGN.md) | {} |\n",
+        num(&b, "learner_bytes"),
+        verdict(num(&b, "learner_bytes"), 4096)
+    );
+    r += &format!(
+        "| stack, control loop (200 trials of `run_trial`) | {stack_loop} B | {} B | {} |\n",
+        target::STACK_BYTES,
+        verdict(stack_loop, target::STACK_BYTES)
+    );
+    r += &format!(
+        "| stack, building the learner (`Learner::new`) | {stack_init} B | {} B | {} |\n",
+        target::STACK_BYTES,
+        verdict(stack_init, target::STACK_BYTES)
+    );
+    r += &format!(
+        "| instructions per control step, worst | {step_max} | {} | {} |\n",
+        target::STEP_INSTRUCTIONS,
+        verdict(step_max, target::STEP_INSTRUCTIONS)
+    );
+    r += &format!(
+        "| instructions per control step, mean | {} | {} | {} |\n",
+        num(&b, "step_instructions_mean"),
+        target::STEP_INSTRUCTIONS,
+        verdict(num(&b, "step_instructions_mean"), target::STEP_INSTRUCTIONS)
+    );
+    r += &format!(
+        "| instructions per end-of-trial update, worst | {} | | |\n",
+        num(&b, "update_instructions_max")
+    );
+    r += &format!(
+        "| instructions per end-of-trial update, mean | {} | | |\n",
+        num(&b, "update_instructions_mean")
+    );
+    r += &format!(
+        "| host = target μ/σ digest ({SELF_TEST_TRIALS} trials, seed {SELF_TEST_SEED:#x}) | {} | bit-identical | {} |\n\n",
+        values(out, "digest=")
+            .get("digest")
+            .cloned()
+            .unwrap_or_default(),
+        if digest_match { "met" } else { "**differs**" }
+    );
+    r += "Instructions are SysTick ticks × 200000 / (ticks of a 200000-instruction calibration loop);\n";
+    r += &format!(
+        "the calibration took {} ticks (0.168 ticks per instruction: SysTick runs at 168 MHz of virtual time, one instruction per ns).\n\n",
+        values(out, "calibration ")
+            .get("ticks")
+            .cloned()
+            .unwrap_or_default()
+    );
+    r += "## Where a control step's instructions go\n\n";
+    r += "Each part timed alone over 1000 calls on the trained learner (inputs: the bias and one light region):\n\n";
+    r += "| part | instructions |\n|---|---:|\n";
+    for (key, label) in [
+        ("next_u32", "one `Xoshiro128PlusPlus::next_u32`"),
+        (
+            "normal",
+            "one `gaussian::normal` (ziggurat, mostly the fast path)",
+        ),
+        ("tanhf", "one `libm::tanhf`"),
+        (
+            "forward",
+            "`network::forward`, no trace update: 38 weights sampled, 2 sums, 2 tanhf (Eq. 1, 2)",
+        ),
+        ("step", "`Learner::step`, whole"),
+        (
+            "traces_and_rest",
+            "step − forward: the trace update (Eq. 4, 7) and the rest",
+        ),
+    ] {
+        r += &format!(
+            "| {label} | {} |\n",
+            p.get(key).unwrap_or_else(|| panic!("no profile `{key}`"))
+        );
+    }
+    r += "\nWhat these figures mean, and why the missed targets are missed: firmware-example/README.md, \"Budgets\".\n\n";
+    r += "## Raw output\n\n```text\n";
+    r += out.trim_end();
+    r += "\n```\n";
+    std::fs::write(firmware_dir().join("BUDGETS.md"), r).expect("write BUDGETS.md");
+}
