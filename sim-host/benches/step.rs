@@ -1,0 +1,70 @@
+//! Per-step cost: one simulated step (physics + camera) and one full control step
+//! (camera, encoding, reached check, the learner's step, physics).
+//!
+//! `cargo bench -p sim-host --bench step`
+
+// criterion_group! and criterion_main! generate undocumented items.
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand_core::SeedableRng;
+use sim_host::lifetime::LightLayout;
+use sim_host::{SimWorld, WorldConfig};
+use ssrl_nostd::vision::{self, CAMERA_PIXELS, Pixel, WheelCommand};
+use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+
+fn world() -> SimWorld {
+    let layout = LightLayout::random(&mut DefaultRng::seed_from_u64(1), 4000);
+    let mut world = SimWorld::new(
+        WorldConfig::CALIBRATED,
+        layout,
+        DefaultRng::seed_from_u64(2),
+    );
+    // Face the lights so that the camera has light segments to project.
+    let mut pose = world.pose();
+    pose.heading = std::f32::consts::FRAC_PI_2;
+    world.set_pose(pose);
+    world
+}
+
+fn sim_step(c: &mut Criterion) {
+    let mut world = world();
+    let mut line = [Pixel::Background; CAMERA_PIXELS];
+    // A wide circle: the robot keeps moving, turning and meeting walls.
+    let command = WheelCommand {
+        left: 9.0,
+        right: 10.0,
+    };
+    c.bench_function("sim_step (physics + camera)", |b| {
+        b.iter(|| {
+            world.advance(black_box(command));
+            world.render(&mut line);
+            black_box(&line);
+        })
+    });
+}
+
+fn full_step(c: &mut Criterion) {
+    let mut world = world();
+    let mut rng = DefaultRng::seed_from_u64(3);
+    let mut learner = PaperLearner::new(Config::PAPER, &mut rng).expect("paper config is valid");
+    let mut line = [Pixel::Background; CAMERA_PIXELS];
+    let scale = Config::PAPER.wheel_scale;
+    c.bench_function("full_step (camera + encode + learner + physics)", |b| {
+        b.iter(|| {
+            world.render(&mut line);
+            let inputs = vision::encode(&line);
+            black_box(vision::reached_light(&inputs));
+            let activations = learner.step(&inputs, &mut rng, &mut ());
+            world.advance(WheelCommand::from_activations(activations, scale));
+        });
+        // Keep the traces from growing without bound across iterations: the real
+        // loop ends a trial at most every 1000 steps.
+        let _ = learner.end_trial(0.0);
+    });
+}
+
+criterion_group!(benches, sim_step, full_step);
+criterion_main!(benches);

@@ -1,0 +1,146 @@
+//! The ideal non-learner of the paper's Fig. 4 caption, computed in the same arena.
+//!
+//! The paper (§III-A): "the best an agent with no learning capability could do would
+//! be to visit the same light over and over again or to approximate this by selecting
+//! a random light each time." We take the second form, which treats both halves of a
+//! lifetime alike: on every trial the ideal non-learner picks one of the three lights
+//! uniformly at random and goes there the shortest way, so its expected reward per
+//! trial in a half is the mean over the three positions of (t_m − t_p)/t_m · r_v,
+//! with r_v the value of the light at that position in that half. (Always visiting
+//! one fixed light gives the same lifetime mean, but would set a bar of 0.9 in one
+//! half and 0.1 in the other when that light is the high or the low one.)
+//!
+//! "The shortest way" is simulated, not assumed: with the noiseless body, the agent
+//! spins in place at top speed until it faces the light's centre (the last spin step
+//! turns exactly the remaining angle), then drives straight at top speed; t_p is the
+//! step at which the camera first shows the light in all six regions, exactly as the
+//! control loop would count it. Turning in place and then going straight is the
+//! shortest path in distance for a differential-drive robot.
+
+use serde::Serialize;
+use ssrl_nostd::vision::{self, CAMERA_PIXELS, LightColour, Pixel, WheelCommand};
+use ssrl_nostd::{DefaultRng, TrialLimits};
+
+use rand_core::SeedableRng;
+
+use crate::geometry::{LIGHT_POSITIONS, Pose, wrap_angle};
+use crate::lifetime::LightLayout;
+use crate::world::{SimWorld, WorldConfig};
+
+/// The ideal non-learner's steps to each light position, `None` when it cannot
+/// reach one within t_m.
+pub fn shortest_steps(world: &WorldConfig, limits: &TrialLimits) -> [Option<u32>; LIGHT_POSITIONS] {
+    std::array::from_fn(|position| steps_to(world, limits, position))
+}
+
+fn steps_to(config: &WorldConfig, limits: &TrialLimits, position: usize) -> Option<u32> {
+    let noiseless = WorldConfig {
+        body: config.body.noiseless(),
+        ..*config
+    };
+    let layout = LightLayout {
+        colours: LightColour::ALL,
+        first_half_values: [0.0; 3],
+        swap_trial: u32::MAX,
+    };
+    let mut world = SimWorld::new(noiseless, layout, DefaultRng::seed_from_u64(0));
+    let body = noiseless.body;
+    let target_x = noiseless.arena.light_centre_x(position);
+    let target_y = noiseless.arena.side;
+    let mut line = [Pixel::Background; CAMERA_PIXELS];
+    for steps in 0..=limits.max_steps {
+        world.render(&mut line);
+        if vision::reached_light(&vision::encode(&line)).is_some() {
+            return Some(steps);
+        }
+        let Pose { position, heading } = world.pose();
+        let bearing = (target_y - position.y).atan2(target_x - position.x);
+        let error = wrap_angle(bearing - heading);
+        // Spinning in place at wheel speed v turns 2v/b rad/s.
+        let full_spin = 2.0 * body.max_wheel_speed / body.wheel_distance * body.time_step;
+        let command = if error.abs() > 1e-6 {
+            let spin = if error.abs() >= full_spin {
+                body.max_wheel_speed
+            } else {
+                error.abs() / full_spin * body.max_wheel_speed
+            };
+            let spin = spin.copysign(error);
+            WheelCommand {
+                left: -spin,
+                right: spin,
+            }
+        } else {
+            WheelCommand {
+                left: body.max_wheel_speed,
+                right: body.max_wheel_speed,
+            }
+        };
+        world.advance(command);
+    }
+    None
+}
+
+/// The ideal non-learner's expected reward per trial in each half of one lifetime.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct IdealHalves {
+    /// Trials before the swap.
+    pub first: f64,
+    /// Trials from the swap on.
+    pub second: f64,
+    /// Over the whole lifetime (trial-weighted).
+    pub overall: f64,
+}
+
+/// The ideal non-learner's expected rewards for `layout` over `trials` trials.
+pub fn ideal_halves(
+    steps: &[Option<u32>; LIGHT_POSITIONS],
+    layout: &LightLayout,
+    limits: &TrialLimits,
+    trials: u32,
+) -> IdealHalves {
+    let half = |trial: u32| {
+        let total: f64 = (0..LIGHT_POSITIONS)
+            .map(|p| match steps[p] {
+                Some(s) => f64::from(limits.reward_for(s, layout.value_at_position(p, trial))),
+                None => f64::from(limits.timeout_penalty),
+            })
+            .sum();
+        total / LIGHT_POSITIONS as f64
+    };
+    let first = half(0);
+    let second = half(layout.swap_trial);
+    let n_first = f64::from(layout.swap_trial.min(trials));
+    let n_second = f64::from(trials) - n_first;
+    IdealHalves {
+        first,
+        second,
+        overall: (first * n_first + second * n_second) / f64::from(trials),
+    }
+}
+
+/// The paper's classes of learners (Fig. 4 caption).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LearnerClass {
+    /// Beats the ideal non-learner in both halves.
+    Good,
+    /// Beats it in exactly one half.
+    Moderate,
+    /// Beats it in neither half.
+    Poor,
+}
+
+impl LearnerClass {
+    /// The paper: "Good means outperforming this agent in both halves of its
+    /// lifetime, moderate means exactly one half and overall, and poor means not
+    /// outperforming in either." A lifetime that beats the ideal in exactly one half
+    /// is moderate whether or not it also beats it overall (the caption's "and
+    /// overall" leaves that case open; we report the overall comparison beside it).
+    pub fn classify(first_half: f64, second_half: f64, ideal: &IdealHalves) -> LearnerClass {
+        match (first_half > ideal.first, second_half > ideal.second) {
+            (true, true) => LearnerClass::Good,
+            (false, false) => LearnerClass::Poor,
+            _ => LearnerClass::Moderate,
+        }
+    }
+}

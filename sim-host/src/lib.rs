@@ -1,0 +1,40 @@
+//! # sim-host
+//!
+//! An e-puck arena simulator that drives the `ssrl-nostd` controller through its HAL
+//! traits, and the paper's experiment (Shah & Hougen, §III–IV) reproduced with its
+//! statistics and figures.
+//!
+//! Enki-style, each piece is small and knows nothing of the others' insides:
+//!
+//! | module | what |
+//! |---|---|
+//! | [`geometry`] | the square arena, the three light segments, poses |
+//! | [`body`] | the e-puck: differential drive, motor noise, speed clamp, walls |
+//! | [`camera`] | the 60-pixel, 60° linear camera on the front rim |
+//! | [`lifetime`] | a lifetime's light layout and the halfway swap |
+//! | [`world`] | [`SimWorld`]: all of the above behind `hal::{Camera, Wheels, Arena}` |
+//! | [`experiment`] | conditions, seeds, lifetimes, the parallel runner |
+//! | [`ideal`] | the ideal non-learner and the good / moderate / poor classes |
+//! | [`stats`] | mean, sd, Welch's t-test |
+//! | [`summary`] | `trials.csv` and `summary.json` |
+//! | [`figures`] | the paper's Fig. 2, 3 and 4 as PNG |
+//! | [`calibration`] | the sweep that chose the geometry the paper does not give |
+//! | [`reproduce`] | the whole run: experiment, files, figures |
+
+pub mod body;
+pub mod calibration;
+pub mod camera;
+pub mod error;
+pub mod experiment;
+pub mod figures;
+pub mod geometry;
+pub mod ideal;
+pub mod lifetime;
+pub mod reproduce;
+pub mod stats;
+pub mod summary;
+pub mod world;
+
+pub use error::SimError;
+pub use experiment::{Condition, ExperimentSpec, LifetimeRun, TrialRecord};
+pub use world::{SimWorld, WorldConfig};

@@ -1,0 +1,212 @@
+//! The lifetime: Eq. 8 and the penalty through the world, the halfway swap, the
+//! randomisation of colours and values, and the ideal non-learner's timing.
+
+use std::collections::HashSet;
+use std::f32::consts::{FRAC_PI_2, PI};
+
+use rand_core::{Rng, SeedableRng};
+use sim_host::body::BODY_RADIUS;
+use sim_host::camera::reach_distance;
+use sim_host::ideal::{self, LearnerClass};
+use sim_host::lifetime::{HIGH, LOW, LightLayout, RAW_VALUES};
+use sim_host::{SimWorld, WorldConfig};
+use ssrl_nostd::hal::Arena;
+use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::{
+    Config, Controller, DefaultRng, Error, StepObserver, TrialLimits, TrialReport, run_trial,
+};
+
+/// A controller that always drives straight ahead at `speed` (activation units).
+struct Straight {
+    config: Config,
+    speed: f32,
+    steps: u32,
+    trials: u32,
+}
+
+impl Controller<19, 2> for Straight {
+    fn config(&self) -> &Config {
+        &self.config
+    }
+    fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {
+        self.steps = 0;
+    }
+    fn step<R: Rng + ?Sized, Obs: StepObserver<19, 2>>(
+        &mut self,
+        _: &[bool; 19],
+        _: &mut R,
+        _: &mut Obs,
+    ) -> [f32; 2] {
+        self.steps += 1;
+        [self.speed, self.speed]
+    }
+    fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error> {
+        self.trials += 1;
+        Ok(TrialReport {
+            reward,
+            expected_reward: None,
+            steps: self.steps,
+            trials: self.trials,
+        })
+    }
+}
+
+fn straight() -> Straight {
+    Straight {
+        config: Config::PAPER,
+        speed: 1.0,
+        steps: 0,
+        trials: 0,
+    }
+}
+
+fn layout() -> LightLayout {
+    LightLayout {
+        colours: [LightColour::Blue, LightColour::Red, LightColour::Green],
+        first_half_values: [0.9, 0.1, 0.5], // red high, green low, blue medium
+        swap_trial: 3,
+    }
+}
+
+#[test]
+fn reaching_a_light_pays_eq_8_with_the_arena_value() {
+    let config = WorldConfig {
+        start_heading: FRAC_PI_2,
+        ..WorldConfig::CALIBRATED
+    };
+    let mut world = SimWorld::new(config, layout(), DefaultRng::seed_from_u64(5));
+    let mut rng = DefaultRng::seed_from_u64(6);
+    let limits = TrialLimits::PAPER;
+    let outcome = run_trial(&mut straight(), &mut world, &mut rng, &limits, &mut ()).unwrap();
+    // Facing north from the centre, the middle light (red, worth 0.9) lies ahead.
+    assert_eq!(outcome.reached, Some((LightColour::Red, 0.9)));
+    let steps = outcome.report.steps;
+    // Full speed is clamped at 12.8 cm/s; the camera starts 60 − 3.7 cm from the wall.
+    let travel = 0.5 * config.arena.side - BODY_RADIUS - reach_distance(&config.arena);
+    let expected_steps = (travel / (12.8 * config.body.time_step)).ceil() as u32;
+    assert_eq!(steps, expected_steps);
+    let expected = (1000.0 - steps as f32) / 1000.0 * 0.9;
+    assert!(
+        (outcome.report.reward - expected).abs() < 1e-6,
+        "{} vs {expected}",
+        outcome.report.reward
+    );
+}
+
+#[test]
+fn reaching_no_light_costs_the_penalty_after_1000_steps() {
+    // The calibrated start faces the south wall: straight ahead there is no light.
+    let mut world = SimWorld::new(
+        WorldConfig::CALIBRATED,
+        layout(),
+        DefaultRng::seed_from_u64(5),
+    );
+    let mut rng = DefaultRng::seed_from_u64(6);
+    let outcome = run_trial(
+        &mut straight(),
+        &mut world,
+        &mut rng,
+        &TrialLimits::PAPER,
+        &mut (),
+    )
+    .unwrap();
+    assert_eq!(outcome.reached, None);
+    assert_eq!(outcome.report.reward, -0.25);
+    assert_eq!(outcome.report.steps, 1000);
+    assert_eq!(
+        world.pose().position.y,
+        BODY_RADIUS,
+        "stopped by the south wall"
+    );
+}
+
+#[test]
+fn high_and_low_swap_at_the_halfway_trial() {
+    let l = LightLayout::random(&mut DefaultRng::seed_from_u64(9), 4000);
+    assert_eq!(l.swap_trial, 2000);
+    for colour in LightColour::ALL {
+        let before = l.value(colour, 1999);
+        let after = l.value(colour, 2000);
+        assert_eq!(before, l.value(colour, 0));
+        assert_eq!(after, l.value(colour, 3999));
+        let expected = if before == HIGH {
+            LOW
+        } else if before == LOW {
+            HIGH
+        } else {
+            before
+        };
+        assert_eq!(after, expected, "{colour:?}");
+    }
+    // The world counts its trials and applies the swap itself.
+    let mut world = SimWorld::new(
+        WorldConfig::CALIBRATED,
+        layout(),
+        DefaultRng::seed_from_u64(0),
+    );
+    let mut seen = Vec::new();
+    for _ in 0..5 {
+        world.begin_trial().unwrap();
+        seen.push(world.light_value(LightColour::Red).unwrap());
+    }
+    assert_eq!(seen, [0.9, 0.9, 0.9, 0.1, 0.1]);
+    assert_eq!(world.light_value(LightColour::Blue).unwrap(), 0.5);
+}
+
+#[test]
+fn randomisation_reaches_all_six_orders_of_colours_and_values() {
+    let mut colour_orders = HashSet::new();
+    let mut value_orders = HashSet::new();
+    let mut rng = DefaultRng::seed_from_u64(2024);
+    for _ in 0..300 {
+        let l = LightLayout::random(&mut rng, 10);
+        colour_orders.insert(l.colours);
+        let mut values = l.first_half_values;
+        values.sort_by(f32::total_cmp);
+        assert_eq!(values, [0.1, 0.5, 0.9], "each value once");
+        value_orders.insert(l.first_half_values.map(f32::to_bits));
+    }
+    assert_eq!(colour_orders.len(), 6);
+    assert_eq!(value_orders.len(), 6);
+    assert!(RAW_VALUES.contains(&HIGH));
+}
+
+#[test]
+fn the_ideal_non_learner_turns_then_goes_straight() {
+    let config = WorldConfig::CALIBRATED;
+    let steps = ideal::shortest_steps(&config, &TrialLimits::PAPER);
+    let body = config.body;
+    // The middle light: half a turn at 2·12.8/5.1 rad/s, then straight to the reach distance.
+    let turn =
+        (PI / (2.0 * body.max_wheel_speed / body.wheel_distance * body.time_step)).ceil() as u32;
+    let travel = 0.5 * config.arena.side - body.radius - reach_distance(&config.arena);
+    let straight = (travel / (body.max_wheel_speed * body.time_step)).ceil() as u32;
+    assert_eq!(steps[1], Some(turn + straight));
+    // The outer lights are symmetric and farther.
+    assert_eq!(steps[0], steps[2]);
+    assert!(steps[0].unwrap() > steps[1].unwrap());
+
+    let halves = ideal::ideal_halves(&steps, &layout(), &TrialLimits::PAPER, 6);
+    let limits = TrialLimits::PAPER;
+    let value = |s: Option<u32>, v: f32| f64::from(limits.reward_for(s.unwrap(), v));
+    // West blue 0.5, middle red 0.9 → 0.1, east green 0.1 → 0.9.
+    let first = (value(steps[0], 0.5) + value(steps[1], 0.9) + value(steps[2], 0.1)) / 3.0;
+    let second = (value(steps[0], 0.5) + value(steps[1], 0.1) + value(steps[2], 0.9)) / 3.0;
+    assert!((halves.first - first).abs() < 1e-9 && (halves.second - second).abs() < 1e-9);
+    assert!(
+        halves.first > halves.second,
+        "the high light moved away from the middle"
+    );
+    assert_eq!(
+        LearnerClass::classify(first + 0.01, second + 0.01, &halves),
+        LearnerClass::Good
+    );
+    assert_eq!(
+        LearnerClass::classify(first + 0.01, second - 0.01, &halves),
+        LearnerClass::Moderate
+    );
+    assert_eq!(
+        LearnerClass::classify(first - 0.01, second - 0.01, &halves),
+        LearnerClass::Poor
+    );
+}
