@@ -82,6 +82,7 @@ pub fn lifetime_means(path: &Path, learner: &[f64], random: &[f64]) -> Result<()
         .configure_mesh()
         .light_line_style(TRANSPARENT)
         .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
         .x_desc("lifetime (0-based, as in trials.csv)")
         .y_desc("mean reward per trial")
         .label_style((FONT, 16))
@@ -182,6 +183,7 @@ pub fn reward_per_trial(
         .configure_mesh()
         .light_line_style(TRANSPARENT)
         .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
         .x_desc(format!(
             "trial (mean and sd over {} lifetimes, averaged per {SMOOTHING_BLOCK}-trial block)",
             runs.len()
@@ -273,6 +275,7 @@ fn draw_lifetime_panel<DB: DrawingBackend>(
         .configure_mesh()
         .light_line_style(TRANSPARENT)
         .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{:.1}", if y.abs() < 1e-9 { 0.0 } else { *y }))
         .y_desc("reward")
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 15))

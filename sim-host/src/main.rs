@@ -65,6 +65,15 @@ struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Arena side, cm (default: the calibrated 120). For sensitivity runs only.
+    #[arg(long)]
+    side: Option<f32>,
+    /// Light width, cm (default: the calibrated 6). For sensitivity runs only.
+    #[arg(long)]
+    light_width: Option<f32>,
+    /// Control period, s (default: the calibrated 0.1). For sensitivity runs only.
+    #[arg(long)]
+    time_step: Option<f32>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -138,11 +147,20 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
 }
 
 fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
-    let spec = ExperimentSpec {
+    let mut spec = ExperimentSpec {
         lifetimes: args.lifetimes,
         trials: args.trials,
         ..ExperimentSpec::paper(args.seed)
     };
+    if let Some(side) = args.side {
+        spec.world.arena.side = side;
+    }
+    if let Some(width) = args.light_width {
+        spec.world.arena.light_width = width;
+    }
+    if let Some(step) = args.time_step {
+        spec.world.body.time_step = step;
+    }
     spec.validate()?;
     let jobs = args.jobs.unwrap_or_else(default_jobs);
     if jobs == 0 {

@@ -49,3 +49,29 @@ pub fn welch(a: &[f64], b: &[f64]) -> Option<Welch> {
     let p = 2.0 * dist.sf(t.abs());
     Some(Welch { t, df, p })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn welch_matches_a_hand_computed_case() {
+        // a: mean 3, var 2.5; b: mean 6, var 10 (n = 5 each):
+        // t = −3 / √(0.5 + 2) = −1.8974, df = 2.5² / (0.5²/4 + 2²/4) = 5.8824,
+        // two-sided p = 0.1077 (R: t.test(a, b)).
+        let a = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let b = [2.0, 4.0, 6.0, 8.0, 10.0];
+        let w = welch(&a, &b).unwrap();
+        assert!((w.t + 1.897_366).abs() < 1e-5, "{w:?}");
+        assert!((w.df - 5.882_353).abs() < 1e-5, "{w:?}");
+        assert!((w.p - 0.1077).abs() < 5e-4, "{w:?}");
+        assert!((sample_sd(&a) - 2.5f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn degenerate_samples_give_no_test() {
+        assert_eq!(welch(&[1.0], &[1.0, 2.0]), None);
+        assert_eq!(welch(&[1.0, 1.0], &[2.0, 2.0]), None);
+        assert!(mean(&[]).is_nan() && sample_sd(&[1.0]).is_nan());
+    }
+}

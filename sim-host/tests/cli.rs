@@ -163,3 +163,37 @@ fn bad_arguments_are_refused_clearly() {
         "cannot write",
     );
 }
+
+#[test]
+fn an_impossible_arena_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    assert_refused(
+        &["reproduce", "--side", "10", "--trials", "2", "--out", out],
+        "invalid arena geometry",
+    );
+    assert_refused(
+        &[
+            "reproduce",
+            "--light-width",
+            "40",
+            "--trials",
+            "2",
+            "--out",
+            out,
+        ],
+        "light width",
+    );
+    assert_refused(
+        &[
+            "reproduce",
+            "--time-step",
+            "0",
+            "--trials",
+            "2",
+            "--out",
+            out,
+        ],
+        "time step must be positive",
+    );
+}

@@ -145,7 +145,8 @@ fn motor_noise_is_multiplicative_and_bounded() {
 
 #[test]
 fn a_wall_stops_the_robot() {
-    let body = Body::CALIBRATED;
+    // Head-on into the east wall: it stops there, and stays where it hit.
+    let body = Body::CALIBRATED.noiseless();
     let end = drive(
         &body,
         centre(0.0),
@@ -161,11 +162,29 @@ fn a_wall_stops_the_robot() {
         ARENA.side - BODY_RADIUS,
         "pressed against the east wall"
     );
-    assert!(
-        (end.position.y - ARENA.centre().y).abs() < 1.0,
-        "no drift along it: {}",
-        end.position.y
+    assert_eq!(
+        end.position.y,
+        ARENA.centre().y,
+        "no motion along a wall it meets square on"
     );
+    // With motor noise the heading wanders, so the robot slides along the wall, but
+    // it never passes it on any step.
+    let noisy = Body::CALIBRATED;
+    let mut rng = DefaultRng::seed_from_u64(1);
+    let mut pose = centre(0.0);
+    for _ in 0..500 {
+        pose = noisy.step(
+            pose,
+            WheelCommand {
+                left: 12.0,
+                right: 12.0,
+            },
+            &ARENA,
+            &mut rng,
+        );
+        assert!(pose.position.x <= ARENA.side - BODY_RADIUS);
+    }
+    assert_eq!(pose.position.x, ARENA.side - BODY_RADIUS);
 }
 
 #[test]
