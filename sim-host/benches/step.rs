@@ -46,6 +46,25 @@ fn sim_step(c: &mut Criterion) {
     });
 }
 
+/// The camera's worst case: every frame projects all three lights.
+fn sim_step_facing_lights(c: &mut Criterion) {
+    let mut world = world();
+    let start = world.pose();
+    let mut line = [Pixel::Background; CAMERA_PIXELS];
+    let command = WheelCommand {
+        left: 9.0,
+        right: 10.0,
+    };
+    c.bench_function("sim_step facing the lights (worst case)", |b| {
+        b.iter(|| {
+            world.set_pose(start);
+            world.advance(black_box(command));
+            world.render(&mut line);
+            black_box(&line);
+        })
+    });
+}
+
 fn full_step(c: &mut Criterion) {
     let mut world = world();
     let mut rng = DefaultRng::seed_from_u64(3);
@@ -66,5 +85,5 @@ fn full_step(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, sim_step, full_step);
+criterion_group!(benches, sim_step, sim_step_facing_lights, full_step);
 criterion_main!(benches);

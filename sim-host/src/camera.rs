@@ -46,6 +46,11 @@ pub fn render(
     line: &mut CameraLine,
 ) {
     line.fill(Pixel::Background);
+    // Every ray points strictly south: the light wall, north of the camera, is out of
+    // view (a third of all headings; saves the six atan2).
+    if pose.heading > -PI + HALF_FIELD_OF_VIEW && pose.heading < -HALF_FIELD_OF_VIEW {
+        return;
+    }
     let eye = camera_position(pose, radius);
     let height = arena.side - eye.y; // distance from the eye to the light wall, ≥ 0
     for (position, &colour) in colours.iter().enumerate() {
