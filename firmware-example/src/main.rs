@@ -18,6 +18,7 @@
 //! self-test, logs over defmt-rtt, costs in DWT CYCCNT cycles.
 #![no_std]
 #![no_main]
+#![cfg_attr(feature = "force-panic", allow(unreachable_code, unused_variables))]
 
 mod board;
 mod measure;
@@ -34,10 +35,8 @@ compile_error!("choose one of the features `qemu` (default) and `rtt`");
 #[cfg(not(any(feature = "qemu", feature = "rtt")))]
 compile_error!("enable the feature `qemu` (default) or `rtt`");
 
-#[cfg(feature = "qemu")]
-use panic_semihosting as _;
 #[cfg(feature = "rtt")]
-use {defmt_rtt as _, panic_probe as _};
+use defmt_rtt as _;
 
 /// Prints one line: semihosting in QEMU, defmt on silicon. Arguments are integers
 /// and `&str` only: float formatting would cost kilobytes of flash.
@@ -48,6 +47,31 @@ macro_rules! say {
         #[cfg(feature = "rtt")]
         defmt::println!($($arg)*);
     }};
+}
+
+/// A panic fails the run: in QEMU it prints where it happened and exits 1; on silicon
+/// it executes `udf`, and probe-rs reports the fault with a backtrace (file and line
+/// from the ELF's debug info) and exits non-zero. The message is deliberately not
+/// formatted: formatting it (as `panic-semihosting` and `panic-probe`'s `print-defmt`
+/// do) links every panic message's formatting code, and one of them — `f32::clamp`'s
+/// bounds assert in `Learner::end_trial` — pulls in core's float formatting, ~23 KiB
+/// of flash. (On silicon not even the location is logged: defmt-rtt's logger can
+/// itself panic, which would keep the message formatting alive.)
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo<'_>) -> ! {
+    #[cfg(feature = "rtt")]
+    {
+        let _ = info;
+        cortex_m::asm::udf()
+    }
+    #[cfg(not(feature = "rtt"))]
+    {
+        match info.location() {
+            Some(at) => say!("panicked at {}:{}:{}", at.file(), at.line(), at.column()),
+            None => say!("panicked"),
+        }
+        finish(false)
+    }
 }
 
 /// Trials of the board run.
@@ -105,6 +129,9 @@ fn self_test() -> bool {
     measure::start(&mut core);
 
     say!("ssrl-firmware self-test");
+    // The test's check that a panic fails the run (exit 1), not a path to ship.
+    #[cfg(feature = "force-panic")]
+    panic!("forced by the `force-panic` feature");
     say!("seed={} trials={}", SELF_TEST_SEED, SELF_TEST_TRIALS);
     let calibration = measure::calibrate();
     say!(

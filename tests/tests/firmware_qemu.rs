@@ -26,20 +26,22 @@ const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 /// BUDGETS.md) plus a little headroom, so that a regression fails. The issue's
 /// targets are in BUDGETS.md; these bounds hold what the code does today.
 mod bound {
-    /// Flash: .vector_table + .text + .rodata + .data.
-    pub const FLASH_BYTES: u64 = 60 * 1024;
-    /// Static RAM: .data + .bss + .uninit.
+    /// Flash: .vector_table + .text + .rodata + .data (measured 31,496 B).
+    pub const FLASH_BYTES: u64 = 34 * 1024;
+    /// Flash of the hardware (`rtt`) build (measured 27,240 B).
+    pub const RTT_FLASH_BYTES: u64 = 30 * 1024;
+    /// Static RAM: .data + .bss + .uninit (measured 3,880 B).
     pub const STATIC_RAM_BYTES: u64 = 4 * 1024 + 512;
-    /// The learner's own RAM (DESIGN.md's budget for 19 × 2 × 800: 4 KiB).
+    /// The learner's own RAM (DESIGN.md's budget for 19 × 2 × 800: 4 KiB; 3,864 B).
     pub const LEARNER_BYTES: u64 = 4096;
-    /// Stack of the control loop (run_trial, step, end_trial, the scripted world).
-    pub const STACK_LOOP_BYTES: u64 = 9 * 1024;
-    /// Stack of building the learner.
-    pub const STACK_INIT_BYTES: u64 = 13 * 1024;
-    /// Instructions of the longest control step, and the mean one.
-    pub const STEP_INSTRUCTIONS_MAX: u64 = 4200;
-    pub const STEP_INSTRUCTIONS_MEAN: u64 = 3500;
-    /// Instructions of the longest end-of-trial update.
+    /// Stack of the control loop: run_trial, step, end_trial, the scripted world (644 B).
+    pub const STACK_LOOP_BYTES: u64 = 1024;
+    /// Stack of building the learner (4,340 B).
+    pub const STACK_INIT_BYTES: u64 = 5 * 1024;
+    /// Instructions of the longest control step (3,517) and of the mean one (2,875).
+    pub const STEP_INSTRUCTIONS_MAX: u64 = 3900;
+    pub const STEP_INSTRUCTIONS_MEAN: u64 = 3200;
+    /// Instructions of the longest end-of-trial update (6,238).
     pub const UPDATE_INSTRUCTIONS_MAX: u64 = 6900;
 }
 
@@ -79,10 +81,17 @@ fn qemu_present(test: &str) -> bool {
     found
 }
 
+/// Both firmware variants build to the same ELF path: one build at a time, each ELF
+/// copied aside before the next build can overwrite it.
+static BUILD_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// `cargo build --release` in firmware-example/, free of everything the outer cargo
 /// set, so that the firmware's rust-toolchain.toml and .cargo/config.toml apply.
-/// Returns the ELF.
-fn build_firmware(extra_args: &[&str]) -> PathBuf {
+/// Returns a copy of the ELF named after `variant`.
+fn build_firmware(variant: &str, extra_args: &[&str]) -> PathBuf {
+    let _one_at_a_time = BUILD_LOCK
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
     let dir = firmware_dir();
     let mut cargo = Command::new("cargo");
     cargo
@@ -107,7 +116,10 @@ fn build_firmware(extra_args: &[&str]) -> PathBuf {
         status.success(),
         "firmware build failed: cargo build --release {extra_args:?}"
     );
-    dir.join("target/thumbv7em-none-eabihf/release/firmware-example")
+    let elf = dir.join("target/thumbv7em-none-eabihf/release/firmware-example");
+    let copy = dir.join(format!("target/firmware-example-{variant}.elf"));
+    std::fs::copy(&elf, &copy).expect("copy the firmware ELF");
+    copy
 }
 
 /// The QEMU command line of the firmware's cargo runner (one source of truth).
@@ -176,8 +188,8 @@ fn num(map: &BTreeMap<String, String>, key: &str) -> u64 {
         .unwrap_or_else(|e| panic!("`{key}` is not a number: {e}"))
 }
 
-/// Section sizes of a little-endian ELF32, by name.
-fn section_sizes(elf: &[u8]) -> BTreeMap<String, u64> {
+/// The section headers of a little-endian ELF32: (name, type, offset, size, link).
+fn sections(elf: &[u8]) -> Vec<(String, u32, usize, usize, usize)> {
     assert!(
         elf.len() > 0x34 && &elf[..4] == b"\x7fELF" && elf[4] == 1 && elf[5] == 1,
         "not a LE ELF32"
@@ -186,20 +198,61 @@ fn section_sizes(elf: &[u8]) -> BTreeMap<String, u64> {
     let u16_at = |o: usize| u16::from_le_bytes(elf[o..o + 2].try_into().expect("2 bytes")) as usize;
     let (shoff, shentsize, shnum, shstrndx) =
         (u32_at(0x20), u16_at(0x2e), u16_at(0x30), u16_at(0x32));
-    let strtab = u32_at(shoff + shstrndx * shentsize + 16);
+    let names = u32_at(shoff + shstrndx * shentsize + 16);
     (0..shnum)
         .map(|i| {
-            let header = shoff + i * shentsize;
-            let name_start = strtab + u32_at(header);
-            let name_len = elf[name_start..]
-                .iter()
-                .position(|&b| b == 0)
-                .expect("NUL-terminated name");
-            let name =
-                String::from_utf8_lossy(&elf[name_start..name_start + name_len]).into_owned();
-            (name, u32_at(header + 20) as u64)
+            let h = shoff + i * shentsize;
+            let name = c_str(elf, names + u32_at(h));
+            (
+                name,
+                u32_at(h + 4) as u32,
+                u32_at(h + 16),
+                u32_at(h + 20),
+                u32_at(h + 24),
+            )
         })
         .collect()
+}
+
+/// The crates whose code is the learner's (everything else is harness and runtime).
+const LEARNER_CRATES: [&str; 4] = ["ssrl_nostd", "libm", "rand_xoshiro", "nalgebra"];
+
+fn c_str(bytes: &[u8], start: usize) -> String {
+    let len = bytes[start..]
+        .iter()
+        .position(|&b| b == 0)
+        .expect("NUL-terminated");
+    String::from_utf8_lossy(&bytes[start..start + len]).into_owned()
+}
+
+/// Section sizes by name.
+fn section_sizes(elf: &[u8]) -> BTreeMap<String, u64> {
+    sections(elf)
+        .into_iter()
+        .map(|(name, _, _, size, _)| (name, size as u64))
+        .collect()
+}
+
+/// Bytes of the flash symbols (functions and data) whose mangled names mention any of
+/// `crates`: the learner's own share of the flash, harness excluded. Anonymous
+/// constants (the ziggurat tables among them) are not counted.
+fn flash_bytes_of(elf: &[u8], crates: &[&str]) -> u64 {
+    const SHT_SYMTAB: u32 = 2;
+    let all = sections(elf);
+    let Some(&(_, _, offset, size, link)) = all.iter().find(|s| s.1 == SHT_SYMTAB) else {
+        return 0;
+    };
+    let strtab = all[link].2;
+    let u32_at = |o: usize| u32::from_le_bytes(elf[o..o + 4].try_into().expect("4 bytes"));
+    (offset..offset + size)
+        .step_by(16)
+        .filter_map(|sym| {
+            let (value, bytes) = (u32_at(sym + 4), u32_at(sym + 8));
+            let in_flash = (0x0800_0000..0x0810_0000).contains(&value);
+            let name = c_str(elf, strtab + u32_at(sym) as usize);
+            (in_flash && crates.iter().any(|c| name.contains(c))).then_some(u64::from(bytes))
+        })
+        .sum()
 }
 
 /// The host half of host = target: the same function, seed, world and trial count.
@@ -230,7 +283,7 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
     if !qemu_present("firmware_runs_in_qemu_within_budgets_and_matches_the_host") {
         return;
     }
-    let elf = build_firmware(&[]);
+    let elf = build_firmware("qemu", &[]);
     let (code, out) = run_qemu(&elf);
     println!("{out}");
     assert_eq!(
@@ -333,7 +386,8 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
         "one timed update per trial"
     );
     if std::env::var("SSRL_WRITE_BUDGETS").is_ok_and(|v| v == "1") {
-        write_report(&out, &sections, flash, static_ram, host.digest == digest);
+        let elf_bytes = std::fs::read(&elf).expect("read the ELF");
+        write_report(&out, &elf_bytes, flash, static_ram, host.digest == digest);
     }
     for (name, measured, bound) in figures {
         assert!(
@@ -344,12 +398,34 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
 }
 
 #[test]
+fn a_panic_in_the_firmware_exits_1() {
+    if !qemu_present("a_panic_in_the_firmware_exits_1") {
+        return;
+    }
+    let elf = build_firmware("force-panic", &["--features", "force-panic"]);
+    let (code, out) = run_qemu(&elf);
+    assert_eq!(code, Some(1), "a panic must fail the run:\n{out}");
+    assert!(
+        out.lines()
+            .any(|l| l.starts_with("panicked at src/main.rs")),
+        "the panic's location is printed:\n{out}"
+    );
+}
+
+#[test]
 fn hardware_build_with_defmt_compiles() {
     if !qemu_present("hardware_build_with_defmt_compiles") {
         return;
     }
-    let elf = build_firmware(&["--no-default-features", "--features", "rtt"]);
+    let elf = build_firmware("rtt", &["--no-default-features", "--features", "rtt"]);
     let sections = section_sizes(&std::fs::read(&elf).expect("read the ELF"));
+    let size = |name: &str| sections.get(name).copied().unwrap_or(0);
+    let flash = size(".vector_table") + size(".text") + size(".rodata") + size(".data");
+    assert!(
+        flash <= bound::RTT_FLASH_BYTES,
+        "rtt flash {flash} exceeds its bound {}",
+        bound::RTT_FLASH_BYTES
+    );
     assert!(
         sections.contains_key(".defmt"),
         "the rtt build has no .defmt section: {sections:?}"
@@ -357,13 +433,19 @@ fn hardware_build_with_defmt_compiles() {
 }
 
 /// Writes firmware-example/BUDGETS.md from one run.
-fn write_report(
-    out: &str,
-    sections: &BTreeMap<String, u64>,
-    flash: u64,
-    static_ram: u64,
-    digest_match: bool,
-) {
+fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match: bool) {
+    let sections = &section_sizes(elf);
+    let learner_flash = flash_bytes_of(elf, &LEARNER_CRATES);
+    let rtt = section_sizes(
+        &std::fs::read(build_firmware(
+            "rtt",
+            &["--no-default-features", "--features", "rtt"],
+        ))
+        .expect("read the rtt ELF"),
+    );
+    let rtt_size = |name: &str| rtt.get(name).copied().unwrap_or(0);
+    let rtt_flash =
+        rtt_size(".vector_table") + rtt_size(".text") + rtt_size(".rodata") + rtt_size(".data");
     let b = values(out, "budget ");
     let p = values(out, "profile ");
     let size = |name: &str| sections.get(name).copied().unwrap_or(0);
@@ -398,6 +480,14 @@ fn write_report(
         verdict(flash, target::FLASH_BYTES)
     );
     r += &format!(
+        "| flash of the hardware build (`--features rtt`: defmt, RTT, DWT) | {rtt_flash} B | {} B | {} |\n",
+        target::FLASH_BYTES,
+        verdict(rtt_flash, target::FLASH_BYTES)
+    );
+    r += &format!(
+        "| flash in ssrl-nostd, libm, rand_xoshiro, nalgebra symbols (QEMU build) | {learner_flash} B | | |\n"
+    );
+    r += &format!(
         "| static RAM (data + bss + uninit) | {static_ram} B | {} B | {} |\n",
         target::STATIC_RAM_BYTES,
         verdict(static_ram, target::STATIC_RAM_BYTES)
@@ -416,6 +506,12 @@ fn write_report(
         "| stack, building the learner (`Learner::new`) | {stack_init} B | {} B | {} |\n",
         target::STACK_BYTES,
         verdict(stack_init, target::STACK_BYTES)
+    );
+    r += &format!(
+        "| stack, whole firmware worst (main + harness + the above) | {} B | {} B | {} |\n",
+        num(&b, "stack_total_bytes"),
+        target::STACK_BYTES,
+        verdict(num(&b, "stack_total_bytes"), target::STACK_BYTES)
     );
     r += &format!(
         "| instructions per control step, worst | {step_max} | {} | {} |\n",
