@@ -91,7 +91,7 @@ impl<P: SetDutyCycle, D: OutputPin> Motor<P, D> {
     /// the duty cycle from its magnitude, rounded, never above the channel's maximum
     /// (anything non-finite is 0, anything beyond `full_speed` is full duty).
     fn set<T>(&mut self, speed: f32, full_speed: f32) -> Result<(), WheelError<T>> {
-        let forward = !(speed < 0.0);
+        let forward = speed >= 0.0 || speed.is_nan();
         let fraction = if speed.is_finite() && full_speed > 0.0 {
             (speed.abs() / full_speed).min(1.0)
         } else {
