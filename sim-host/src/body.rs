@@ -106,7 +106,7 @@ impl Body {
         let forward = 0.5 * (left + right);
         let turn_rate = (right - left) / self.wheel_distance;
         let mid_heading = pose.heading + 0.5 * turn_rate * dt;
-        let (sin, cos) = mid_heading.sin_cos();
+        let (sin, cos) = libm::sincosf(mid_heading);
         let low = self.radius;
         let high = arena.side - self.radius;
         let position = Vec2::new(

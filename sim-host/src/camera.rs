@@ -10,6 +10,9 @@
 //! toward a point of the north wall meets no other wall first; each light's two end
 //! points give an interval of bearings, and the pixels whose bearings fall in it are
 //! filled. That is six `atan2` per frame instead of 60 ray casts.
+//!
+//! Trigonometry comes from the pure-Rust `libm` crate, not the platform's C library,
+//! so a seed gives the same bits on every machine (as in `ssrl-nostd`).
 
 use std::f32::consts::PI;
 
@@ -29,7 +32,7 @@ pub fn pixel_bearing(i: usize) -> f32 {
 
 /// Where the camera sits for a body pose: on the rim, `radius` ahead of the centre.
 pub fn camera_position(pose: &Pose, radius: f32) -> Vec2 {
-    let (sin, cos) = pose.heading.sin_cos();
+    let (sin, cos) = libm::sincosf(pose.heading);
     Vec2::new(
         pose.position.x + radius * cos,
         pose.position.y + radius * sin,
@@ -56,8 +59,8 @@ pub fn render(
     for (position, &colour) in colours.iter().enumerate() {
         let (west, east) = arena.light_span(position);
         // Facing north, the east end is on the right: its bearing is the smaller one.
-        let right = wrap_angle(height.atan2(east - eye.x) - pose.heading);
-        let left = wrap_angle(height.atan2(west - eye.x) - pose.heading);
+        let right = wrap_angle(libm::atan2f(height, east - eye.x) - pose.heading);
+        let left = wrap_angle(libm::atan2f(height, west - eye.x) - pose.heading);
         if right <= left {
             fill_bearings(line, right, left, Pixel::Light(colour));
         } else {
@@ -89,5 +92,5 @@ fn fill_bearings(line: &mut CameraLine, from: f32, to: f32, pixel: Pixel) {
 pub fn reach_distance(arena: &ArenaGeometry) -> f32 {
     use ssrl_nostd::vision::{PIXELS_PER_REGION, REGION_THRESHOLD};
     let outermost_needed = PIXELS_PER_REGION - REGION_THRESHOLD; // pixel 5
-    0.5 * arena.light_width / (-pixel_bearing(outermost_needed)).tan()
+    0.5 * arena.light_width / libm::tanf(-pixel_bearing(outermost_needed))
 }

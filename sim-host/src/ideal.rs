@@ -54,7 +54,7 @@ fn steps_to(config: &WorldConfig, limits: &TrialLimits, position: usize) -> Opti
             return Some(steps);
         }
         let Pose { position, heading } = world.pose();
-        let bearing = (target_y - position.y).atan2(target_x - position.x);
+        let bearing = libm::atan2f(target_y - position.y, target_x - position.x);
         let error = wrap_angle(bearing - heading);
         // Spinning in place at wheel speed v turns 2v/b rad/s.
         let full_spin = 2.0 * body.max_wheel_speed / body.wheel_distance * body.time_step;
