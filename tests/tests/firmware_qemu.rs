@@ -81,13 +81,15 @@ fn qemu_present(test: &str) -> bool {
     found
 }
 
-/// Both firmware variants build to the same ELF path: one build at a time, each ELF
-/// copied aside before the next build can overwrite it.
+/// One firmware build at a time from this process (they share one target dir).
 static BUILD_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// `cargo build --release` in firmware-example/, free of everything the outer cargo
 /// set, so that the firmware's rust-toolchain.toml and .cargo/config.toml apply.
-/// Returns a copy of the ELF named after `variant`.
+/// Every variant builds to the same `target/.../release/firmware-example`, so each
+/// also gets its own `--artifact-dir` (a nightly cargo option; the firmware's toolchain
+/// is nightly), written under cargo's build lock: another build, even from another
+/// process, cannot swap the ELF under the test. Returns that ELF.
 fn build_firmware(variant: &str, extra_args: &[&str]) -> PathBuf {
     let _one_at_a_time = BUILD_LOCK
         .lock()
@@ -96,7 +98,14 @@ fn build_firmware(variant: &str, extra_args: &[&str]) -> PathBuf {
     let mut cargo = Command::new("cargo");
     cargo
         .current_dir(&dir)
-        .args(["build", "--release"])
+        .args([
+            "build",
+            "--release",
+            "-Z",
+            "unstable-options",
+            "--artifact-dir",
+        ])
+        .arg(format!("target/artifacts/{variant}"))
         .args(extra_args);
     for (key, _) in std::env::vars_os() {
         let key = key.to_string_lossy().into_owned();
@@ -116,10 +125,7 @@ fn build_firmware(variant: &str, extra_args: &[&str]) -> PathBuf {
         status.success(),
         "firmware build failed: cargo build --release {extra_args:?}"
     );
-    let elf = dir.join("target/thumbv7em-none-eabihf/release/firmware-example");
-    let copy = dir.join(format!("target/firmware-example-{variant}.elf"));
-    std::fs::copy(&elf, &copy).expect("copy the firmware ELF");
-    copy
+    dir.join(format!("target/artifacts/{variant}/firmware-example"))
 }
 
 /// The QEMU command line of the firmware's cargo runner (one source of truth).
