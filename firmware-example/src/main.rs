@@ -159,7 +159,7 @@ fn self_test() -> bool {
             }
         };
     let stack_loop = sp - measure::stack::lowest_used();
-    let stack_total = measure::stack::top() - measure::stack::lowest_used().min(sp - stack_init);
+
     print_figures("scripted", &figures);
     say!("digest={}", figures.digest);
     let scripted_ok = match figures.check(learner.config()) {
@@ -171,14 +171,18 @@ fn self_test() -> bool {
     };
     let steps_ok = probe.step.count == figures.steps && probe.update.count == figures.trials;
 
-    // 2. The board run: the embedded-hal robot on simulated peripherals.
-    let board_ok = board_run(learner, &mut rng);
-
     // Budgets. Instructions = ticks × calibration instructions / calibration ticks.
     let to_instructions = |ticks: u64| {
         ticks * u64::from(measure::CALIBRATION_INSTRUCTIONS) / u64::from(calibration.max(1))
     };
     let mean = |s: &measure::Stats| s.sum / u64::from(s.count.max(1));
+    // 2. The board run: the embedded-hal robot on simulated peripherals.
+    let board_ok = board_run(learner, &mut rng);
+    // 3. Where a step's instructions go (the learner's last use: it changes it).
+    profile(learner, &rng, to_instructions);
+    // The deepest the stack went over the whole run, start-up included.
+    let stack_total = measure::stack::top() - measure::stack::lowest_used().min(sp - stack_init);
+
     say!("budget learner_bytes={}", size_of::<PaperLearner>());
     say!("budget rng_bytes={}", size_of::<ssrl_nostd::DefaultRng>());
     say!("budget world_bytes={}", size_of::<ScriptedWorld>());
@@ -217,7 +221,6 @@ fn self_test() -> bool {
             );
         }
     }
-    profile(learner, &rng, to_instructions);
     let ok = scripted_ok && steps_ok && board_ok;
     say!(
         "result={} scripted={} probe_counts={} board={}",
@@ -336,11 +339,12 @@ fn board_run(learner: &mut PaperLearner, rng: &mut ssrl_nostd::DefaultRng) -> bo
 }
 
 /// Where a control step's instructions go: the step's parts timed alone, each averaged
-/// over [`PROFILE_ROUNDS`] calls on the trained learner, with a copy of its generator
-/// (the self-test's stream is not touched). Inputs: the bias and one light region.
+/// over [`PROFILE_ROUNDS`] calls on the trained learner (the last use of it: the
+/// steps change its traces), with copies of its generator. Inputs: the bias and one
+/// light region.
 #[inline(never)]
 fn profile(
-    learner: &PaperLearner,
+    learner: &mut PaperLearner,
     rng: &ssrl_nostd::DefaultRng,
     to_instructions: impl Fn(u64) -> u64,
 ) {
@@ -379,14 +383,22 @@ fn profile(
     let tanh = time(&mut || {
         black_box(libm::tanhf(black_box(0.7)));
     });
-    let mut copy = learner.clone();
+    let mut line = [vision::Pixel::Background; vision::CAMERA_PIXELS];
+    line[20..40].fill(vision::Pixel::GREEN);
+    let encode = time(&mut || {
+        let inputs = vision::encode(black_box(&line));
+        black_box(vision::reached_light(&inputs));
+    });
+    let window_mean = time(&mut || {
+        black_box(black_box(learner.window()).mean());
+    });
     let mut rng4 = rng.clone();
     let step = time(&mut || {
-        black_box(copy.step(black_box(&inputs), &mut rng4, &mut ()));
+        black_box(learner.step(black_box(&inputs), &mut rng4, &mut ()));
     });
     let overhead = time(&mut || {});
     say!(
-        "profile rounds={} overhead={} next_u32={} normal={} tanhf={} forward={} step={} traces_and_rest={}",
+        "profile rounds={} overhead={} next_u32={} normal={} tanhf={} forward={} step={} traces_and_rest={} encode={} window_mean={}",
         PROFILE_ROUNDS,
         overhead,
         next_u32,
@@ -394,7 +406,9 @@ fn profile(
         tanh,
         forward,
         step,
-        step.saturating_sub(forward)
+        step.saturating_sub(forward),
+        encode,
+        window_mean
     );
 }
 

@@ -26,9 +26,9 @@ const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 /// BUDGETS.md) plus a little headroom, so that a regression fails. The issue's
 /// targets are in BUDGETS.md; these bounds hold what the code does today.
 mod bound {
-    /// Flash: .vector_table + .text + .rodata + .data (measured 31,496 B).
+    /// Flash: .vector_table + .text + .rodata + .data (measured 31,796 B).
     pub const FLASH_BYTES: u64 = 34 * 1024;
-    /// Flash of the hardware (`rtt`) build (measured 27,240 B).
+    /// Flash of the hardware (`rtt`) build (measured 27,596 B).
     pub const RTT_FLASH_BYTES: u64 = 30 * 1024;
     /// Static RAM: .data + .bss + .uninit (measured 3,880 B).
     pub const STATIC_RAM_BYTES: u64 = 4 * 1024 + 512;
@@ -38,7 +38,7 @@ mod bound {
     pub const STACK_LOOP_BYTES: u64 = 1024;
     /// Stack of building the learner (4,340 B).
     pub const STACK_INIT_BYTES: u64 = 5 * 1024;
-    /// Instructions of the longest control step (3,517) and of the mean one (2,875).
+    /// Instructions of the longest control step (3,511) and of the mean one (2,875).
     pub const STEP_INSTRUCTIONS_MAX: u64 = 3900;
     pub const STEP_INSTRUCTIONS_MEAN: u64 = 3200;
     /// Instructions of the longest end-of-trial update (6,238).
@@ -572,6 +572,14 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
         (
             "traces_and_rest",
             "step − forward: the trace update (Eq. 4, 7) and the rest",
+        ),
+        (
+            "encode",
+            "not in the step: `vision::encode` + `reached_light` of one camera line (runs every loop iteration)",
+        ),
+        (
+            "window_mean",
+            "not in the step: `RewardWindow::mean` (800 slots), part of every end-of-trial update",
         ),
     ] {
         r += &format!(
