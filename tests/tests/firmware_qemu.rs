@@ -12,7 +12,7 @@
 //! `firmware-example/BUDGETS.md` (the committed budget report).
 
 use std::collections::BTreeMap;
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -74,7 +74,9 @@ fn qemu_present(test: &str) -> bool {
             !required,
             "SSRL_REQUIRE_QEMU=1 but qemu-system-arm is not on PATH (apt-get install qemu-system-arm)"
         );
-        eprintln!(
+        // Straight to stderr, past libtest's capture, so the skip shows in a normal run.
+        let _ = writeln!(
+            std::io::stderr(),
             "{test}: skipped: qemu-system-arm not found (set SSRL_REQUIRE_QEMU=1 to fail instead)"
         );
     }
