@@ -4,11 +4,12 @@
 //! `f32`. On a Cortex-M4F the fast path — taken by ~98.8 % of draws — is one 32-bit
 //! draw, an integer compare and one `f32` multiply: no `sinf`/`cosf` (which libm
 //! computes in software `f64`, ~1,200 instructions each) and no `sqrtf`. The rare
-//! wedge and tail paths call libm's `expf`/`logf`.
+//! wedge and tail paths are out of line and call libm's `expf`/`logf`.
 //!
 //! The 32 random bits are split so that no bit is used twice: bits 0–6 pick the
-//! layer, bit 7 the sign, bits 8–31 the 24-bit magnitude (converted to `f32`
-//! exactly). This avoids the index/magnitude correlation of the original `RNOR`.
+//! layer, bits 8–31 are a signed 24-bit integer whose sign is the sample's sign and
+//! whose 23-bit magnitude is its position in the layer (exact in `f32`); bit 7 is
+//! unused. This avoids the index/magnitude correlation of the original `RNOR`.
 //!
 //! Every operation is plain IEEE-754 `f32` arithmetic (Rust never contracts into
 //! FMA) or pure-Rust libm, so the same seed gives bit-identical numbers on every
@@ -33,30 +34,52 @@ use crate::ziggurat_tables::{DENSITY, THRESHOLD, WIDTH};
 pub const TAIL_START: f32 = crate::ziggurat_tables::TAIL_START;
 
 const LAYER_MASK: u32 = 0x7f;
-const SIGN_BIT: u32 = 0x80;
 /// 2⁻²⁴: scales a 24-bit integer into [0, 1).
 const INV_2_24: f32 = 1.0 / 16_777_216.0;
 
 /// A draw from N(0, 1).
 #[inline]
 pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f32 {
+    standard_normal_from_bits(rng.next_u32(), rng)
+}
+
+/// A draw from N(0, 1) that starts from 32 random bits already drawn, and draws more
+/// from `rng` only when the fast path rejects them (~1.2 % of calls).
+///
+/// Drawing a batch of bits first and converting them afterwards keeps the generator's
+/// state in registers through the batch: [`network::forward`](crate::network::forward)
+/// does this for all its weights.
+#[inline(always)]
+pub fn standard_normal_from_bits<R: Rng + ?Sized>(bits: u32, rng: &mut R) -> f32 {
+    let layer = (bits & LAYER_MASK) as usize;
+    let value = (bits as i32) >> 8;
+    if value.unsigned_abs() < THRESHOLD[layer] {
+        return value as f32 * WIDTH[layer];
+    }
+    slow_path(bits, rng)
+}
+
+/// The wedge and tail tests for `bits`, then fresh draws until one is accepted.
+#[cold]
+#[inline(never)]
+fn slow_path<R: Rng + ?Sized>(mut bits: u32, rng: &mut R) -> f32 {
     loop {
-        let bits = rng.next_u32();
         let layer = (bits & LAYER_MASK) as usize;
-        let magnitude = bits >> 8;
-        let x = magnitude as f32 * WIDTH[layer];
-        let signed = |v: f32| if bits & SIGN_BIT != 0 { -v } else { v };
-        if magnitude < THRESHOLD[layer] {
-            return signed(x);
+        let value = (bits as i32) >> 8;
+        let x = value as f32 * WIDTH[layer];
+        if value.unsigned_abs() < THRESHOLD[layer] {
+            return x;
         }
         if layer == 0 {
-            return signed(tail(rng));
+            let beyond = tail(rng);
+            return if value < 0 { -beyond } else { beyond };
         }
         // Wedge: accept when a uniform point under the layer lies under the density.
         let y = DENSITY[layer] + uniform(rng) * (DENSITY[layer - 1] - DENSITY[layer]);
         if y < libm::expf(-0.5 * x * x) {
-            return signed(x);
+            return x;
         }
+        bits = rng.next_u32();
     }
 }
 

@@ -36,10 +36,12 @@ impl<const I: usize, const O: usize> StepObserver<I, O> for () {
     fn observe(&mut self, _record: &StepRecord<'_, I, O>) {}
 }
 
-/// One forward pass (Eq. 1, 2): samples every weight w_ij ~ N(μ_ij, σ_ij), output by
-/// output (column-major: all inputs of output 0, then of output 1, …, the order that
-/// fixes the random stream), and computes a_j = tanh(Σ_i x_i w_ij), the sum running
-/// over the active inputs in index order.
+/// One forward pass (Eq. 1, 2): samples every weight w_ij ~ N(μ_ij, σ_ij) and computes
+/// a_j = tanh(Σ_i x_i w_ij), the sum running over the active inputs in index order.
+///
+/// The random stream is fixed by this order: the raw bits of all weights are drawn
+/// first, output by output (column-major: all inputs of output 0, then of output 1,
+/// …), then whatever redraws the sampler's rare slow path needs, weight by weight.
 ///
 /// `per_synapse(j, i, w)` is called once per synapse right after its weight is drawn,
 /// so a learner can fold its trace update into this single pass over the synapses.
@@ -51,19 +53,32 @@ pub fn forward<const I: usize, const O: usize, R: Rng + ?Sized>(
     rng: &mut R,
     mut per_synapse: impl FnMut(usize, usize, f32),
 ) -> (Synapses<I, O>, [f32; O]) {
+    // All raw bits first, in one tight loop (the generator's state stays in registers).
+    let mut bits = [[0u32; I]; O];
+    for b in bits.as_flattened_mut() {
+        *b = rng.next_u32();
+    }
     let mut weights = Synapses::<I, O>::zeros();
     let mut outputs = [0.0; O];
-    let columns = weights.data.0.iter_mut().zip(&mu.data.0).zip(&sigma.data.0);
-    for (j, (((w_col, mu_col), sigma_col), a)) in columns.zip(outputs.iter_mut()).enumerate() {
+    let columns = weights
+        .data
+        .0
+        .iter_mut()
+        .zip(&mu.data.0)
+        .zip(&sigma.data.0)
+        .zip(&bits);
+    for (j, ((((w_col, mu_col), sigma_col), bits_col), a)) in
+        columns.zip(outputs.iter_mut()).enumerate()
+    {
         let mut sum = 0.0;
-        for (i, (((w, &m), &s), &x)) in w_col
+        let synapses = w_col
             .iter_mut()
             .zip(mu_col)
             .zip(sigma_col)
             .zip(inputs)
-            .enumerate()
-        {
-            *w = gaussian::normal(rng, m, s);
+            .zip(bits_col);
+        for (i, ((((w, &m), &s), &x), &b)) in synapses.enumerate() {
+            *w = m + s * gaussian::standard_normal_from_bits(b, rng);
             if x {
                 sum += *w;
             }
