@@ -398,7 +398,7 @@ fn profile(
     });
     let overhead = time(&mut || {});
     say!(
-        "profile rounds={} overhead={} next_u32={} normal={} tanhf={} forward={} step={} traces_and_rest={} encode={} window_mean={}",
+        "profile rounds={} overhead={} next_u32={} normal={} tanhf={} forward={} step={} encode={} window_mean={}",
         PROFILE_ROUNDS,
         overhead,
         next_u32,
@@ -406,7 +406,6 @@ fn profile(
         tanh,
         forward,
         step,
-        step.saturating_sub(forward),
         encode,
         window_mean
     );

@@ -26,10 +26,10 @@ const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 /// BUDGETS.md) plus a little headroom, so that a regression fails. The issue's
 /// targets are in BUDGETS.md; these bounds hold what the code does today.
 mod bound {
-    /// Flash: .vector_table + .text + .rodata + .data (measured 31,796 B).
-    pub const FLASH_BYTES: u64 = 34 * 1024;
-    /// Flash of the hardware (`rtt`) build (measured 27,596 B).
-    pub const RTT_FLASH_BYTES: u64 = 30 * 1024;
+    /// Flash: .vector_table + .text + .rodata + .data (measured 29,768 B).
+    pub const FLASH_BYTES: u64 = 32 * 1024;
+    /// Flash of the hardware (`rtt`) build (measured 25,560 B).
+    pub const RTT_FLASH_BYTES: u64 = 28 * 1024;
     /// Static RAM: .data + .bss + .uninit (measured 3,880 B).
     pub const STATIC_RAM_BYTES: u64 = 4 * 1024 + 512;
     /// The learner's own RAM (DESIGN.md's budget for 19 × 2 × 800: 4 KiB; 3,864 B).
@@ -38,9 +38,9 @@ mod bound {
     pub const STACK_LOOP_BYTES: u64 = 1024;
     /// Stack of building the learner (4,340 B).
     pub const STACK_INIT_BYTES: u64 = 5 * 1024;
-    /// Instructions of the longest control step (3,511) and of the mean one (2,875).
-    pub const STEP_INSTRUCTIONS_MAX: u64 = 3900;
-    pub const STEP_INSTRUCTIONS_MEAN: u64 = 3200;
+    /// Instructions of the longest control step (3,178) and of the mean one (2,297).
+    pub const STEP_INSTRUCTIONS_MAX: u64 = 3500;
+    pub const STEP_INSTRUCTIONS_MEAN: u64 = 2550;
     /// Instructions of the longest end-of-trial update (6,238).
     pub const UPDATE_INSTRUCTIONS_MAX: u64 = 6900;
 }
@@ -572,10 +572,6 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
         ),
         ("step", "`Learner::step`, whole"),
         (
-            "traces_and_rest",
-            "step − forward: the trace update (Eq. 4, 7) and the rest",
-        ),
-        (
             "encode",
             "not in the step: `vision::encode` + `reached_light` of one camera line (runs every loop iteration)",
         ),
@@ -589,6 +585,10 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
             p.get(key).unwrap_or_else(|| panic!("no profile `{key}`"))
         );
     }
+    r += "\nEach part is inlined differently when timed alone, so the parts do not add up to the step exactly\n";
+    r += "(the forward pass alone can even cost more than the whole step); the per-step figures above, timed\n";
+    r += "inside the real control loop, are the authoritative ones. The step minus 38 draws and 2 tanhf is the\n";
+    r += "two sums, the trace update (Eq. 4, 7) and the loop.\n";
     r += "\nWhat these figures mean, and why the missed targets are missed: firmware-example/README.md, \"Budgets\".\n\n";
     r += "## Raw output\n\n```text\n";
     r += out.trim_end();
