@@ -1,5 +1,6 @@
 //! The SSRL learner (paper §II).
 
+use nalgebra::ArrayStorage;
 use rand_core::Rng;
 
 use crate::controller::check_reward;
@@ -49,13 +50,58 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     /// A learner at the start of its lifetime: μ ~ U[`mu_init_min`, `mu_init_max`)
     /// (drawn column by column), σ = `sigma_init`, traces and window zero.
     pub fn new<R: Rng + ?Sized>(config: Config, rng: &mut R) -> Result<Self, Error> {
+        let mut learner = Self::blank();
+        learner.restart(config, rng)?;
+        Ok(learner)
+    }
+
+    /// A learner with [`Config::PAPER`], every μ = 0, σ = σ₀, nothing learned;
+    /// [`restart`](Self::restart) draws its μ to begin a lifetime.
+    ///
+    /// Being `const`, it can fill a `static` or a `MaybeUninit` slot in place, so on a
+    /// microcontroller the ~3.9 KiB learner never passes through the stack:
+    ///
+    /// ```
+    /// use core::mem::MaybeUninit;
+    /// use rand_core::SeedableRng;
+    /// use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+    ///
+    /// let mut slot = MaybeUninit::<PaperLearner>::uninit(); // a `static` on the robot
+    /// let learner = slot.write(PaperLearner::blank());
+    /// learner.restart(Config::PAPER, &mut DefaultRng::seed_from_u64(1))?;
+    /// assert!(learner.mu().iter().all(|m| (0.0..1.0).contains(m)));
+    /// # Ok::<(), ssrl_nostd::Error>(())
+    /// ```
+    pub const fn blank() -> Self {
+        let config = Config::PAPER;
+        Learner {
+            config,
+            mu: Synapses::from_array_storage(ArrayStorage([[0.0; I]; O])),
+            sigma: Synapses::from_array_storage(ArrayStorage([[config.sigma_init; I]; O])),
+            trace_mu: Synapses::from_array_storage(ArrayStorage([[0.0; I]; O])),
+            trace_sigma: Synapses::from_array_storage(ArrayStorage([[0.0; I]; O])),
+            window: RewardWindow::new(),
+            trials: 0,
+            steps: 0,
+        }
+    }
+
+    /// Starts a new lifetime in place: μ ~ U[`mu_init_min`, `mu_init_max`) (drawn
+    /// column by column), σ = `sigma_init`, traces, window and counters zero. An
+    /// invalid `config` is refused before anything changes.
+    pub fn restart<R: Rng + ?Sized>(&mut self, config: Config, rng: &mut R) -> Result<(), Error> {
         config.validate()?;
-        let mut mu = Synapses::<I, O>::zeros();
-        for m in mu.iter_mut() {
+        self.config = config;
+        for m in self.mu.iter_mut() {
             *m = gaussian::uniform_in(rng, config.mu_init_min, config.mu_init_max);
         }
-        let sigma = Synapses::<I, O>::from_element(config.sigma_init);
-        Self::from_parts(config, mu, sigma)
+        self.sigma.fill(config.sigma_init);
+        self.trace_mu.fill(0.0);
+        self.trace_sigma.fill(0.0);
+        self.window.reset();
+        self.trials = 0;
+        self.steps = 0;
+        Ok(())
     }
 
     /// A learner with the given μ and σ (to resume a saved learner, or to test with
@@ -128,8 +174,18 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         if !mu.iter().chain(sigma.iter()).all(|v| v.is_finite()) {
             return Err(Error::NonFiniteUpdate);
         }
+        // Eq. 5, written out: `f32::clamp` would carry an assert (and its formatting
+        // code, ~23 KiB of flash) that `Config::validate` already makes unreachable.
         let (low, high) = (self.config.sigma_min, self.config.sigma_max);
-        sigma.apply(|s| *s = s.clamp(low, high));
+        sigma.apply(|s| {
+            *s = if *s < low {
+                low
+            } else if *s > high {
+                high
+            } else {
+                *s
+            }
+        });
 
         self.mu = mu;
         self.sigma = sigma;

@@ -5,6 +5,11 @@ use heapless::HistoryBuf;
 /// A FIFO of the `W` most recent rewards, every slot zero at the start of a lifetime;
 /// its mean is always taken over all `W` slots, so early expectations stay near 0.
 ///
+/// Slots not yet written are zeros kept implicit: an empty window costs no writes and
+/// is built by a `const fn`, and its mean is the same number a buffer of `W` written
+/// zeros would give (the zeros sit after the rewards in storage order, and adding +0
+/// changes no sum).
+///
 /// ```
 /// use ssrl_nostd::RewardWindow;
 ///
@@ -23,14 +28,16 @@ pub struct RewardWindow<const W: usize> {
 }
 
 impl<const W: usize> RewardWindow<W> {
-    const NOT_EMPTY: () = assert!(W > 0, "a reward window needs at least one slot");
-
-    /// A window of `W` zeros.
-    pub fn new() -> Self {
-        let () = Self::NOT_EMPTY;
+    /// A window of `W` zeros (`W` = 0 does not compile).
+    pub const fn new() -> Self {
         RewardWindow {
-            slots: HistoryBuf::new_with(0.0),
+            slots: HistoryBuf::new(),
         }
+    }
+
+    /// Back to `W` zeros, in place.
+    pub fn reset(&mut self) {
+        self.slots.clear();
     }
 
     /// The mean over all `W` slots, summed in storage order (deterministic).
@@ -43,9 +50,9 @@ impl<const W: usize> RewardWindow<W> {
         self.slots.write(reward);
     }
 
-    /// The rewards from the oldest to the newest.
+    /// The `W` slots from the oldest to the newest (zeros first until `W` rewards came).
     pub fn oldest_first(&self) -> impl Iterator<Item = &f32> {
-        self.slots.oldest_ordered()
+        core::iter::repeat_n(&0.0, W - self.slots.len()).chain(self.slots.oldest_ordered())
     }
 
     /// The number of slots, `W`.

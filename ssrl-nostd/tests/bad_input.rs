@@ -312,3 +312,18 @@ fn wrong_input_lengths_are_refused() {
         Ok([true; 19])
     );
 }
+
+#[test]
+fn restart_refuses_an_invalid_config_and_changes_nothing() {
+    let (mut learner, mut rng) = busy_learner();
+    let before = fingerprint(&learner);
+    let bad = Config {
+        sigma_init: 2.0,
+        ..Config::PAPER
+    };
+    assert_eq!(
+        learner.restart(bad, &mut rng),
+        Err(Error::InvalidConfig(ConfigField::SigmaInit))
+    );
+    assert_eq!(fingerprint(&learner), before);
+}

@@ -299,3 +299,25 @@ fn eq1_sampled_weights_follow_each_synapse_distribution() {
         );
     }
 }
+
+#[test]
+fn restart_in_place_equals_a_new_learner() {
+    let mut rng = DefaultRng::seed_from_u64(4);
+    let mut used = ssrl_nostd::PaperLearner::new(Config::PAPER, &mut rng).unwrap();
+    let mut inputs = [false; 19];
+    inputs[18] = true;
+    for _ in 0..10 {
+        used.step(&inputs, &mut rng, &mut ());
+        used.end_trial(0.4).unwrap();
+    }
+    used.step(&inputs, &mut rng, &mut ());
+    used.restart(Config::PAPER, &mut DefaultRng::seed_from_u64(77))
+        .unwrap();
+    let fresh =
+        ssrl_nostd::PaperLearner::new(Config::PAPER, &mut DefaultRng::seed_from_u64(77)).unwrap();
+    assert_eq!(fingerprint(&used), fingerprint(&fresh));
+    // The blank learner is the paper's configuration with μ = 0 and σ = σ₀.
+    let blank = ssrl_nostd::PaperLearner::blank();
+    assert!(blank.mu().iter().all(|&m| m == 0.0) && blank.sigma().iter().all(|&s| s == 0.9));
+    assert_eq!((blank.trials(), blank.expected_reward()), (0, 0.0));
+}

@@ -50,3 +50,17 @@ fn expected_reward_is_taken_before_the_reward_is_pushed() {
         assert_eq!(learner.expected_reward(), (history[n - 1] + r) / 2.0);
     }
 }
+
+#[test]
+fn reset_returns_to_zeros_in_place() {
+    let mut window = RewardWindow::<3>::new();
+    for r in [1.0, 2.0, 3.0, 4.0] {
+        window.push(r);
+    }
+    window.reset();
+    assert_eq!(window.mean(), 0.0);
+    assert!(window.oldest_first().eq([0.0, 0.0, 0.0].iter()));
+    window.push(0.6);
+    assert!(window.oldest_first().eq([0.0, 0.0, 0.6].iter()));
+    assert_eq!(window.mean(), 0.2);
+}
