@@ -396,9 +396,17 @@ fn profile(
     let step = time(&mut || {
         black_box(learner.step(black_box(&inputs), &mut rng4, &mut ()));
     });
+    // The self-test's 200 trials never fill the 800-slot window, and the mean sums
+    // only the slots written so far; fill it for the worst-case end-of-trial update.
+    for _ in 0..ssrl_nostd::PAPER_WINDOW {
+        let _ = learner.end_trial(0.0);
+    }
+    let update_full_window = time(&mut || {
+        black_box(learner.end_trial(black_box(0.1)).ok());
+    });
     let overhead = time(&mut || {});
     say!(
-        "profile rounds={} overhead={} next_u32={} normal={} tanhf={} forward={} step={} encode={} window_mean={}",
+        "profile rounds={} overhead={} next_u32={} normal={} tanhf={} forward={} step={} encode={} window_mean={} update_full_window={}",
         PROFILE_ROUNDS,
         overhead,
         next_u32,
@@ -407,7 +415,8 @@ fn profile(
         forward,
         step,
         encode,
-        window_mean
+        window_mean,
+        update_full_window
     );
 }
 

@@ -279,7 +279,9 @@ pub fn init_in(
     seed: u64,
 ) -> Result<(&mut PaperLearner, DefaultRng), Error> {
     let mut rng = DefaultRng::seed_from_u64(seed);
-    let learner = slot.write(PaperLearner::new(Config::PAPER, &mut rng)?);
+    // Written and started in place: the learner never passes through the stack.
+    let learner = slot.write(PaperLearner::blank());
+    learner.restart(Config::PAPER, &mut rng)?;
     Ok((learner, rng))
 }
 

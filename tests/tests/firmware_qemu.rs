@@ -36,13 +36,18 @@ mod bound {
     pub const LEARNER_BYTES: u64 = 4096;
     /// Stack of the control loop: run_trial, step, end_trial, the scripted world (644 B).
     pub const STACK_LOOP_BYTES: u64 = 1024;
-    /// Stack of building the learner (4,340 B).
-    pub const STACK_INIT_BYTES: u64 = 5 * 1024;
+    /// Stack of building the learner in place, `blank` + `restart` (208 B).
+    pub const STACK_INIT_BYTES: u64 = 512;
+    /// Stack of the whole firmware, main and harness included (1,612 B).
+    pub const STACK_TOTAL_BYTES: u64 = 2 * 1024;
     /// Instructions of the longest control step (3,178) and of the mean one (2,297).
     pub const STEP_INSTRUCTIONS_MAX: u64 = 3500;
     pub const STEP_INSTRUCTIONS_MEAN: u64 = 2550;
-    /// Instructions of the longest end-of-trial update (6,238).
-    pub const UPDATE_INSTRUCTIONS_MAX: u64 = 6900;
+    /// Instructions of the longest end-of-trial update in the self-test, whose 200
+    /// trials fill a quarter of the window (4,440).
+    pub const UPDATE_INSTRUCTIONS_MAX: u64 = 4900;
+    /// Instructions of an end-of-trial update with the full 800-slot window (6,254).
+    pub const UPDATE_FULL_WINDOW_INSTRUCTIONS: u64 = 6900;
 }
 
 /// The targets.
@@ -368,6 +373,11 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
             bound::STACK_INIT_BYTES,
         ),
         (
+            "stack_total_bytes",
+            num(&b, "stack_total_bytes"),
+            bound::STACK_TOTAL_BYTES,
+        ),
+        (
             "step_instructions_max",
             num(&b, "step_instructions_max"),
             bound::STEP_INSTRUCTIONS_MAX,
@@ -381,6 +391,11 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
             "update_instructions_max",
             num(&b, "update_instructions_max"),
             bound::UPDATE_INSTRUCTIONS_MAX,
+        ),
+        (
+            "update_full_window",
+            num(&values(&out, "profile "), "update_full_window"),
+            bound::UPDATE_FULL_WINDOW_INSTRUCTIONS,
         ),
     ];
     assert_eq!(
@@ -511,7 +526,7 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
         verdict(stack_loop, target::STACK_BYTES)
     );
     r += &format!(
-        "| stack, building the learner (`Learner::new`) | {stack_init} B | {} B | {} |\n",
+        "| stack, building the learner in place (`blank` + `restart`) | {stack_init} B | {} B | {} |\n",
         target::STACK_BYTES,
         verdict(stack_init, target::STACK_BYTES)
     );
@@ -533,11 +548,15 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
         verdict(num(&b, "step_instructions_mean"), target::STEP_INSTRUCTIONS)
     );
     r += &format!(
-        "| instructions per end-of-trial update, worst | {} | | |\n",
+        "| instructions per end-of-trial update, full 800-slot window (the worst case) | {} | | |\n",
+        num(&p, "update_full_window")
+    );
+    r += &format!(
+        "| instructions per end-of-trial update in the self-test (window ≤ 1/4 full), worst | {} | | |\n",
         num(&b, "update_instructions_max")
     );
     r += &format!(
-        "| instructions per end-of-trial update, mean | {} | | |\n",
+        "| instructions per end-of-trial update in the self-test, mean | {} | | |\n",
         num(&b, "update_instructions_mean")
     );
     r += &format!(
@@ -577,7 +596,7 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
         ),
         (
             "window_mean",
-            "not in the step: `RewardWindow::mean` (800 slots), part of every end-of-trial update",
+            "not in the step: `RewardWindow::mean` after the self-test (220 of 800 slots written), part of every end-of-trial update",
         ),
     ] {
         r += &format!(
