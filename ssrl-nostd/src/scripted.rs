@@ -16,7 +16,7 @@
 //! so the learner's updates vary from trial to trial.
 //!
 //! [`self_test`] runs a learner for a number of trials through
-//! [`run_trial`](crate::run_trial) — the real control loop — and returns its
+//! [`run_trial`] — the real control loop — and returns its
 //! [`Figures`], including an FNV-1a [`digest`] of every μ and σ bit. A [`Probe`] sees
 //! each control step and each end-of-trial update, which is how the firmware counts
 //! their instructions without a second copy of the loop.
