@@ -96,7 +96,7 @@ pub fn lifetime_means(path: &Path, learner: &[f64], random: &[f64]) -> Result<()
         let points: Vec<(f64, f64)> = values
             .iter()
             .enumerate()
-            .map(|(i, &v)| (i as f64 + 1.0, v))
+            .map(|(i, &v)| (i as f64, v))
             .collect();
         chart
             .draw_series(LineSeries::new(points.clone(), rgb.stroke_width(2)))
@@ -254,8 +254,16 @@ pub fn lifetimes(path: &Path, panels: &[LifetimePanel<'_>]) -> Result<(), SimErr
             (FONT, 17),
         )
         .map_err(|e| err(&e))?;
+    // One trial axis for every panel, an empty one (no lifetime of its kind) included.
+    let trials = panels
+        .iter()
+        .filter_map(|p| p.run)
+        .map(|r| r.trials.len())
+        .max()
+        .unwrap_or(1)
+        .max(1) as f64;
     for (area, panel) in body.split_evenly((rows, 1)).iter().zip(panels) {
-        draw_lifetime_panel(area, panel).map_err(|e| err(&e))?;
+        draw_lifetime_panel(area, panel, trials).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))
 }
@@ -263,8 +271,8 @@ pub fn lifetimes(path: &Path, panels: &[LifetimePanel<'_>]) -> Result<(), SimErr
 fn draw_lifetime_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &LifetimePanel<'_>,
+    trials: f64,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let trials = panel.run.map_or(1, |r| r.trials.len()).max(1) as f64;
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, (FONT, 18))
         .margin(8)

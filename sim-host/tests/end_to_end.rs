@@ -20,14 +20,17 @@ fn the_learner_beats_the_random_control() {
     };
     let (learner, random) = (means(Condition::Learner), means(Condition::Random));
     let (l, r) = (stats::mean(&learner), stats::mean(&random));
+    // Measured: 0.395 vs 0.231.
     assert!(
         l > r + 0.05,
         "learner {l:.3} vs random {r:.3} ({learner:?} vs {random:?})"
     );
     let ahead = learner.iter().zip(&random).filter(|(a, b)| a > b).count();
+    // Measured: 8 of 8 (lowest learner lifetime 0.358, highest random 0.262).
     assert!(
-        ahead >= 3,
-        "ahead in {ahead} of 4: {learner:?} vs {random:?}"
+        ahead >= 6,
+        "ahead in {ahead} of {}: {learner:?} vs {random:?}",
+        learner.len()
     );
     // The random control learns nothing: its second half is no better than its first.
     let halves: Vec<(f64, f64)> = runs
