@@ -24,6 +24,9 @@ pub const MAX_WHEEL_SPEED: f32 = 12.8;
 /// Relative motor noise (Enki): each wheel's speed is multiplied by 1 + U(−n, n).
 pub const MOTOR_NOISE: f32 = 0.05;
 
+/// Enki's default simulation step, 1/30 s (as `f32`: 0.033333335).
+pub const ENKI_TIME_STEP: f32 = 1.0 / 30.0;
+
 /// The shortest control period accepted, s.
 pub const MIN_TIME_STEP: f32 = 0.001;
 /// The longest control period accepted, s: beyond it a full-speed turn sweeps more
@@ -46,9 +49,16 @@ pub struct Body {
 }
 
 impl Body {
-    /// Enki's e-puck with the calibrated control period (see [`crate::calibration`]).
+    /// Enki's e-puck at Enki's default control period, 1/30 s (as `f32`:
+    /// 0.033333335, what experiment files write). At full wheel speed opposite ways a
+    /// step turns the robot by 2 · 12.8 / 5.1 · (1/30) rad = 9.6°, about one of the
+    /// camera's 10° regions, so the light's bits move one region at a time; at the
+    /// 0.1 s of the first calibration it was 29°, three regions a step. The arena side
+    /// was then calibrated at this period ([`ArenaGeometry::CALIBRATED`]).
+    ///
+    /// [`ArenaGeometry::CALIBRATED`]: crate::geometry::ArenaGeometry::CALIBRATED
     pub const CALIBRATED: Body = Body {
-        time_step: 0.1,
+        time_step: ENKI_TIME_STEP,
         motor_noise: MOTOR_NOISE,
         max_wheel_speed: MAX_WHEEL_SPEED,
         radius: BODY_RADIUS,

@@ -93,6 +93,10 @@ pub enum SimError {
     /// A bad calibration grid.
     #[error("invalid calibration grid: {0}")]
     InvalidGrid(String),
+    /// A calibration that ran but cannot conclude (its range does not bracket the
+    /// target): the message says which end to move.
+    #[error("calibration failed: {0}")]
+    Calibration(String),
     /// The controller refused a parameter or a reward.
     #[error("the controller refused: {0}")]
     Controller(ssrl_nostd::Error),
@@ -152,7 +156,8 @@ impl SimError {
             | SimError::Snapshot(_)
             | SimError::Csv { .. }
             | SimError::Plot { .. }
-            | SimError::ThreadPool(_) => 1,
+            | SimError::ThreadPool(_)
+            | SimError::Calibration(_) => 1,
             _ => 2,
         }
     }

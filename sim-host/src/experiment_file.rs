@@ -292,7 +292,8 @@ pub struct ArenaSection {
 impl Default for ArenaSection {
     fn default() -> Self {
         ArenaSection {
-            side: 120.0,
+            // ArenaGeometry::CALIBRATED's (tested: an empty file resolves to it).
+            side: 74.0,
             light_width: 6.0,
             light_wall: Wall::North,
             lights: vec![0.25, 0.5, 0.75],
@@ -339,7 +340,9 @@ pub struct RobotSection {
 impl Default for RobotSection {
     fn default() -> Self {
         RobotSection {
-            time_step: 0.1,
+            // Enki's 1/30 s, written as the shortest decimal that parses to the same
+            // f32 as 1.0 / 30.0 (Body::CALIBRATED's): what experiment.toml files show.
+            time_step: 0.033333335,
             motor_noise: 0.05,
             max_wheel_speed: 12.8,
             radius: 3.7,

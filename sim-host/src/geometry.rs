@@ -198,14 +198,24 @@ pub struct ArenaGeometry {
 }
 
 impl ArenaGeometry {
-    /// The calibrated arena: 120 cm square, 6 cm lights at the quarter points of the
-    /// north wall (with the 0.1 s control period of [`crate::body::Body::CALIBRATED`]).
-    /// Chosen by the sweep of [`crate::calibration`] as the point nearest the paper's
-    /// random-control mean (0.23) among those with a 10 Hz control period, the usual
-    /// e-puck rate. A 6 cm light is reached (fills all six regions) from 6.4 cm away,
-    /// square on; a 120 cm square is a common e-puck arena.
+    /// The calibrated arena: a 74 cm square, 6 cm lights at the quarter points of the
+    /// north wall, at the 1/30 s control period of [`crate::body::Body::CALIBRATED`].
+    ///
+    /// The side was chosen on the random control alone (the learner plays no part) by
+    /// `sim-host calibrate --bisect-side 60,90 --trials 4000` (see
+    /// [`crate::calibration::bisect_side`]): target the paper's random-control mean
+    /// 0.23, sides on a 0.5 cm grid ([`crate::calibration::SIDE_RESOLUTION`]), each
+    /// step 30 lifetimes × 4000 trials, master seed 1. The mean fell with the side on
+    /// every evaluated point; the final bracket was 74 cm (0.2310) / 74.5 cm (0.2274)
+    /// and 74 cm is the end nearer 0.23: at full length (30 × 4000) its random control
+    /// averages 0.2310 (sd of lifetime means 0.0045), 85.6 % of trials reaching a light.
+    /// The lights stay 6 cm wide (the calibration did not need to change them): a 6 cm
+    /// light is reached (fills all six regions) from 6.4 cm away, square on.
+    ///
+    /// The first calibration, at a 0.1 s period, had chosen 120 cm; that world is
+    /// still available as `--side 120 --time-step 0.1`.
     pub const CALIBRATED: ArenaGeometry = ArenaGeometry {
-        side: 120.0,
+        side: 74.0,
         light_width: 6.0,
         light_wall: Wall::North,
         lights: QUARTER_POINTS,

@@ -3,7 +3,8 @@
 //! ```text
 //! sim-host reproduce [--config experiments/paper.toml] [--out results] [--jobs N] [overrides: --lifetimes N --trials N --seed S --conditions a,b --side CM --light-width CM --time-step S --set KEY=VALUE]
 //! sim-host trajectory --lifetime L --trial T [--config FILE] [--seed S] [--trials N] [--condition learner] [--out trajectory.png]
-//! sim-host calibrate [--lifetimes 30] [--trials 100] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
+//! sim-host calibrate [--lifetimes 30] [--trials 1000] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
+//! sim-host calibrate --bisect-side LO,HI [--target 0.23] [--resolution 0.5] [--check-trials 4000] [--widths W] [--time-steps S]
 //! sim-host sweep --config sweep.toml [--out DIR] [--shard I/N | slurm | all] [--jobs N]
 //! sim-host sweep plan|merge|slurm --config sweep.toml [--out DIR]
 //! sim-host fil [--config FILE] [overrides as for reproduce] [--out fil-results] [--elf ELF] [--fault-rate 0.01]
@@ -290,14 +291,14 @@ impl ExperimentArgs {
     }
 }
 
-/// Options every simulation takes.
+/// The random control's runs of a calibration.
 #[derive(Args, Debug)]
 struct RunArgs {
-    /// Lifetimes per condition.
+    /// Lifetimes per point.
     #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_LIFETIMES)), allow_negative_numbers = true)]
     lifetimes: u32,
-    /// Trials per lifetime (the high and low values swap at trials / 2).
-    #[arg(long, default_value_t = 4000, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TRIALS)), allow_negative_numbers = true)]
+    /// Trials per lifetime at each point (the random control's mean does not depend on it; the bisection's chosen side is checked over --check-trials).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TRIALS)), allow_negative_numbers = true)]
     trials: u32,
     /// Master seed; every lifetime's seeds derive from it.
     #[arg(long, default_value_t = DEFAULT_SEED, allow_negative_numbers = true)]
@@ -386,6 +387,24 @@ struct CalibrateArgs {
     /// Control periods to try, s.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     time_steps: Option<Vec<f32>>,
+    /// Bisect the arena side in [LO, HI] cm for the random-control mean --target, at one light width (--widths, default the calibrated 6 cm) and one control period (--time-steps, default the calibrated 1/30 s), instead of a grid.
+    #[arg(
+        long,
+        value_name = "LO,HI",
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        conflicts_with = "sides"
+    )]
+    bisect_side: Option<Vec<f32>>,
+    /// The bisection's target: the random control's mean reward per trial (the paper's).
+    #[arg(long, default_value_t = calibration::PAPER_RANDOM_MEAN, allow_negative_numbers = true, requires = "bisect_side")]
+    target: f64,
+    /// The bisection's resolution, cm: sides are multiples of it.
+    #[arg(long, default_value_t = calibration::SIDE_RESOLUTION, allow_negative_numbers = true, requires = "bisect_side")]
+    resolution: f32,
+    /// Trials per lifetime of the bisection's final check of the chosen side (0: none).
+    #[arg(long, default_value_t = 4000, value_parser = clap::value_parser!(u32).range(0..=i64::from(MAX_TRIALS)), allow_negative_numbers = true, requires = "bisect_side")]
+    check_trials: u32,
 }
 
 /// A condition's name, checked against the registry.
@@ -780,6 +799,9 @@ fn run_trajectory(args: TrajectoryArgs) -> Result<(), SimError> {
 }
 
 fn run_calibrate(args: CalibrateArgs) -> Result<(), SimError> {
+    if args.bisect_side.is_some() {
+        return run_bisect_side(args);
+    }
     let defaults = Grid::default_sweep();
     let grid = Grid {
         sides: args.sides.unwrap_or(defaults.sides),
@@ -826,11 +848,116 @@ fn run_calibrate(args: CalibrateArgs) -> Result<(), SimError> {
         );
     })?;
     say!(
-        "chosen: side {} cm, light width {} cm, time step {} s (nearest 0.23 at the usual 10 Hz e-puck control rate)",
+        "the default world: side {} cm, light width {} cm, time step {} s (Enki's 1/30 s; the side bisected on the random control for the paper's 0.23: sim-host calibrate --bisect-side 60,90 --trials 4000)",
         chosen.arena.side,
         chosen.arena.light_width,
         chosen.body.time_step
     );
+    Ok(())
+}
+
+/// The one value of a calibration axis the bisection runs at (default: the default
+/// world's).
+fn single(values: Option<Vec<f32>>, default: f32, flag: &str) -> Result<f32, SimError> {
+    match values.as_deref() {
+        None => Ok(default),
+        Some([one]) => Ok(*one),
+        Some(_) => Err(SimError::InvalidGrid(format!(
+            "--bisect-side runs at one {flag}: give a single value"
+        ))),
+    }
+}
+
+fn run_bisect_side(args: CalibrateArgs) -> Result<(), SimError> {
+    let range = args.bisect_side.unwrap_or_default();
+    let [low, high] = range[..] else {
+        return Err(SimError::InvalidGrid("give --bisect-side LO,HI".into()));
+    };
+    let world = WorldConfig::CALIBRATED;
+    let bisection = calibration::SideBisection {
+        low,
+        high,
+        target: args.target,
+        resolution: args.resolution,
+        light_width: single(args.widths, world.arena.light_width, "--widths")?,
+        time_step: single(args.time_steps, world.body.time_step, "--time-steps")?,
+        lifetimes: args.run.lifetimes,
+        trials: args.run.trials,
+        check_trials: args.check_trials,
+        seed: args.run.seed,
+    };
+    let (lifetimes, trials) = (args.run.lifetimes, args.run.trials);
+    check_size(lifetimes, trials.max(args.check_trials), 1)?;
+    bisection.validate()?;
+    let jobs = jobs(args.run.jobs)?;
+    say!(
+        "bisection of the arena side in [{low}, {high}] cm (resolution {} cm) for the random control's mean {}: light width {} cm, time step {} s, {lifetimes} lifetimes x {trials} trials per step, seed {}",
+        bisection.resolution,
+        bisection.target,
+        bisection.light_width,
+        bisection.time_step,
+        bisection.seed
+    );
+    say!(
+        "{:>4} {:>8} {:>8} {:>7} {:>8} {:>11}  bracket after",
+        "step",
+        "side cm",
+        "mean",
+        "se",
+        "reached",
+        "steps(hit)"
+    );
+    let mut n = 0;
+    let result = calibration::bisect_side(&bisection, jobs, |s| {
+        n += 1;
+        let p = &s.point;
+        say!(
+            "{:>4} {:>8} {:>8.4} {:>7.4} {:>7.1}% {:>11.1}  [{}, {}]",
+            n,
+            p.side,
+            p.mean_reward,
+            s.standard_error,
+            100.0 * p.reached_fraction,
+            p.mean_steps_reached,
+            s.bracket.0,
+            s.bracket.1
+        );
+    })?;
+    if result.non_monotone.is_empty() {
+        say!("monotone: the mean falls with the side on every evaluated point");
+    } else {
+        for v in &result.non_monotone {
+            say!(
+                "NOT monotone: {} cm gives {:.4} but {} cm gives {:.4} (within the noise?); the bracket below is one crossing of the target, there may be others in the range",
+                v.smaller.0,
+                v.smaller.1,
+                v.larger.0,
+                v.larger.1
+            );
+        }
+    }
+    say!(
+        "bracket [{}, {}] cm; chosen {} cm (the end nearer {})",
+        result.bracket.0,
+        result.bracket.1,
+        result.chosen,
+        bisection.target
+    );
+    if let Some(c) = &result.check {
+        say!(
+            "check at full length ({lifetimes} x {} trials): side {} cm, mean {:.4} (sd of lifetime means {:.4}), reached {:.1} %, {}",
+            args.check_trials,
+            c.side,
+            c.mean_reward,
+            c.lifetime_sd,
+            100.0 * c.reached_fraction,
+            if c.in_target() {
+                "in the target range"
+            } else {
+                "OUTSIDE the target range"
+            }
+        );
+    }
     Ok(())
 }
 

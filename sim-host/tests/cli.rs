@@ -234,7 +234,8 @@ fn meaningless_worlds_are_refused() {
         ("--side", "10", "arena side must exceed four body radii"),
         ("--side", "1e30", "arena side must be at most 1000 cm"),
         ("--side", "NaN", "arena side must exceed four body radii"),
-        ("--light-width", "40", "lights may not touch or overlap"),
+        // Quarter points of the 74 cm wall are 18.5 cm apart: 20 cm lights overlap.
+        ("--light-width", "20", "lights may not touch or overlap"),
         ("--light-width", "1e-6", "light width must be at least 1 cm"),
         ("--time-step", "0", "time step must lie in [0.001, 1] s"),
         ("--time-step", "100", "time step must lie in [0.001, 1] s"),
@@ -261,6 +262,28 @@ fn an_invalid_calibration_grid_is_refused_before_any_point_runs() {
         !stdout.contains("in target") && !stdout.contains("100 "),
         "no point ran: {stdout}"
     );
+}
+
+#[test]
+fn a_bad_bisection_range_is_refused_before_any_side_runs() {
+    for (range, expected) in [
+        (
+            "90,60",
+            "must hold at least two sides 0.5 cm apart, the smaller first",
+        ),
+        ("60", "give --bisect-side LO,HI"),
+        ("60,70,80", "give --bisect-side LO,HI"),
+    ] {
+        let output = sim_host(&["calibrate", "--bisect-side", range, "--trials", "2"]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert_eq!(output.status.code(), Some(2), "{range}: {stderr}");
+        assert!(stderr.contains(expected), "{range}: {stderr}");
+        assert!(
+            !stdout.contains("bracket"),
+            "{range}: no side ran: {stdout}"
+        );
+    }
 }
 
 #[test]

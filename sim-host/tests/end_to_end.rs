@@ -21,13 +21,13 @@ fn the_learner_beats_the_random_control() {
     };
     let (learner, random) = (means("learner"), means("random"));
     let (l, r) = (stats::mean(&learner), stats::mean(&random));
-    // Measured: 0.395 vs 0.231.
+    // Measured (74 cm, 1/30 s): 0.418 vs 0.236.
     assert!(
         l > r + 0.05,
         "learner {l:.3} vs random {r:.3} ({learner:?} vs {random:?})"
     );
     let ahead = learner.iter().zip(&random).filter(|(a, b)| a > b).count();
-    // Measured: 8 of 8 (lowest learner lifetime 0.358, highest random 0.262).
+    // Measured: 8 of 8 (lowest learner lifetime 0.324, highest random 0.254).
     assert!(
         ahead >= 6,
         "ahead in {ahead} of {}: {learner:?} vs {random:?}",
