@@ -103,7 +103,34 @@ fn timer_periods_are_exact_with_the_smallest_prescaler() {
         t(84_000_000, 50_000, 16),
         Ok(TimerPeriod { psc: 0, arr: 1679 })
     );
-    // Control tick, 10 Hz on the 32-bit TIM2.
+    // Control tick, 30 Hz (Enki's 1/30 s period) on the 32-bit TIM2: TIM2 is on
+    // APB1 (42 MHz, prescaler 4), so its clock is doubled to 84 MHz, and 84 MHz / 30
+    // = 2 800 000 counts, exactly.
+    assert_eq!(
+        t(clocks::TIMCLK1_HZ, 30, 32),
+        Ok(TimerPeriod {
+            psc: 0,
+            arr: 2_799_999
+        })
+    );
+    assert_eq!(
+        TimerPeriod {
+            psc: 0,
+            arr: 2_799_999
+        }
+        .rate_hz(clocks::TIMCLK1_HZ),
+        30
+    );
+    // 30 Hz on a 16-bit timer: 2.8 M counts need a divider ≥ 43; the first that
+    // divides 2 800 000 = 2⁷·5⁵·7 is 50.
+    assert_eq!(
+        t(84_000_000, 30, 16),
+        Ok(TimerPeriod {
+            psc: 49,
+            arr: 55_999
+        })
+    );
+    // The former 10 Hz tick, 32 bits.
     assert_eq!(
         t(84_000_000, 10, 32),
         Ok(TimerPeriod {
