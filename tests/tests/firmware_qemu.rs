@@ -9,7 +9,9 @@
 //! `SSRL_REQUIRE_QEMU=1` (set by CI), when its absence fails them.
 //!
 //! `SSRL_WRITE_BUDGETS=1` also writes the measured figures to
-//! `firmware-example/BUDGETS.md` (the committed budget report).
+//! `firmware-example/BUDGETS.md` (the committed budget report). The report's section
+//! on the e-puck2 board binary (`firmware-epuck2`, which QEMU cannot run) is checked
+//! against a fresh build of both binaries on every run, so it cannot go stale silently.
 
 use std::collections::BTreeMap;
 use std::io::{Read, Write};
@@ -171,6 +173,102 @@ fn build_firmware_with(variant: &str, extra_args: &[&str], envs: &[(&str, &Path)
     dir.join(target_dir)
         .join("thumbv7em-none-eabihf/release/firmware-example")
 }
+
+fn board_firmware_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join("firmware-epuck2")
+}
+
+/// `cargo build --release` of the e-puck2 board binary in firmware-epuck2/, into its
+/// default target directory: the one CI's size step (`.ci/run`) and a user's build
+/// use, so CI builds it once. Returns the ELF.
+fn build_board_firmware() -> PathBuf {
+    let _one_at_a_time = BUILD_LOCK
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    let dir = board_firmware_dir();
+    let status = clean_command("cargo")
+        .current_dir(&dir)
+        .args(["build", "--release"])
+        .status()
+        .expect("run cargo for the board firmware");
+    assert!(
+        status.success(),
+        "board firmware build failed: cargo build --release in firmware-epuck2/"
+    );
+    dir.join("target/thumbv7em-none-eabihf/release/firmware-epuck2")
+}
+
+/// The board binary's figures are bytes of the ELF, deterministic for one toolchain and
+/// one machine layout: `.rodata` holds the panic locations of the dependencies, whose
+/// paths start with cargo's registry folder (`$CARGO_HOME/registry/src/index…/`). This
+/// is that folder as the ELF spells it (none if no such path is in the ELF), so the
+/// report can say where it was measured and the check can tell a different layout from
+/// stale numbers.
+fn registry_prefix(elf: &[u8]) -> String {
+    let marker: &[u8] = b"/registry/src/";
+    let Some(at) = elf.windows(marker.len()).position(|w| w == marker) else {
+        return "none".into();
+    };
+    // Back to the start of the string (a byte outside printable ASCII), forward to the
+    // end of the index folder's name.
+    let start = elf[..at]
+        .iter()
+        .rposition(|&b| !(0x21..0x7f).contains(&b))
+        .map_or(0, |i| i + 1);
+    let rest = &elf[at + marker.len()..];
+    let end = rest.iter().position(|&b| b == b'/').unwrap_or(rest.len());
+    String::from_utf8_lossy(&elf[start..at + marker.len() + end]).into_owned()
+}
+
+/// The section of BUDGETS.md on the e-puck2 board binary: its flash and static RAM next
+/// to the QEMU self-test build's, from the two ELFs.
+fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
+    let qemu = section_sizes(qemu_elf);
+    let board = section_sizes(board_elf);
+    let size = |s: &BTreeMap<String, u64>, name: &str| s.get(name).copied().unwrap_or(0);
+    let flash =
+        |s| size(s, ".vector_table") + size(s, ".text") + size(s, ".rodata") + size(s, ".data");
+    let ram = |s| size(s, ".data") + size(s, ".bss") + size(s, ".uninit");
+    let mut r = String::new();
+    r += "\n## The e-puck2 board binary (`firmware-epuck2`)\n\n";
+    r += "Built with `cargo build --release` in `firmware-epuck2/` (stm32f4xx-hal, fat LTO, opt-level 3; ";
+    r += "QEMU cannot run it: see firmware-epuck2/README.md). `cargo test -p ssrl-tests --test firmware_qemu` ";
+    r +=
+        "checks the board's column against a fresh build. `.rodata` holds the dependencies' panic ";
+    r += "locations, so the bytes depend on their paths: the registry's for both binaries (measured with ";
+    r += &format!(
+        "`{}`), and for the QEMU build also the checkout's folder (its path dependencies').\n\n",
+        registry_prefix(board_elf)
+    );
+    r += "| figure | QEMU self-test build (`firmware-example`) | board binary (`firmware-epuck2`) | board bound in CI (`.ci/run`) |\n";
+    r += "|---|---:|---:|---:|\n";
+    for name in [".vector_table", ".text", ".rodata", ".data", ".bss"] {
+        r += &format!(
+            "| `{name}` | {} B | {} B | |\n",
+            size(&qemu, name),
+            size(&board, name)
+        );
+    }
+    r += &format!(
+        "| flash (vectors + text + rodata + data) | {} B | {} B | {} B |\n",
+        flash(&qemu),
+        flash(&board),
+        BOARD_FLASH_BOUND_BYTES
+    );
+    r += &format!(
+        "| static RAM (data + bss + uninit) | {} B | {} B | {} B |\n",
+        ram(&qemu),
+        ram(&board),
+        BOARD_STATIC_RAM_BOUND_BYTES
+    );
+    r
+}
+
+/// The board binary's size bounds, the ones `.ci/run` gives `size.py` (56 KiB, 8 KiB).
+const BOARD_FLASH_BOUND_BYTES: u64 = 56 * 1024;
+const BOARD_STATIC_RAM_BOUND_BYTES: u64 = 8 * 1024;
 
 /// `program`, with every variable the outer cargo set removed, so that rustup and
 /// cargo resolve the firmware's toolchain and config from its own directory.
@@ -467,6 +565,68 @@ fn hardware_build_with_defmt_compiles() {
         sections.contains_key(".defmt"),
         "the rtt build has no .defmt section: {sections:?}"
     );
+}
+
+#[test]
+fn board_binary_figures_in_budgets_md_are_current() {
+    if !ready("board_binary_figures_in_budgets_md_are_current", false) {
+        return;
+    }
+    if std::env::var("SSRL_WRITE_BUDGETS").is_ok_and(|v| v == "1") {
+        // The QEMU test is rewriting BUDGETS.md with this very section.
+        return;
+    }
+    let qemu = std::fs::read(build_firmware("qemu", &[])).expect("read the QEMU ELF");
+    let board_elf = build_board_firmware();
+    let board = std::fs::read(&board_elf).expect("read the board ELF");
+    let (board_flash, board_ram) = flash_and_ram(&board_elf);
+    assert!(
+        board_flash <= BOARD_FLASH_BOUND_BYTES && board_ram <= BOARD_STATIC_RAM_BOUND_BYTES,
+        "board binary over its bounds: flash {board_flash}, static RAM {board_ram}"
+    );
+    let fresh = board_report(&qemu, &board);
+    let committed = std::fs::read_to_string(firmware_dir().join("BUDGETS.md"))
+        .expect("read firmware-example/BUDGETS.md");
+    let prefix = registry_prefix(&board);
+    if !committed.contains(&format!("(measured with `{prefix}`)")) {
+        // Another cargo home: other path lengths in .rodata, other bytes. Not stale.
+        let _ = writeln!(
+            std::io::stderr(),
+            "board_binary_figures_in_budgets_md_are_current: skipped: BUDGETS.md was \
+             measured with another cargo registry path than `{prefix}`"
+        );
+        return;
+    }
+    // The board's column only: the QEMU build's `.rodata` also holds the panic
+    // locations of the path dependencies (ssrl-nostd, …), whose absolute paths name
+    // the checkout's folder, so its bytes differ between checkouts; the board
+    // binary's hold no such path (no reachable panic location in them names one).
+    let committed_section = committed
+        .split("\n## ")
+        .find(|s| s.starts_with("The e-puck2 board binary"))
+        .expect("BUDGETS.md has a section on the e-puck2 board binary");
+    assert_eq!(
+        board_column(committed_section),
+        board_column(&fresh),
+        "firmware-example/BUDGETS.md's board figures are stale; regenerate the file with \
+         `SSRL_WRITE_BUDGETS=1 SSRL_REQUIRE_QEMU=1 cargo test -p ssrl-tests --test \
+         firmware_qemu`. Fresh:\n{fresh}"
+    );
+}
+
+/// The (figure, board binary) cells of the board section's table rows.
+fn board_column(section: &str) -> Vec<(String, String)> {
+    section
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| figure"))
+        .map(|l| {
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            (
+                cells.get(1).unwrap_or(&"").to_string(),
+                cells.get(3).unwrap_or(&"").to_string(),
+            )
+        })
+        .collect()
 }
 
 /// Every `key=value` of every line starting with `prefix`, line by line.
@@ -913,6 +1073,10 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
     );
     r += &step_profile(out);
     r += &persistence_report(flash, static_ram);
+    r += &board_report(
+        elf,
+        &std::fs::read(build_board_firmware()).expect("read the board ELF"),
+    );
     r += "\nWhat these figures mean, and why the missed targets are missed: firmware-example/README.md, \"Budgets\".\n\n";
     r += "## Raw output\n\n```text\n";
     r += out.trim_end();
