@@ -594,7 +594,7 @@ impl Arena for TrialWorld {
 }
 
 /// The controller the firmware runs for `condition`.
-fn controller_kind(condition: &dyn Condition) -> Result<ControllerKind, FilError> {
+pub(crate) fn controller_kind(condition: &dyn Condition) -> Result<ControllerKind, FilError> {
     match condition.name() {
         n if n == conditions::LEARNER.name => Ok(ControllerKind::Learner),
         n if n == conditions::RANDOM.name => Ok(ControllerKind::RandomControl),
@@ -610,7 +610,7 @@ pub fn reward_window(spec: &ExperimentSpec) -> u32 {
 
 /// The digest of the controller the host-only run builds for this lifetime: what the
 /// firmware's [`LifetimeAck::digest`] must be.
-fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
+pub(crate) fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
     let mut rng = DefaultRng::seed_from_u64(seed);
     match kind {
         ControllerKind::Learner => {
@@ -625,7 +625,7 @@ fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Opti
 }
 
 /// Refuses an experiment the firmware does not run.
-fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
+pub(crate) fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
     if spec.config != Config::PAPER {
         return Err(FilError::NotThePaper {
             what: "learner parameters",

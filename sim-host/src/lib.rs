@@ -40,6 +40,7 @@ pub mod geometry;
 pub mod ideal;
 pub mod interrupt;
 pub mod lifetime;
+pub mod operator;
 pub mod output;
 pub mod plot;
 pub mod reproduce;

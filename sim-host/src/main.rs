@@ -92,6 +92,8 @@ enum Command {
     Calibrate(CalibrateArgs),
     /// Firmware in the loop: the real firmware in QEMU learns in this arena over its UART (about 1,000 control steps a second: give --lifetimes and --trials); writes experiment.toml, trials.csv, summary.json, fil.json.
     Fil(FilArgs),
+    /// Run lifetimes on a real robot (e-puck2, selector 2) over its serial link: you place it and confirm the light it reached; writes experiment.toml, trials.csv, summary.json after every trial.
+    Operator(OperatorArgs),
     /// Run a sweep file's cells (all of them, or one shard's) and, when all ran here, merge them; or plan, merge, or write a Slurm array script.
     #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Sweep(SweepArgs),
@@ -330,6 +332,16 @@ struct FilArgs {
     /// The firmware, QEMU and the link.
     #[command(flatten)]
     link: sim_host::fil::FilArgs,
+}
+
+#[derive(Args, Debug)]
+struct OperatorArgs {
+    /// The experiment (its file and overrides, as for `reproduce`).
+    #[command(flatten)]
+    experiment: ExperimentArgs,
+    /// The robot's port and the output folder.
+    #[command(flatten)]
+    link: sim_host::operator::OperatorArgs,
 }
 
 #[derive(Args, Debug)]
@@ -1110,6 +1122,10 @@ fn main() -> ExitCode {
         },
         Command::Fil(args) => match args.experiment.load() {
             Ok(experiment) => return sim_host::fil::command(&experiment, args.link),
+            Err(e) => Err(e),
+        },
+        Command::Operator(args) => match args.experiment.load() {
+            Ok(experiment) => return sim_host::operator::command(&experiment, args.link),
             Err(e) => Err(e),
         },
     };

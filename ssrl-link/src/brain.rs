@@ -153,7 +153,7 @@ pub trait Meter<T> {
 impl<T> Meter<T> for () {}
 
 /// [`digest`] of a controller's μ and σ, and whether they are healthy.
-fn state_of<const I: usize, const O: usize>(
+pub(crate) fn state_of<const I: usize, const O: usize>(
     config: &Config,
     mu: &Synapses<I, O>,
     sigma: &Synapses<I, O>,
@@ -163,21 +163,21 @@ fn state_of<const I: usize, const O: usize>(
 
 /// What the robot counted in the lifetime under way.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Record {
-    trials: u32,
-    refused: u32,
-    abandoned: u32,
-    steps: u64,
-    digest: u64,
-    healthy: bool,
+pub(crate) struct Record {
+    pub(crate) trials: u32,
+    pub(crate) refused: u32,
+    pub(crate) abandoned: u32,
+    pub(crate) steps: u64,
+    pub(crate) digest: u64,
+    pub(crate) healthy: bool,
 }
 
 /// A lifetime under way: which controller, its generator, its counts.
 #[derive(Clone, Debug)]
-struct Lifetime {
-    kind: ControllerKind,
-    rng: DefaultRng,
-    record: Record,
+pub(crate) struct Lifetime {
+    pub(crate) kind: ControllerKind,
+    pub(crate) rng: DefaultRng,
+    pub(crate) record: Record,
 }
 
 /// The robot's brain: both controllers, the lifetime under way, and what the
@@ -187,12 +187,12 @@ struct Lifetime {
 /// ~3.9 KiB learner never passes through the stack.
 #[derive(Clone, Debug)]
 pub struct Brain {
-    learner: PaperLearner,
-    random: Option<PaperRandomControl>,
-    lifetime: Option<Lifetime>,
+    pub(crate) learner: PaperLearner,
+    pub(crate) random: Option<PaperRandomControl>,
+    pub(crate) lifetime: Option<Lifetime>,
     /// A request a trial's seam received but could not carry out itself; the session
     /// carries it out next.
-    carried: Option<Request>,
+    pub(crate) carried: Option<Request>,
 }
 
 impl Default for Brain {
@@ -244,7 +244,7 @@ impl Brain {
     }
 
     /// The digest and health of `kind`'s controller as it is now.
-    fn state(&self, kind: ControllerKind) -> (u64, bool) {
+    pub(crate) fn state(&self, kind: ControllerKind) -> (u64, bool) {
         match (kind, &self.random) {
             (ControllerKind::Learner, _) => {
                 let c = &self.learner;
@@ -284,7 +284,8 @@ impl Brain {
                 Request::BeginTrial { trial } => self.trial(link, trial, meter)?,
                 Request::Camera { .. }
                 | Request::EndTrial { .. }
-                | Request::AbandonTrial { .. } => link.refuse(Refusal::NotInTrial)?,
+                | Request::AbandonTrial { .. }
+                | Request::Outcome { .. } => link.refuse(Refusal::NotInTrial)?,
                 Request::Status => {
                     let status = self.status(link.stats());
                     link.reply(&Reply::Status(status))?;
@@ -301,7 +302,7 @@ impl Brain {
     /// Builds the lifetime's controller; the reply says what was built, or why not
     /// (then nothing changed).
     #[inline(never)]
-    fn begin_lifetime(&mut self, kind: ControllerKind, seed: u64, window: u32) -> Reply {
+    pub(crate) fn begin_lifetime(&mut self, kind: ControllerKind, seed: u64, window: u32) -> Reply {
         let mut rng = DefaultRng::seed_from_u64(seed);
         let built = match kind {
             // Restarted in place, whatever the window's length.
@@ -340,7 +341,7 @@ impl Brain {
     }
 
     /// The status between trials: the controller's digest as it is now.
-    fn status(&self, link: &LinkStats) -> Status {
+    pub(crate) fn status(&self, link: &LinkStats) -> Status {
         let Some(lifetime) = &self.lifetime else {
             return Status {
                 version: PROTOCOL_VERSION,
@@ -466,7 +467,7 @@ impl Brain {
 }
 
 /// The status from a lifetime's counts.
-fn status_of(
+pub(crate) fn status_of(
     kind: ControllerKind,
     record: &Record,
     in_trial: Option<u32>,
@@ -535,6 +536,11 @@ impl<T: Read + Write, M: Meter<T>> Seams<'_, T, M> {
                 Err(SeamError::Abandoned)
             }
             Request::Camera { .. } | Request::EndTrial { .. } => self.abort(Refusal::Mismatch),
+            // The host is the body here: nobody runs a trial it has to poll.
+            Request::Outcome { .. } => {
+                self.link.refuse(Refusal::Unsupported)?;
+                Ok(())
+            }
         }
     }
 

@@ -29,7 +29,7 @@ use std::vec::Vec;
 use crate::frame::{self, FrameError, REQUEST_MAX_FRAME, ReplyDecoder};
 use crate::message::{
     ControllerKind, HelloAck, LifetimeAck, MAX_CHUNK, PROTOCOL_VERSION, PackedLine, Refusal, Reply,
-    Request, SnapshotChunk, Status, StepAction, TrialEndAck, TrialResult,
+    Request, SnapshotChunk, Status, StepAction, TrialEndAck, TrialReport, TrialResult,
 };
 use crate::stats::FrameErrorCounts;
 
@@ -284,6 +284,17 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
     /// Sends `request` and returns the robot's reply, whatever its kind (a
     /// [`Reply::Refused`] included), retrying as [`HostConfig`] says.
     pub fn request(&mut self, request: &Request) -> Result<Reply, HostError> {
+        self.request_with_tries(request, self.config.tries)
+    }
+
+    /// [`request`](Self::request) with `tries` tries (≥ 1) instead of the configured
+    /// number: for a poll that a robot answers only once it is ready
+    /// ([`outcome`](Self::outcome)).
+    pub fn request_with_tries(
+        &mut self,
+        request: &Request,
+        tries: u32,
+    ) -> Result<Reply, HostError> {
         self.seq = self.seq.wrapping_add(1);
         let seq = self.seq;
         // A leading delimiter ends any partial frame noise left in the robot's decoder.
@@ -292,7 +303,7 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
             .map_err(|_| io::Error::new(ErrorKind::InvalidInput, "request does not fit a frame"))?;
         let wire = &wire[..1 + n];
         self.stats.requests += 1;
-        let tries = self.config.tries.max(1);
+        let tries = tries.max(1);
         for attempt in 0..tries {
             if attempt > 0 {
                 self.stats.resends += 1;
@@ -499,6 +510,24 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
         match self.call(Request::AbandonTrial { trial })? {
             (_, Reply::TrialAbandoned { trial: t }) if t == trial => Ok(()),
             (request, reply) => Err(HostError::unexpected(request, reply)),
+        }
+    }
+
+    /// How trial `trial` ended on a robot with its own body
+    /// ([`operator`](crate::operator)): polls with [`Request::Outcome`] (one sequence
+    /// number, resent every [`HostConfig::reply_timeout`]) for up to `patience`, since
+    /// the robot reads the link only once the trial is over from its side. Gives up
+    /// with [`HostError::Timeout`] after `patience` (at least one try).
+    pub fn outcome(&mut self, trial: u32, patience: Duration) -> Result<TrialReport, HostError> {
+        let per_try = self.config.reply_timeout.max(Duration::from_millis(1));
+        let tries = u32::try_from(patience.as_nanos().div_ceil(per_try.as_nanos()))
+            .unwrap_or(u32::MAX)
+            .max(1);
+        let request = Request::Outcome { trial };
+        match self.request_with_tries(&request, tries)? {
+            Reply::Outcome { trial: t, report } if t == trial => Ok(report),
+            Reply::Refused(code) => Err(HostError::Refused(code)),
+            reply => Err(HostError::unexpected(request, reply)),
         }
     }
 

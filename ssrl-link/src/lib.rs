@@ -47,6 +47,7 @@
 //! | [`Status`](Request::Status) | — | any time, in a trial too | [`Status`](Reply::Status) ([`Status`]: the lifetime's trials updated / refused / abandoned, steps, μ/σ digest, health, the link's counters) |
 //! | [`Snapshot`](Request::Snapshot) | `offset`, `max_len` | between trials; chunk by chunk | [`Snapshot`](Reply::Snapshot) ([`SnapshotChunk`]: `offset`, `total`, ≤ [`MAX_CHUNK`] `bytes`); the [`brain`] refuses it ([`Refusal::Unsupported`]) until learned-state upload is specified |
 //! | [`Stop`](Request::Stop) | — | the session ends | [`Stopped`](Reply::Stopped) |
+//! | [`Outcome`](Request::Outcome) | `trial` | a robot with its own body ([`operator`]) runs the trial; the host polls (resending one sequence number) until the robot, stopped at a light or out of steps, reads it | [`Outcome`](Reply::Outcome) `{ trial, report }` ([`TrialReport`]: `Reached { colour, steps }`, then an `EndTrial` says its worth; or `TimedOut { steps, ack }`, already learned) |
 //! | any | | the robot will not carry it out (state unchanged) | [`Refused`](Reply::Refused) ([`Refusal`]) |
 //! | a damaged frame | | the robot's decoder refused it | [`Garbled`](Reply::Garbled), so the host resends at once |
 //!
@@ -146,6 +147,11 @@
 //!   suppression, typed calls per request; and on it [`remote`]: a world (the four
 //!   HAL traits) driven through the robot's answers, every answer checked, trials
 //!   recovered or abandoned (what `sim-host fil` runs).
+//! - A robot with its own body (a real e-puck2): [`brain::Brain::serve_operated`]
+//!   ([`operator`]) runs `run_trial` on the local camera and wheels and serves only
+//!   the arena over the link; `sim-host operator` is the operator's end, and
+//!   [`textlog::LogLines`] (feature `std`) takes the robot's NUL-ended log lines out
+//!   of the stream they share with the frames.
 //! - [`fault::Faulty`] (feature `std`): a seeded fault-injecting transport;
 //!   [`stdio::FromStd`]: the robot's end over `std::io`, for a robot in a thread.
 //!
@@ -186,12 +192,15 @@ pub mod host;
 #[cfg(feature = "embedded-io-06")]
 pub mod io06;
 pub mod message;
+pub mod operator;
 #[cfg(feature = "std")]
 pub mod remote;
 pub mod robot;
 pub mod stats;
 #[cfg(feature = "std")]
 pub mod stdio;
+#[cfg(feature = "std")]
+pub mod textlog;
 
 pub use frame::{REPLY_MAX_PAYLOAD, REQUEST_MAX_PAYLOAD};
 /// The `heapless` this crate uses, for building a [`SnapshotChunk`].

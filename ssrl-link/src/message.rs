@@ -15,7 +15,9 @@ use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 /// Version 2 added lifetimes ([`Request::BeginLifetime`]), abandoned trials
 /// ([`Request::AbandonTrial`]), the robot's negative acknowledgement of a damaged
 /// frame ([`Reply::Garbled`]) and the lifetime and link counters of [`Status`].
-pub const PROTOCOL_VERSION: u8 = 2;
+/// Version 3 added the operator's poll of a trial run by a robot with its own body
+/// ([`Request::Outcome`], answered by [`Reply::Outcome`]: [`operator`](crate::operator)).
+pub const PROTOCOL_VERSION: u8 = 3;
 
 /// The most snapshot bytes one [`SnapshotChunk`] carries. 128 keeps a reply frame
 /// under 160 bytes (a robot's RAM) while a 4 KiB learner state still takes only 32
@@ -198,6 +200,39 @@ pub enum Request {
     AbandonTrial {
         /// The trial to abandon, as in its [`BeginTrial`](Request::BeginTrial).
         trial: u32,
+    },
+    /// The operator's poll of a trial a robot runs with its own body
+    /// ([`operator`](crate::operator)): how did trial `trial` end? The robot reads the
+    /// link only between its control steps' local work, once the trial is over from
+    /// its side, so the host resends this until it is answered with
+    /// [`Reply::Outcome`].
+    Outcome {
+        /// The trial asked about, as in its [`BeginTrial`](Request::BeginTrial).
+        trial: u32,
+    },
+}
+
+/// How a trial run by a robot with its own body ended, as it answers
+/// [`Request::Outcome`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum TrialReport {
+    /// All six camera regions show `colour` at step `steps` (t_c): the robot has
+    /// stopped and waits for the [`EndTrial`](Request::EndTrial) that says what the
+    /// light is worth, or an [`AbandonTrial`](Request::AbandonTrial).
+    Reached {
+        /// The light the robot sees.
+        #[serde(with = "LightColourDef")]
+        colour: LightColour,
+        /// t_c.
+        steps: u32,
+    },
+    /// No light within t_m = `steps` steps: the robot has already taken the timeout
+    /// penalty (the control loop does not ask the arena for it); `ack` is that update.
+    TimedOut {
+        /// t_m.
+        steps: u32,
+        /// The update, as an [`EndTrial`](Request::EndTrial) would have been answered.
+        ack: TrialEndAck,
     },
 }
 
@@ -455,6 +490,13 @@ pub enum Reply {
     /// request in particular (its sequence number is the robot's last one); the host
     /// resends its pending request at once instead of waiting for the timeout.
     Garbled,
+    /// Answers [`Request::Outcome`].
+    Outcome {
+        /// The trial reported on.
+        trial: u32,
+        /// How it ended.
+        report: TrialReport,
+    },
 }
 
 /// Which way a message travels; the second byte of every frame, so a frame echoed
@@ -485,10 +527,10 @@ pub trait Message: Serialize + for<'de> Deserialize<'de> + sealed::Sealed {
 
 impl Message for Request {
     const DIRECTION: Direction = Direction::HostToRobot;
-    const VARIANTS: u8 = 9;
+    const VARIANTS: u8 = 10;
 }
 
 impl Message for Reply {
     const DIRECTION: Direction = Direction::RobotToHost;
-    const VARIANTS: u8 = 11;
+    const VARIANTS: u8 = 12;
 }

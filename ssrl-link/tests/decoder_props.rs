@@ -8,6 +8,7 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use ssrl_link::frame::{Decoder, Frame, FrameError};
 use ssrl_link::*;
+use ssrl_nostd::vision::LightColour;
 
 fn config(cases: u32, seed: u64) -> ProptestConfig {
     ProptestConfig {
@@ -157,7 +158,29 @@ fn reply_strategy() -> impl Strategy<Value = Reply> {
         left_cm_s: f32::from_bits(l),
         right_cm_s: f32::from_bits(r),
     });
+    let report = prop_oneof![
+        (0u8..3, any::<u32>()).prop_map(|(c, steps)| TrialReport::Reached {
+            colour: [LightColour::Red, LightColour::Green, LightColour::Blue][usize::from(c)],
+            steps
+        }),
+        (
+            any::<u32>(),
+            any::<u32>(),
+            any::<u32>(),
+            proptest::option::of(any::<u32>())
+        )
+            .prop_map(|(steps, trial, reward, expected)| TrialReport::TimedOut {
+                steps,
+                ack: TrialEndAck {
+                    trial,
+                    reward: f32::from_bits(reward),
+                    expected_reward: expected.map(f32::from_bits),
+                    update: Update::Applied,
+                },
+            }),
+    ];
     prop_oneof![
+        (any::<u32>(), report).prop_map(|(trial, report)| Reply::Outcome { trial, report }),
         (any::<u32>(), speeds).prop_map(|(step, s)| Reply::Step {
             step,
             action: StepAction::Drive(s)

@@ -108,6 +108,8 @@ impl ScriptedRobot {
                     Reply::TrialBegun { trial }
                 }
             }
+            // This test robot's host is its body: nothing to poll.
+            Request::Outcome { .. } => Reply::Refused(Refusal::Unsupported),
             Request::Camera { step, line } => match self.in_trial {
                 None => Reply::Refused(Refusal::NotInTrial),
                 Some(_) if step != self.next_step || self.seen_end.is_some() => {

@@ -11,7 +11,7 @@ use core::panic::PanicInfo;
 use cortex_m_rt::entry;
 use ssrl_link::{
     LifetimeAck, Link, Refusal, Reply, Request, SnapshotChunk, Status, StepAction, TrialEndAck,
-    Update, WheelSpeeds,
+    TrialReport, Update, WheelSpeeds,
 };
 
 /// STM32F4 USART2 status and data registers.
@@ -125,6 +125,18 @@ fn main() -> ! {
                 }
             }
             Request::Stop => Reply::Stopped,
+            Request::Outcome { trial } => Reply::Outcome {
+                trial,
+                report: TrialReport::TimedOut {
+                    steps: 1000,
+                    ack: TrialEndAck {
+                        trial,
+                        reward: -0.25,
+                        expected_reward: None,
+                        update: Update::Applied,
+                    },
+                },
+            },
         };
         if link.reply(&reply).is_err() {
             let _ = link.reply(&Reply::Refused(Refusal::Hardware));

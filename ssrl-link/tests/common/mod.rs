@@ -66,6 +66,8 @@ pub fn requests() -> Vec<Request> {
         },
         Request::AbandonTrial { trial: 0 },
         Request::AbandonTrial { trial: u32::MAX },
+        Request::Outcome { trial: 0 },
+        Request::Outcome { trial: u32::MAX },
     ]
 }
 
@@ -170,6 +172,25 @@ pub fn replies() -> Vec<Reply> {
         Reply::TrialAbandoned { trial: 0 },
         Reply::TrialAbandoned { trial: u32::MAX },
         Reply::Garbled,
+        Reply::Outcome {
+            trial: 4,
+            report: TrialReport::Reached {
+                colour: LightColour::Red,
+                steps: 87,
+            },
+        },
+        Reply::Outcome {
+            trial: u32::MAX,
+            report: TrialReport::TimedOut {
+                steps: u32::MAX,
+                ack: TrialEndAck {
+                    trial: u32::MAX,
+                    reward: f32::MIN,
+                    expected_reward: Some(f32::MAX),
+                    update: Update::Refused(Refusal::NoLifetime),
+                },
+            },
+        },
     ];
     out.extend(all_refusals().into_iter().map(Reply::Refused));
     out

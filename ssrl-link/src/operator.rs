@@ -1,0 +1,372 @@
+//! The robot's end for a robot with its own body (a real e-puck2): its camera and
+//! wheels are local, and only the **arena** is across the link — an operator who puts
+//! the robot back at its start pose and says what the light it reached is worth
+//! (`sim-host operator` is that operator's end).
+//!
+//! # Who is master: the host
+//!
+//! The host asks and the robot answers, as in firmware in the loop, so a real run is
+//! the same protocol as a QEMU run: the same [`Link`] (sequence numbers, reply cache,
+//! [`Reply::Garbled`]), the same host with bounded retries, the same requests
+//! (`Hello`, `BeginLifetime`, `BeginTrial`, `EndTrial`, `AbandonTrial`, `Status`,
+//! `Stop`), plus one poll, [`Request::Outcome`]. The other way round (the robot
+//! asking) would put retransmission timers and a second sequence space on the robot,
+//! which needs neither: it reads the link only where it waits anyway (between
+//! trials, and once it has stopped at a light), and the PC, which has the clock,
+//! keeps resending. While the robot drives a trial it does not read; the host's
+//! repeated `Outcome` frames go unanswered (on the e-puck2 the UART drops them) until
+//! the trial is over from the robot's side.
+//!
+//! | seam (called by `run_trial`) | here |
+//! |---|---|
+//! | `Sensor`, `Actuator`, `ControlClock` | the robot's own body (camera, wheels, the control tick) |
+//! | `Arena::begin_trial` | answers the pending [`BeginTrial`](Request::BeginTrial) (the operator has placed the robot) with [`TrialBegun`](Reply::TrialBegun) |
+//! | `Arena::raw_value(colour)` | stops the wheels, answers every [`Outcome`](Request::Outcome) poll with [`TrialReport::Reached`] (colour, t_c) and waits for the [`EndTrial`](Request::EndTrial) that says what the light is worth (its colour may differ: the operator saw the robot touch another light), returns its r_v |
+//! | after `run_trial` | a reached light: [`TrialEnded`](Reply::TrialEnded) answers the `EndTrial`; a timeout (the loop takes its penalty without asking the arena): the next `Outcome` poll is answered [`TrialReport::TimedOut`] with the update |
+//!
+//! A trial the operator cancels ([`AbandonTrial`](Request::AbandonTrial) while the
+//! robot waits at a light), a new `Hello`, `BeginTrial`, `BeginLifetime` or `Stop`,
+//! or a link that fails ends the trial through the arena's error, and the control
+//! loop leaves the learner as it was: the trial counts as abandoned
+//! ([`Status::abandoned`](crate::Status::abandoned)) and the same trial index may begin again. A body that
+//! fails (camera, wheels) ends the trial the same way; the next `Outcome` poll is
+//! refused [`Refusal::Hardware`].
+//!
+//! Lifetimes are built exactly as [`Brain`] builds them for firmware in the loop
+//! (`BeginLifetime`: controller, seed, window; the paper's parameters): the same
+//! [`Brain`] value serves both, through [`Brain::serve`] or [`Brain::serve_operated`].
+
+use embedded_io::{Read, Write};
+use ssrl_nostd::drive::WheelSpeeds;
+use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
+use ssrl_nostd::vision::{CameraLine, LightColour};
+use ssrl_nostd::{LoopError, PaperTask, TrialLimits, run_trial};
+
+use crate::brain::{Brain, Record, state_of, status_of};
+use crate::message::{
+    ControllerKind, Refusal, Reply, Request, TrialEndAck, TrialReport, TrialResult, Update,
+};
+use crate::robot::{Link, LinkError};
+
+/// Why the operator's arena ended a trial.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArenaError<E> {
+    /// The link failed (the session ends with it).
+    Link(LinkError<E>),
+    /// The operator (or a new session or lifetime) abandoned the trial.
+    Abandoned,
+    /// The wheels would not stop before the wait for the operator.
+    Stop,
+}
+
+impl<E> From<LinkError<E>> for ArenaError<E> {
+    fn from(e: LinkError<E>) -> Self {
+        ArenaError::Link(e)
+    }
+}
+
+/// How the last trial ended, for the `Outcome` polls that come after it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Finished {
+    /// Timed out: the report to give.
+    TimedOut(TrialReport),
+    /// The body failed.
+    Failed,
+}
+
+/// The robot of one operated trial: its own body, and the arena over the link.
+struct Operated<'a, T: Read + Write, B> {
+    link: &'a mut Link<T>,
+    body: &'a mut B,
+    trial: u32,
+    /// Commands applied in this trial: t when the trial ends.
+    steps: u32,
+    /// The `EndTrial` received (and not yet answered): t_c and the result.
+    end: Option<(u32, TrialResult)>,
+    carried: &'a mut Option<Request>,
+    record: &'a mut Record,
+    kind: ControllerKind,
+}
+
+impl<T: Read + Write, B> Operated<'_, T, B> {
+    /// Refuses the pending request with `code` and abandons the trial.
+    fn abort<V>(&mut self, code: Refusal) -> Result<V, ArenaError<T::Error>> {
+        self.link.refuse(code)?;
+        Err(ArenaError::Abandoned)
+    }
+}
+
+impl<T: Read + Write, B: Sensor> Sensor for Operated<'_, T, B> {
+    type Observation = B::Observation;
+    type Error = B::Error;
+    fn sense(&mut self) -> Result<B::Observation, B::Error> {
+        self.body.sense()
+    }
+}
+
+impl<T: Read + Write, B: Actuator> Actuator for Operated<'_, T, B> {
+    type Command = B::Command;
+    type Error = B::Error;
+    fn actuate(&mut self, command: B::Command) -> Result<(), B::Error> {
+        self.body.actuate(command)?;
+        self.steps = self.steps.saturating_add(1);
+        self.record.steps = self.record.steps.saturating_add(1);
+        Ok(())
+    }
+    fn stop(&mut self) -> Result<(), B::Error> {
+        self.body.stop()
+    }
+}
+
+impl<T: Read + Write, B: ControlClock> ControlClock for Operated<'_, T, B> {
+    type Error = B::Error;
+    fn wait_for_tick(&mut self) -> Result<(), B::Error> {
+        self.body.wait_for_tick()
+    }
+}
+
+impl<T: Read + Write, B: Actuator> Arena for Operated<'_, T, B> {
+    type Event = LightColour;
+    type Error = ArenaError<T::Error>;
+
+    /// Answers the pending `BeginTrial`: the operator has placed the robot.
+    fn begin_trial(&mut self) -> Result<(), Self::Error> {
+        self.link.reply(&Reply::TrialBegun { trial: self.trial })?;
+        Ok(())
+    }
+
+    /// Stops the wheels, reports the light to every `Outcome` poll and waits for the
+    /// operator's `EndTrial` (its r_v) or `AbandonTrial`.
+    fn raw_value(&mut self, colour: LightColour) -> Result<f32, Self::Error> {
+        // The wait for a person can last seconds: the robot must not drive on.
+        self.body.stop().map_err(|_| ArenaError::Stop)?;
+        let report = TrialReport::Reached {
+            colour,
+            steps: self.steps,
+        };
+        loop {
+            match self.link.recv()? {
+                Request::Outcome { trial } if trial == self.trial => {
+                    self.link.reply(&Reply::Outcome { trial, report })?;
+                }
+                Request::EndTrial {
+                    trial,
+                    steps,
+                    result: result @ TrialResult::Reached { raw_value, .. },
+                } if trial == self.trial && steps == self.steps => {
+                    self.end = Some((steps, result));
+                    return Ok(raw_value);
+                }
+                Request::EndTrial { .. } | Request::Outcome { .. } => {
+                    return self.abort(Refusal::Mismatch);
+                }
+                Request::AbandonTrial { trial } if trial == self.trial => {
+                    self.link.reply(&Reply::TrialAbandoned { trial })?;
+                    return Err(ArenaError::Abandoned);
+                }
+                Request::AbandonTrial { .. } => return self.abort(Refusal::OutOfOrder),
+                Request::Status => {
+                    let status =
+                        status_of(self.kind, self.record, Some(self.trial), self.link.stats());
+                    self.link.reply(&Reply::Status(status))?;
+                }
+                // No camera frames cross this link: the robot has its own camera.
+                Request::Camera { .. } | Request::Snapshot { .. } => {
+                    self.link.refuse(Refusal::Unsupported)?;
+                }
+                // A new session: the link answered the Hello; this trial is over.
+                Request::Hello { .. } => return Err(ArenaError::Abandoned),
+                next @ (Request::BeginTrial { .. }
+                | Request::BeginLifetime { .. }
+                | Request::Stop) => {
+                    *self.carried = Some(next);
+                    return Err(ArenaError::Abandoned);
+                }
+            }
+        }
+    }
+}
+
+impl Brain {
+    /// Serves an operator (`sim-host operator`) for a robot with its own `body`
+    /// (camera, wheels, control tick) until the operator sends
+    /// [`Stop`](Request::Stop) (answered, then `Ok`) or the link fails. Outside a
+    /// trial: `Hello` (the link answers it), `BeginLifetime`, `BeginTrial` (which runs
+    /// the whole trial on the body), `Status`, and `Outcome` for the trial that ended
+    /// last; see the [module docs](self).
+    pub fn serve_operated<T, B>(
+        &mut self,
+        link: &mut Link<T>,
+        body: &mut B,
+    ) -> Result<(), LinkError<T::Error>>
+    where
+        T: Read + Write,
+        B: Sensor<Observation = CameraLine> + Actuator<Command = WheelSpeeds> + ControlClock,
+    {
+        let mut finished: Option<(u32, Finished)> = None;
+        loop {
+            let request = match self.carried.take() {
+                Some(request) => request,
+                None => link.recv()?,
+            };
+            match request {
+                Request::Hello { .. } => {}
+                Request::BeginLifetime {
+                    controller,
+                    seed,
+                    window,
+                } => {
+                    finished = None;
+                    let reply = self.begin_lifetime(controller, seed, window);
+                    link.reply(&reply)?;
+                }
+                Request::BeginTrial { trial } => {
+                    finished = self.operated_trial(link, body, trial)?.map(|f| (trial, f));
+                }
+                Request::Outcome { trial } => match finished {
+                    Some((t, Finished::TimedOut(report))) if t == trial => {
+                        link.reply(&Reply::Outcome { trial, report })?
+                    }
+                    Some((t, Finished::Failed)) if t == trial => link.refuse(Refusal::Hardware)?,
+                    _ => link.refuse(Refusal::NotInTrial)?,
+                },
+                Request::Camera { .. }
+                | Request::EndTrial { .. }
+                | Request::AbandonTrial { .. } => link.refuse(Refusal::NotInTrial)?,
+                Request::Status => {
+                    let status = self.status(link.stats());
+                    link.reply(&Reply::Status(status))?;
+                }
+                Request::Snapshot { .. } => link.refuse(Refusal::Unsupported)?,
+                Request::Stop => {
+                    // A body that will not stop has nothing better to say than Stopped.
+                    let _ = body.stop();
+                    link.reply(&Reply::Stopped)?;
+                    return Ok(());
+                }
+            }
+        }
+    }
+
+    /// Runs trial `trial` (its `BeginTrial` pending) on the body; returns how it
+    /// ended when that is for a later `Outcome` poll to tell (a timeout, a failed body).
+    fn operated_trial<T, B>(
+        &mut self,
+        link: &mut Link<T>,
+        body: &mut B,
+        trial: u32,
+    ) -> Result<Option<Finished>, LinkError<T::Error>>
+    where
+        T: Read + Write,
+        B: Sensor<Observation = CameraLine> + Actuator<Command = WheelSpeeds> + ControlClock,
+    {
+        let Some(lifetime) = self.lifetime.as_mut() else {
+            link.refuse(Refusal::NoLifetime)?;
+            return Ok(None);
+        };
+        if trial
+            != lifetime
+                .record
+                .trials
+                .saturating_add(lifetime.record.refused)
+        {
+            link.refuse(Refusal::OutOfOrder)?;
+            return Ok(None);
+        }
+        let kind = lifetime.kind;
+        if kind == ControllerKind::RandomControl && self.random.is_none() {
+            link.refuse(Refusal::NoLifetime)?;
+            return Ok(None);
+        }
+        let limits = TrialLimits::PAPER;
+        let task = PaperTask::PAPER;
+        let mut robot = Operated {
+            link,
+            body,
+            trial,
+            steps: 0,
+            end: None,
+            carried: &mut self.carried,
+            record: &mut lifetime.record,
+            kind,
+        };
+        let rng = &mut lifetime.rng;
+        let result = match &mut self.random {
+            Some(c) if kind == ControllerKind::RandomControl => {
+                run_trial(&task, &limits, c, &mut robot, rng, &mut ())
+            }
+            _ => run_trial(&task, &limits, &mut self.learner, &mut robot, rng, &mut ()),
+        };
+        let (end, steps) = (robot.end, robot.steps);
+        let record = &mut lifetime.record;
+        // The `EndTrial` is pending when the robot reached a light and the operator
+        // said its worth; otherwise (a timeout) nothing is, and an `Outcome` poll asks.
+        let answer = |link: &mut Link<T>, ack: TrialEndAck| -> Result<Option<Finished>, _> {
+            if end.is_some() {
+                link.reply(&Reply::TrialEnded(ack))?;
+                Ok(None)
+            } else {
+                Ok(Some(Finished::TimedOut(TrialReport::TimedOut {
+                    steps,
+                    ack,
+                })))
+            }
+        };
+        match result {
+            Ok(outcome) => {
+                record.trials = record.trials.saturating_add(1);
+                (record.digest, record.healthy) = match (kind, &self.random) {
+                    (ControllerKind::RandomControl, Some(c)) => {
+                        state_of(c.config(), c.mu(), c.sigma())
+                    }
+                    _ => state_of(
+                        self.learner.config(),
+                        self.learner.mu(),
+                        self.learner.sigma(),
+                    ),
+                };
+                let ack = TrialEndAck {
+                    trial,
+                    reward: outcome.reward,
+                    expected_reward: outcome.expected_reward,
+                    update: Update::Applied,
+                };
+                answer(link, ack)
+            }
+            Err(LoopError::Controller(err)) => {
+                record.refused = record.refused.saturating_add(1);
+                let reward = match end {
+                    Some((steps, TrialResult::Reached { raw_value, .. })) => {
+                        limits.reward_for(steps, raw_value)
+                    }
+                    _ => limits.timeout_penalty(),
+                };
+                let ack = TrialEndAck {
+                    trial,
+                    reward,
+                    expected_reward: None,
+                    update: Update::Refused(err.into()),
+                };
+                answer(link, ack)
+            }
+            Err(LoopError::Arena(e)) => {
+                record.abandoned = record.abandoned.saturating_add(1);
+                match e {
+                    ArenaError::Link(e) => Err(e),
+                    ArenaError::Abandoned => Ok(None),
+                    ArenaError::Stop => Ok(Some(Finished::Failed)),
+                }
+            }
+            Err(LoopError::Sensor(_) | LoopError::Actuator(_) | LoopError::Clock(_)) => {
+                record.abandoned = record.abandoned.saturating_add(1);
+                if end.is_some() {
+                    // The wheels failed to stop after the operator's answer.
+                    link.refuse(Refusal::Hardware)?;
+                    Ok(None)
+                } else {
+                    Ok(Some(Finished::Failed))
+                }
+            }
+        }
+    }
+}
