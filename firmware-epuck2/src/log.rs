@@ -13,7 +13,10 @@ use core::fmt::{self, Write};
 use stm32f4xx_hal::pac::{self, USART3};
 use stm32f4xx_hal::serial::Tx;
 
-/// The log: `key=value` lines, `\r\n`-terminated.
+/// The log: `key=value` lines, each ended by `\r\n` and a NUL. The NUL makes every
+/// line a segment of its own between two COBS delimiters, so in mode 2, where the
+/// link's frames share this UART, `sim-host operator` (`ssrl_link::textlog`) tells
+/// the lines from the frames and shows them; a terminal does not display a NUL.
 pub struct Log {
     tx: Tx<USART3>,
 }
@@ -22,6 +25,19 @@ impl Log {
     /// Wraps USART3's transmitter.
     pub fn new(tx: Tx<USART3>) -> Log {
         Log { tx }
+    }
+
+    /// Writes raw bytes (the link's frames), waiting for the transmitter.
+    pub fn write_bytes(&mut self, bytes: &[u8]) {
+        for &byte in bytes {
+            // The transmitter's only error is none (`Infallible` in practice): wait.
+            let _ = nb::block!(embedded_hal_nb::serial::Write::write(&mut self.tx, byte));
+        }
+    }
+
+    /// Waits until the last byte has left the transmitter.
+    pub fn flush(&mut self) {
+        let _ = nb::block!(embedded_hal_nb::serial::Write::flush(&mut self.tx));
     }
 }
 
@@ -37,7 +53,7 @@ macro_rules! log {
     ($log:expr, $($arg:tt)*) => {{
         use core::fmt::Write as _;
         let _ = write!($log, $($arg)*);
-        let _ = $log.write_str("\r\n");
+        let _ = $log.write_str("\r\n\0");
     }};
 }
 

@@ -8,7 +8,7 @@
 //! |---|---|
 //! | 0 (and 3–15) | camera monitor: the classified line and capture timings every control tick, wheels off |
 //! | 1 | wheel check: 1 s each of forward, backward, spin left, spin right at 5 cm/s, then the monitor |
-//! | 2 | trials: the paper's learner through `ssrl_nostd::run_trial` (stops at once today: the operator link is not built, see `robot.rs`) |
+//! | 2 | trials: lifetimes of the paper's learner (or the random control) through `ssrl_nostd::run_trial` on this body, the arena (placing the robot, the light's worth) the operator's over USART3: run `sim-host operator --serial PORT` on the host (`robot.rs`) |
 //!
 //! Nothing here has run on a real robot: it builds and passes clippy; its logic is
 //! tested on the host in the `epuck2` crate.
@@ -22,15 +22,15 @@ mod motors;
 mod robot;
 mod tick;
 
+use core::cell::RefCell;
 use core::fmt::Write as _;
 use core::mem::MaybeUninit;
 
 use cortex_m_rt::{ExceptionFrame, entry, exception};
 use epuck2::stepper::StepRate;
-use rand_core::SeedableRng;
+use ssrl_link::Link;
+use ssrl_link::brain::Brain;
 use ssrl_nostd::vision::{CAMERA_PIXELS, Pixel};
-use ssrl_nostd::{Config, DefaultRng, PaperLearner};
-use stm32f4xx_hal::hal_02::blocking::rng::Read as _;
 use stm32f4xx_hal::pac;
 use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::rcc::Config as RccConfig;
@@ -39,9 +39,6 @@ use crate::camera::{BAND_WORDS, Camera, CameraPins};
 use crate::log::Log;
 use crate::motors::Wheels;
 use crate::tick::ControlTick;
-
-/// The learner's seed when the TRNG fails (logged either way).
-const FALLBACK_SEED: u64 = 0x0005_EEDE_9AC2;
 
 #[entry]
 fn main() -> ! {
@@ -83,10 +80,18 @@ fn main() -> ! {
     ];
     let wheels = Wheels::start(dp.TIM3, left, right, &mut rcc);
 
-    let mut log = match dp.USART3.tx(gpiod.pd8, 115_200.bps(), &mut rcc) {
-        Ok(tx) => Log::new(tx),
-        Err(_) => panic!("USART3 refused 115200 baud"),
-    };
+    // USART3, PD8 TX / PD9 RX, 115200 8N1: the programmer's passthrough (log.rs).
+    let (mut log, rx) =
+        match dp
+            .USART3
+            .serial::<u8>((gpiod.pd8, gpiod.pd9), 115_200.bps(), &mut rcc)
+        {
+            Ok(serial) => {
+                let (tx, rx) = serial.split();
+                (Log::new(tx), rx)
+            }
+            Err(_) => panic!("USART3 refused 115200 baud"),
+        };
     log!(
         log,
         "boot=firmware-epuck2 version={}",
@@ -163,64 +168,55 @@ fn main() -> ! {
 
     match selector {
         1 => wheel_check(&mut wheels, &mut tick, &mut log),
-        2 => {
-            let mut seed_bytes = [0u8; 8];
-            let mut trng = dp.RNG.constrain(&mut rcc);
-            let seed = match trng.read(&mut seed_bytes) {
-                Ok(()) => u64::from_le_bytes(seed_bytes),
-                Err(_) => FALLBACK_SEED,
-            };
-            log!(log, "mode=trials seed=0x{:016X}", seed);
-            trials(&mut camera, &mut wheels, &mut tick, seed, &mut log);
-        }
+        2 => trials(&mut camera, &mut wheels, &mut tick, rx, &mut log),
         _ => {}
     }
     log!(log, "mode=monitor");
     monitor(&mut camera, &mut wheels, &mut tick, &mut log)
 }
 
-/// The paper's learner against the arena, until the first error.
+/// Lifetimes as the operator asks for them (`sim-host operator`), until they send
+/// Stop: the controller seeds, trial counts and light values are the operator's
+/// (their experiment file), the body and the control loop this robot's.
 fn trials(
     camera: &mut Camera,
     wheels: &mut Wheels,
     tick: &mut ControlTick,
-    seed: u64,
+    rx: stm32f4xx_hal::serial::Rx<pac::USART3>,
     log: &mut Log,
 ) {
-    let mut rng = DefaultRng::seed_from_u64(seed);
-    let Some(slot) = cortex_m::singleton!(: MaybeUninit<PaperLearner> = MaybeUninit::uninit())
-    else {
+    // Built in place: the ~4.3 KiB brain (learner, random control) never crosses the
+    // stack.
+    let Some(slot) = cortex_m::singleton!(: MaybeUninit<Brain> = MaybeUninit::uninit()) else {
         return;
     };
-    // Written and started in place: the 3.9 KiB learner never crosses the stack.
-    let learner = slot.write(PaperLearner::blank());
-    if let Err(e) = learner.restart(Config::PAPER, &mut rng) {
-        log!(log, "learner=FAIL {:?}", e);
-        return;
-    }
-    let mut robot = ssrl_nostd::hal::Robot {
+    let brain = slot.write(Brain::new());
+    log!(
+        log,
+        "mode=trials link=ssrl-link protocol={} waiting_for=sim-host_operator",
+        ssrl_link::PROTOCOL_VERSION
+    );
+    let shared = RefCell::new(log);
+    let mut link = Link::new(robot::Uart { rx, log: &shared });
+    let mut body = robot::Body::new(ssrl_nostd::hal::Robot {
         sensor: robot::LineSensor(camera),
         actuator: robot::StepperWheels(wheels),
         clock: robot::Clock(tick),
-        arena: robot::PendingLink,
-    };
-    loop {
-        match robot::trial(&mut robot, learner, &mut rng) {
-            Ok(outcome) => log!(
-                log,
-                "trial={} steps={} reward={} expected={:?} light={:?} overruns={}",
-                learner.trials(),
-                outcome.steps,
-                outcome.reward,
-                outcome.expected_reward,
-                outcome.reached,
-                robot.clock.0.overruns()
-            ),
-            Err(e) => {
-                log!(log, "trials=stopped error={:?}", e);
-                return;
-            }
-        }
+        arena: (),
+    });
+    let served = brain.serve_operated(&mut link, &mut body);
+    let overruns = body.robot.clock.0.overruns();
+    let status = brain.learner().map(|l| l.trials());
+    let mut log = shared.borrow_mut();
+    let log: &mut Log = &mut log;
+    match served {
+        Ok(()) => log!(
+            log,
+            "trials=stopped by=operator learner_trials={:?} overruns={}",
+            status,
+            overruns
+        ),
+        Err(e) => log!(log, "trials=stopped error={:?}", e),
     }
 }
 

@@ -6,25 +6,27 @@
 //! | `Sensor` | [`LineSensor`]: the PO8030 band → 60 classified pixels |
 //! | `Actuator` | [`StepperWheels`]: cm/s → step rates, the one conversion of this robot |
 //! | `ControlClock` | [`ControlTick`]: TIM2's update flag |
-//! | `Arena` | the operator's side of a trial (see below) |
+//! | `Arena` | the operator over USART3: `ssrl_link::Brain::serve_operated` on [`Body`] and [`Uart`] (mode 2) |
 //!
-//! What is **not** here yet: the operator's side of a trial. On a real arena someone
-//! (or something) puts the robot back at its start pose and says what the light it
-//! reached is worth; that comes over the UART through the link protocol. Until it is
-//! wired, the only arena is [`PendingLink`], which answers every request with
-//! [`LinkError::NotImplemented`]: a trial stops at its start and says why. No reward
-//! is made up.
+//! The arena is the operator's (`sim-host operator` on the host): they put the robot
+//! back at its start pose and say what the light it reached is worth, over the link
+//! protocol on the UART the programmer passes through (`ssrl_link::operator` has the
+//! exchange). A trial the operator abandons, or a link that fails, ends through the
+//! arena's error, and the control loop leaves the learner untouched.
+
+use core::cell::RefCell;
+use core::convert::Infallible;
 
 use ssrl_nostd::drive::WheelSpeeds;
-use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Robot, Sensor};
-use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
-use ssrl_nostd::{
-    DefaultRng, PaperLearner, PaperTask, RunError, TrialLimits, TrialOutcome, run_trial,
-};
+use ssrl_nostd::hal::{Actuator, ControlClock, Robot, Sensor};
+use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, Pixel};
+use stm32f4xx_hal::pac::USART3;
+use stm32f4xx_hal::serial::Rx;
 
 use epuck2::stepper::{StepRate, StepperError};
 
 use crate::camera::{Camera as Epuck2Camera, CameraError};
+use crate::log::Log;
 use crate::motors::Wheels as Steppers;
 use crate::tick::ControlTick;
 
@@ -33,25 +35,108 @@ use crate::tick::ControlTick;
 /// moves as the world the learner was trained in.
 pub const SIM_TOP_SPEED_CM_S: f32 = 12.8;
 
-/// Why the link could not answer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LinkError {
-    /// The operator link over the UART is not wired into this firmware yet.
-    NotImplemented,
+/// The link's transport: USART3's receiver (PD9) and the log's transmitter (PD8), one
+/// UART shared by the single-threaded firmware (the log writes between link calls).
+///
+/// The programmer passes both directions through in its `UART_407_PASSTHROUGH` mode:
+/// `usb_to_uart_thd` forwards every byte from its second USB port to `UART_407`, and
+/// `uart_to_usb_thd` the robot's bytes back while the host holds DTR high
+/// (`src/communications.c`, e-puck2/e-puck2-programmer; 115200 baud, `ser_cfg_407`).
+pub struct Uart<'a> {
+    /// Requests from the operator.
+    pub rx: Rx<USART3>,
+    /// Replies go out where the log lines go.
+    pub log: &'a RefCell<&'a mut Log>,
 }
 
-/// The operator link as it stands here: not wired. Every request fails with
-/// [`LinkError::NotImplemented`].
-pub struct PendingLink;
+impl embedded_io::ErrorType for Uart<'_> {
+    type Error = Infallible;
+}
 
-impl Arena for PendingLink {
-    type Event = LightColour;
-    type Error = LinkError;
-    fn begin_trial(&mut self) -> Result<(), LinkError> {
-        Err(LinkError::NotImplemented)
+impl embedded_io::Read for Uart<'_> {
+    /// Waits for one byte. A parity, framing, noise or overrun error (the receiver
+    /// holds one byte, and nobody reads it while a trial drives) means bytes were
+    /// lost: the link's decoder refuses the damaged frame and the host resends.
+    fn read(&mut self, buf: &mut [u8]) -> Result<usize, Infallible> {
+        let Some(first) = buf.first_mut() else {
+            return Ok(0);
+        };
+        loop {
+            match embedded_hal_nb::serial::Read::read(&mut self.rx) {
+                Ok(byte) => {
+                    *first = byte;
+                    return Ok(1);
+                }
+                Err(nb::Error::WouldBlock) | Err(nb::Error::Other(_)) => {}
+            }
+        }
     }
-    fn raw_value(&mut self, _colour: LightColour) -> Result<f32, LinkError> {
-        Err(LinkError::NotImplemented)
+}
+
+impl embedded_io::Write for Uart<'_> {
+    fn write(&mut self, buf: &[u8]) -> Result<usize, Infallible> {
+        if let Ok(mut log) = self.log.try_borrow_mut() {
+            log.write_bytes(buf);
+        }
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> Result<(), Infallible> {
+        if let Ok(mut log) = self.log.try_borrow_mut() {
+            log.flush();
+        }
+        Ok(())
+    }
+}
+
+/// The robot's own body for an operated lifetime: camera, wheels, control tick. After
+/// a stop (a trial's end, or the wait at a light) the next step restarts the control
+/// period, so a trial's first step gets a whole period after the operator's pause.
+pub struct Body<'a> {
+    /// The drivers, without an arena (the operator's is over the link).
+    pub robot: Epuck2<'a, ()>,
+    idle: bool,
+}
+
+impl<'a> Body<'a> {
+    /// The body of `robot`, idle (the first step starts a fresh period).
+    pub fn new(robot: Epuck2<'a, ()>) -> Body<'a> {
+        Body { robot, idle: true }
+    }
+}
+
+impl Sensor for Body<'_> {
+    type Observation = CameraLine;
+    type Error = CameraError;
+    // Not inlined: `run_trial` is built twice (learner, random control), and the
+    // capture and reduction would be copied into both.
+    #[inline(never)]
+    fn sense(&mut self) -> Result<CameraLine, CameraError> {
+        if self.idle {
+            self.robot.clock.0.restart();
+            self.idle = false;
+        }
+        self.robot.sense()
+    }
+}
+
+impl Actuator for Body<'_> {
+    type Command = WheelSpeeds;
+    type Error = DriveError;
+    #[inline(never)]
+    fn actuate(&mut self, speeds: WheelSpeeds) -> Result<(), DriveError> {
+        self.robot.actuate(speeds)
+    }
+    fn stop(&mut self) -> Result<(), DriveError> {
+        self.idle = true;
+        self.robot.stop()
+    }
+}
+
+impl ControlClock for Body<'_> {
+    type Error = Infallible;
+    fn wait_for_tick(&mut self) -> Result<(), Infallible> {
+        self.robot.wait_for_tick()
     }
 }
 
@@ -131,25 +216,3 @@ impl ControlClock for Clock<'_> {
 
 /// The e-puck2 assembled from its drivers.
 pub type Epuck2<'a, A> = Robot<LineSensor<'a>, StepperWheels<'a>, Clock<'a>, A>;
-
-/// One trial of the paper's learner and task through `run_trial` with the paper's
-/// limits (1000 steps, −0.25 on a timeout). `run_trial` stops the wheels on every
-/// path; on an error this stops them again, as a failed stop may be the error.
-pub fn trial<'a, A: Arena<Event = LightColour>>(
-    robot: &mut Epuck2<'a, A>,
-    learner: &mut PaperLearner,
-    rng: &mut DefaultRng,
-) -> Result<TrialOutcome<LightColour>, RunError<Epuck2<'a, A>>> {
-    let outcome = run_trial(
-        &PaperTask::PAPER,
-        &TrialLimits::PAPER,
-        learner,
-        robot,
-        rng,
-        &mut (),
-    );
-    if outcome.is_err() {
-        robot.actuator.0.stop();
-    }
-    outcome
-}

@@ -50,6 +50,14 @@ impl ControlTick {
         self.tim.sr().modify(|_, w| w.uif().clear_bit());
     }
 
+    /// Starts a fresh period now (the counter from 0, the flag clear): a trial's first
+    /// step after a wait for the operator gets a whole period, not the remains of a
+    /// long-expired one, and that wait is no overrun.
+    pub fn restart(&mut self) {
+        self.tim.egr().write(|w| w.ug().set_bit());
+        self.tim.sr().modify(|_, w| w.uif().clear_bit());
+    }
+
     /// Periods that were over before the loop waited for them.
     pub fn overruns(&self) -> u32 {
         self.overruns

@@ -250,6 +250,8 @@ impl Brain {
 
     /// Runs trial `trial` (its `BeginTrial` pending) on the body; returns how it
     /// ended when that is for a later `Outcome` poll to tell (a timeout, a failed body).
+    /// Not inlined, nor its trials: a firmware's session loop stays small.
+    #[inline(never)]
     fn operated_trial<T, B>(
         &mut self,
         link: &mut Link<T>,

@@ -266,8 +266,8 @@ fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
     r
 }
 
-/// The board binary's size bounds, the ones `.ci/run` gives `size.py` (56 KiB, 8 KiB).
-const BOARD_FLASH_BOUND_BYTES: u64 = 56 * 1024;
+/// The board binary's size bounds, the ones `.ci/run` gives `size.py` (80 KiB, 8 KiB).
+const BOARD_FLASH_BOUND_BYTES: u64 = 80 * 1024;
 const BOARD_STATIC_RAM_BOUND_BYTES: u64 = 8 * 1024;
 
 /// `program`, with every variable the outer cargo set removed, so that rustup and
