@@ -341,7 +341,7 @@ struct OperatorArgs {
     experiment: ExperimentArgs,
     /// The robot's port and the output folder.
     #[command(flatten)]
-    link: sim_host::operator::OperatorArgs,
+    link: sim_host::operator::PortArgs,
 }
 
 #[derive(Args, Debug)]

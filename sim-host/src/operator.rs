@@ -502,7 +502,7 @@ pub fn run<T: Read + Write, O: Operator>(
 /// `sim-host operator`'s own options (the experiment's come from its file and
 /// overrides, as `reproduce`'s do).
 #[derive(clap::Args, Debug)]
-pub struct OperatorArgs {
+pub struct PortArgs {
     /// The robot's serial port (the e-puck2 programmer's second port, e.g.
     /// /dev/ttyACM1); set up with `stty` (raw, no echo, the baud rate).
     #[arg(long, conflicts_with = "tcp", required_unless_present = "tcp")]
@@ -596,7 +596,7 @@ fn open_serial(path: &Path, baud: u32) -> Result<Tty, OperatorError> {
 }
 
 /// `sim-host operator`: runs `experiment` on the robot, returns the exit status.
-pub fn command(experiment: &Experiment, args: OperatorArgs) -> ExitCode {
+pub fn command(experiment: &Experiment, args: PortArgs) -> ExitCode {
     match command_result(experiment, &args) {
         Ok(report) => {
             eprintln!(
@@ -622,7 +622,7 @@ pub fn command(experiment: &Experiment, args: OperatorArgs) -> ExitCode {
 
 fn command_result(
     experiment: &Experiment,
-    args: &OperatorArgs,
+    args: &PortArgs,
 ) -> Result<OperatorReport, OperatorError> {
     let options = OperatorOptions {
         trial_patience: Duration::from_secs(args.trial_seconds.max(1)),
