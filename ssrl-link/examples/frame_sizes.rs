@@ -89,6 +89,7 @@ fn main() {
         "trial 3999",
         &Request::AbandonTrial { trial: 3999 },
     );
+    row("Outcome", "trial 3999", &Request::Outcome { trial: 3999 });
     row(
         "HelloAck",
         "",
@@ -183,6 +184,33 @@ fn main() {
         &Reply::TrialAbandoned { trial: 3999 },
     );
     row("Garbled", "", &Reply::Garbled);
+    row(
+        "Outcome",
+        "trial 3999, reached at step 999",
+        &Reply::Outcome {
+            trial: 3999,
+            report: TrialReport::Reached {
+                colour: LightColour::Green,
+                steps: 999,
+            },
+        },
+    );
+    row(
+        "Outcome",
+        "trial 3999, timed out, the update",
+        &Reply::Outcome {
+            trial: 3999,
+            report: TrialReport::TimedOut {
+                steps: 1000,
+                ack: TrialEndAck {
+                    trial: 3999,
+                    reward: -0.25,
+                    expected_reward: Some(0.1),
+                    update: Update::Applied,
+                },
+            },
+        },
+    );
     let full = SnapshotChunk::of(&[0x5A; 4096], 3968, MAX_CHUNK).expect("in range");
     row(
         "Snapshot",

@@ -100,6 +100,7 @@
 //! | `Status` reply | 46 |
 //! | `Snapshot` reply, 128-byte chunk | 145 |
 //! | `Hello`, `Status`, `Stop`, `Stopped`, `Garbled` | 11–12 |
+//! | `Outcome` request / reply (reached; timed out with the update) | 13 (+1) / 17; 28 |
 //!
 //! A control step costs 29 (with the leading delimiter) + 22 = 51 bytes on the wire:
 //! at 115 200 baud (10 bits a byte) 4.4 ms, well inside a 1/30 s control period.
