@@ -17,12 +17,13 @@
 use rand_core::Rng;
 use ssrl_nostd::network::StepObserver;
 use ssrl_nostd::{
-    Config, Controller, DefaultRng, Learner, PaperRandomControl, TrialReport, vision::PAPER_INPUTS,
-    vision::PAPER_OUTPUTS,
+    Config, Controller, DefaultRng, Learner, PaperRandomControl, SigmaEligibility, TrialReport,
+    vision::PAPER_INPUTS, vision::PAPER_OUTPUTS,
 };
 
 use crate::SimError;
 use crate::experiment::{ExperimentSpec, LifetimeRun, run_controller_lifetime};
+use crate::variants::{ExpectationKind, MU_LIMIT, Variant, VariantLearner};
 
 /// One way to control the robot through a lifetime (the paper: its learner and its
 /// random control).
@@ -159,8 +160,162 @@ pub static RANDOM: ControllerCondition<PaperRandomControl> = ControllerCondition
     build: |build, _rng| PaperRandomControl::new(build.config),
 };
 
+/// A variant of the paper's learner (`crate::variants`, `docs/variants.md`).
+type VariantCondition = ControllerCondition<VariantLearner>;
+
+/// r̄ = the mean of every previous reward of the lifetime (paper fn. 2).
+pub static ALL_PREVIOUS: VariantCondition = ControllerCondition {
+    name: "all-previous",
+    description: "SSRL, r-bar = mean of all previous rewards of the lifetime (paper fn. 2)",
+    seed_stream: 2,
+    per_trial_figure: "fig3c_all-previous_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            expectation: ExpectationKind::AllPrevious,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// r̄ = the previous trial's reward (paper fn. 2).
+pub static LAST_REWARD: VariantCondition = ControllerCondition {
+    name: "last-reward",
+    description: "SSRL, r-bar = the previous trial's reward (paper fn. 2)",
+    seed_stream: 3,
+    per_trial_figure: "fig3c_last-reward_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            expectation: ExpectationKind::Last,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// r̄ = an exponential average with the window's mean age (paper fn. 2).
+pub static DISCOUNTED: VariantCondition = ControllerCondition {
+    name: "discounted",
+    description: "SSRL, r-bar = exponential average, lambda = (N-1)/(N+1) for a window of N (paper fn. 2)",
+    seed_stream: 4,
+    per_trial_figure: "fig3c_discounted_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            expectation: ExpectationKind::Discounted,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// r̄ = the window mean taken after this trial's reward entered it.
+pub static AFTER_PUSH: VariantCondition = ControllerCondition {
+    name: "after-push",
+    description: "SSRL, r-bar = window mean taken after the trial's reward entered it",
+    seed_stream: 5,
+    per_trial_figure: "fig3c_after-push_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            expectation: ExpectationKind::WindowAfter,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// The zero-mean σ eligibility e_σ = |w − μ| − σ√(2/π).
+pub static ZERO_MEAN_SIGMA: VariantCondition = ControllerCondition {
+    name: "zero-mean-sigma",
+    description: "SSRL with the zero-mean sigma eligibility |w - mu| - sigma*sqrt(2/pi)",
+    seed_stream: 6,
+    per_trial_figure: "fig3c_zero-mean-sigma_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            sigma_eligibility: SigmaEligibility::ZeroMean,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// Every μ bounded to ±[`MU_LIMIT`]: the way out of the absorbing saturated spin.
+pub static BOUNDED_MU: VariantCondition = ControllerCondition {
+    name: "bounded-mu",
+    description: "SSRL with every mu clamped to [-1, 1] (no saturated spin can absorb)",
+    seed_stream: 7,
+    per_trial_figure: "fig3c_bounded-mu_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            mu_limit: MU_LIMIT,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// The zero-mean σ eligibility and bounded μ together.
+pub static ZERO_MEAN_BOUNDED: VariantCondition = ControllerCondition {
+    name: "zero-mean-bounded",
+    description: "SSRL with the zero-mean sigma eligibility and mu clamped to [-1, 1]",
+    seed_stream: 8,
+    per_trial_figure: "fig3c_zero-mean-bounded_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            sigma_eligibility: SigmaEligibility::ZeroMean,
+            mu_limit: MU_LIMIT,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// r̄ over all previous rewards and bounded μ: an expectation that equals a run of
+/// penalties only if every trial so far was one, and means that cannot saturate.
+pub static ALL_PREVIOUS_BOUNDED: VariantCondition = ControllerCondition {
+    name: "all-previous-bounded",
+    description: "SSRL, r-bar = mean of all previous rewards, mu clamped to [-1, 1]",
+    seed_stream: 9,
+    per_trial_figure: "fig3c_all-previous-bounded_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            expectation: ExpectationKind::AllPrevious,
+            mu_limit: MU_LIMIT,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
+/// The exponential average and bounded μ.
+pub static DISCOUNTED_BOUNDED: VariantCondition = ControllerCondition {
+    name: "discounted-bounded",
+    description: "SSRL, r-bar = exponential average (window's mean age), mu clamped to [-1, 1]",
+    seed_stream: 10,
+    per_trial_figure: "fig3c_discounted-bounded_per_trial.png",
+    build: |build, rng| {
+        Variant {
+            expectation: ExpectationKind::Discounted,
+            mu_limit: MU_LIMIT,
+            ..Variant::PAPER
+        }
+        .build(build, rng)
+    },
+};
+
 /// Every condition, in output order. Seed streams are distinct.
-pub static ALL: [&dyn Condition; 2] = [&LEARNER, &RANDOM];
+pub static ALL: [&dyn Condition; 11] = [
+    &LEARNER,
+    &RANDOM,
+    &ALL_PREVIOUS,
+    &LAST_REWARD,
+    &DISCOUNTED,
+    &AFTER_PUSH,
+    &ZERO_MEAN_SIGMA,
+    &BOUNDED_MU,
+    &ZERO_MEAN_BOUNDED,
+    &ALL_PREVIOUS_BOUNDED,
+    &DISCOUNTED_BOUNDED,
+];
 
 /// The paper's two conditions, the default experiment.
 pub static PAPER: [&dyn Condition; 2] = [&LEARNER, &RANDOM];

@@ -436,6 +436,8 @@ fn config_field(field: ConfigField) -> (&'static str, &'static str) {
             "limits.timeout_penalty",
             "must be finite and within ±1e6 (MAX_ABS_REWARD)",
         ),
+        // Set by a condition of the registry, not by a key.
+        ConfigField::MuLimit => ("a condition's mu limit", "must be > 0"),
     }
 }
 

@@ -24,12 +24,15 @@
 //! | [`reproduce`] | the whole run: experiment, files, figures |
 //! | [`snapshots`] | learners as files: export at any trial, inspect, start from one |
 //! | [`sweep`] | grids and lists of experiments × seeds, sharded for Slurm, merged into an aggregate |
+//! | [`compare`] | `sweep compare`: every condition against the random control, seed by seed, and issue 9's goal |
+//! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
 //! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
 //! | [`fil`] | firmware in the loop: the real firmware in QEMU as the brain, this arena as its body |
 
 pub mod body;
 pub mod calibration;
 pub mod camera;
+pub mod compare;
 pub mod conditions;
 pub mod error;
 pub mod experiment;
@@ -47,6 +50,7 @@ pub mod snapshots;
 pub mod stats;
 pub mod summary;
 pub mod sweep;
+pub mod variants;
 pub mod world;
 
 pub use conditions::Condition;

@@ -148,6 +148,8 @@ enum SweepAction {
     Merge(SweepFiles),
     /// Write a Slurm job-array script (and a merge job's) for the sweep.
     Slurm(SlurmArgs),
+    /// Compare every condition of the finished cells with the random control, seed by seed (the cells need outputs = "tables"); prints the table and writes it to <out>/compare.md.
+    Compare(SweepFiles),
 }
 
 #[derive(Args, Debug)]
@@ -977,6 +979,16 @@ fn print_merge(sweep: &Sweep, out: &Path) -> Result<(), SimError> {
     Ok(())
 }
 
+fn run_sweep_compare(files: &SweepFiles) -> Result<(), SimError> {
+    let (sweep, out) = files.load()?;
+    let (results, missing) = sim_host::compare::compare(&sweep, &out)?;
+    let table = sim_host::compare::markdown(&results, &missing);
+    let path = out.join("compare.md");
+    std::fs::write(&path, &table).map_err(|source| SimError::Write { path, source })?;
+    say!("{table}");
+    Ok(())
+}
+
 fn run_sweep_merge(files: &SweepFiles) -> Result<(), SimError> {
     let (sweep, out) = files.load()?;
     print_merge(&sweep, &out)
@@ -1107,6 +1119,7 @@ fn main() -> ExitCode {
             Some(SweepAction::Plan(plan)) => run_sweep_plan(plan),
             Some(SweepAction::Merge(files)) => run_sweep_merge(&files),
             Some(SweepAction::Slurm(slurm)) => run_sweep_slurm(slurm),
+            Some(SweepAction::Compare(files)) => run_sweep_compare(&files),
         },
         Command::Fil(args) => match args.experiment.load() {
             Ok(experiment) => return sim_host::fil::command(&experiment, args.link),

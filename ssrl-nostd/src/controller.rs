@@ -12,8 +12,9 @@ pub const MAX_ABS_REWARD: f32 = 1.0e6;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct TrialReport {
-    /// The expected reward r̄(τ) the update compared the reward with, taken before r(τ)
-    /// entered the window; `None` for a controller that does not learn.
+    /// The expected reward r̄(τ) the update compared the reward with (the paper's
+    /// learner: the window mean before r(τ) entered it); `None` for a controller that
+    /// does not learn.
     pub expected_reward: Option<f32>,
 }
 

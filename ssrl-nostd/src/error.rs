@@ -37,6 +37,9 @@ pub enum ConfigField {
     MaxSteps,
     /// `timeout_penalty` must be finite and within ±[`MAX_ABS_REWARD`](crate::MAX_ABS_REWARD).
     TimeoutPenalty,
+    /// [`Learner::set_mu_limit`](crate::Learner::set_mu_limit)'s bound must be > 0 (∞
+    /// for unbounded).
+    MuLimit,
 }
 
 /// Why a call was refused.

@@ -76,6 +76,42 @@ pub struct Learner<const I: usize, const O: usize, const W: usize> {
     mu_bound: f32,
     window: RewardWindow<W>,
     trials: u32,
+    /// k of the σ eligibility e_σ = |w − μ| − k·σ: 1 for the paper's Eq. 7, √(2/π) for
+    /// [`SigmaEligibility::ZeroMean`]. An option of the learner, not of its lifetime:
+    /// kept by [`restart`](Self::restart) and by a snapshot's restore.
+    sigma_reference: f32,
+    /// Every μ is clamped to [−limit, limit] by the update; ∞ for the paper (unbounded).
+    /// An option like `sigma_reference`.
+    mu_limit: f32,
+}
+
+/// The σ eligibility of one synapse, e_σ = |w − μ| − k·σ (Eq. 7 has k = 1).
+///
+/// Under w ~ N(μ, σ), E|w − μ| = σ·√(2/π) ≈ 0.80σ, so the paper's e_σ has mean
+/// −0.20σ: every positive surprise shrinks σ on average, whatever the weights did.
+/// [`ZeroMean`](Self::ZeroMean) takes k = √(2/π), so that E[e_σ] = 0 and σ moves only
+/// with what the deviations did (`docs/variants.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum SigmaEligibility {
+    /// The paper's Eq. 7: e_σ = |w − μ| − σ.
+    #[default]
+    Paper,
+    /// e_σ = |w − μ| − σ·√(2/π), zero-mean under N(μ, σ).
+    ZeroMean,
+}
+
+/// √(2/π), E|z| for z ~ N(0, 1).
+pub const SQRT_2_OVER_PI: f32 = 0.797_884_6;
+
+impl SigmaEligibility {
+    /// k of e_σ = |w − μ| − k·σ.
+    pub const fn reference(self) -> f32 {
+        match self {
+            SigmaEligibility::Paper => 1.0,
+            SigmaEligibility::ZeroMean => SQRT_2_OVER_PI,
+        }
+    }
 }
 
 /// 2¹⁰⁰: the magnitude below which the end-of-trial bounds keep every sum finite.
@@ -147,6 +183,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
             mu_bound: 0.0,
             window: RewardWindow::new(),
             trials: 0,
+            sigma_reference: 1.0,
+            mu_limit: f32::INFINITY,
         }
     }
 
@@ -226,6 +264,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
             mu_bound: max_abs(&mu),
             window: RewardWindow::new(),
             trials: 0,
+            sigma_reference: 1.0,
+            mu_limit: f32::INFINITY,
         })
     }
 
@@ -247,6 +287,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         }
         self.tau += self.tick();
         let tau = self.tau;
+        // k of e_σ = |w − μ| − k·σ; 1 gives Eq. 7's bits exactly (σ·1 = σ).
+        let k = self.sigma_reference;
         // The drawn weights, for the observer (dead code for `()`, removed).
         let mut drawn = Synapses::<I, O>::splat(0.0);
         let mut sums = [0.0f32; O];
@@ -266,7 +308,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
                             for (j, &w) in w.iter().enumerate() {
                                 sums[j] += w;
                                 let deviation = w - self.mu.columns()[j][i];
-                                let e_sigma = libm::fabsf(deviation) - self.sigma.columns()[j][i];
+                                let e_sigma =
+                                    libm::fabsf(deviation) - self.sigma.columns()[j][i] * k;
                                 let tm = &mut self.trace_mu.columns_mut()[j][i];
                                 *tm = decayed(*tm) + deviation;
                                 let ts = &mut self.trace_sigma.columns_mut()[j][i];
@@ -302,7 +345,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
                     for (j, &w) in w.iter().enumerate() {
                         sums[j] += w;
                         let deviation = w - self.mu.columns()[j][i];
-                        let e_sigma = libm::fabsf(deviation) - self.sigma.columns()[j][i];
+                        let e_sigma = libm::fabsf(deviation) - self.sigma.columns()[j][i] * k;
                         let tm = &mut self.trace_mu.columns_mut()[j][i];
                         *tm = if fresh { 0.0 } else { d_mu * *tm } + deviation;
                         let ts = &mut self.trace_sigma.columns_mut()[j][i];
@@ -326,23 +369,64 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         outputs
     }
 
-    /// Ends the trial with reward `reward` (Eq. 3, 5, 6).
+    /// Ends the trial with reward `reward` (Eq. 3, 5, 6): the paper's expectation.
     ///
-    /// r̄ is the window mean *before* `reward` is pushed. μ + Ê_μ·η_μ(r − r̄) and
-    /// σ + Ê_σ·η_σ(r − r̄) are committed only when all finite, so an `Err` leaves the
+    /// r̄ is the window mean *before* `reward` is pushed: [`learn`](Self::learn) with
+    /// r̄ = the window mean, then `reward` enters the window. An `Err` leaves the
     /// learner untouched.
-    ///
-    /// Cost: O(I·O), the window O(1). No copy of μ and σ is needed to keep that promise
-    /// in the usual case: when bounds on the traces (at most 128·steps·σ_max) and on μ
-    /// show that the update cannot overflow, it is written in place in one pass;
-    /// otherwise a first pass checks it.
     ///
     /// Never inlined: it runs once per trial, and one out-of-line copy keeps a
     /// firmware's flash from carrying one per call site.
     #[inline(never)]
     pub fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error> {
         check_reward(reward)?;
-        let expected = self.window.mean();
+        let report = self.apply_update(reward, self.window.mean())?;
+        // Cannot fail: `reward` was checked above.
+        let _ = self.window.push(reward);
+        Ok(report)
+    }
+
+    /// Ends the trial with reward `reward` judged against an expectation `expected`
+    /// that the caller supplies (Eq. 3, 5, 6 with r̄ = `expected`); the learner's own
+    /// window is neither read nor written. This is the update every expected-reward
+    /// variant shares: the paper's learner is `learn(r, window mean)` then a push.
+    ///
+    /// μ + Ê_μ·η_μ(r − r̄) and σ + Ê_σ·η_σ(r − r̄) (σ clamped to its bounds, μ to
+    /// ±[`mu_limit`](Self::mu_limit)) are committed only when all finite, so an `Err`
+    /// leaves the learner untouched. `reward` and `expected` are both checked as
+    /// rewards (finite, within ±[`MAX_ABS_REWARD`](crate::MAX_ABS_REWARD)).
+    ///
+    /// ```
+    /// use ssrl_nostd::rand_core::SeedableRng;
+    /// use ssrl_nostd::{Config, DefaultRng, Error, PaperLearner};
+    ///
+    /// let mut rng = DefaultRng::seed_from_u64(1);
+    /// let mut learner = PaperLearner::new(Config::PAPER, &mut rng)?;
+    /// let mut inputs = [false; 19];
+    /// inputs[18] = true;
+    /// learner.step(&inputs, &mut rng, &mut ());
+    /// let report = learner.learn(0.45, 0.3)?; // r − r̄ = 0.15
+    /// assert_eq!(report.expected_reward, Some(0.3));
+    /// assert_eq!(learner.window().stored().len(), 0); // the window is the caller's
+    /// assert_eq!(learner.learn(0.45, f32::NAN), Err(Error::NonFiniteReward));
+    /// # Ok::<(), ssrl_nostd::Error>(())
+    /// ```
+    #[inline(never)]
+    pub fn learn(&mut self, reward: f32, expected: f32) -> Result<TrialReport, Error> {
+        check_reward(reward)?;
+        check_reward(expected)?;
+        self.apply_update(reward, expected)
+    }
+
+    /// The update of [`learn`](Self::learn) on checked inputs: μ, σ, the traces reset,
+    /// the trial counted.
+    ///
+    /// Cost: O(I·O). No copy of μ and σ is needed to keep the all-or-nothing promise
+    /// in the usual case: when bounds on the traces (at most 128·steps·σ_max) and on μ
+    /// show that the update cannot overflow, it is written in place in one pass;
+    /// otherwise a first pass checks it.
+    #[inline(always)]
+    fn apply_update(&mut self, reward: f32, expected: f32) -> Result<TrialReport, Error> {
         let surprise = reward - expected;
         let c_mu = self.config.eta_mu * surprise;
         let c_sigma = self.config.eta_sigma * surprise;
@@ -366,8 +450,6 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
             }
         }
         self.reset_traces();
-        // Cannot fail: `reward` was checked above.
-        let _ = self.window.push(reward);
         self.trials = self.trials.saturating_add(1);
         Ok(TrialReport {
             expected_reward: Some(expected),
@@ -420,6 +502,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     /// arithmetic.
     fn update(&mut self, c_mu: f32, c_sigma: f32) {
         let (low, high) = (self.config.sigma_min, self.config.sigma_max);
+        let limit = self.mu_limit;
         // Plain mode keeps the traces up to date: p = 0, no decay.
         let p = u32::from(self.shift);
         let tau = self.tau;
@@ -442,7 +525,15 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
                 ($decayed:expr) => {{
                     let decayed = $decayed;
                     for j in 0..O {
-                        mu[j][i] += decayed(trace_mu[j][i]) * c_mu;
+                        let m = mu[j][i] + decayed(trace_mu[j][i]) * c_mu;
+                        // ±∞ (the paper) leaves every finite m as it is.
+                        mu[j][i] = if m < -limit {
+                            -limit
+                        } else if m > limit {
+                            limit
+                        } else {
+                            m
+                        };
                         let s = sigma[j][i] + decayed(trace_sigma[j][i]) * c_sigma;
                         // Eq. 5, written out: `f32::clamp` would carry an assert (and
                         // its formatting code, ~23 KiB of flash) that `Config::validate`
@@ -536,6 +627,60 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     /// Trials completed: the end-of-trial updates this lifetime has made.
     pub fn trials(&self) -> u32 {
         self.trials
+    }
+
+    /// The σ eligibility the steps accumulate (the paper's by default).
+    pub fn sigma_eligibility(&self) -> SigmaEligibility {
+        if self.sigma_reference == 1.0 {
+            SigmaEligibility::Paper
+        } else {
+            SigmaEligibility::ZeroMean
+        }
+    }
+
+    /// Chooses the σ eligibility from the next step on (an option of the learner:
+    /// [`restart`](Self::restart) and a snapshot's restore keep it).
+    ///
+    /// ```
+    /// use ssrl_nostd::learner::SigmaEligibility;
+    /// use ssrl_nostd::PaperLearner;
+    ///
+    /// let mut learner = PaperLearner::blank();
+    /// assert_eq!(learner.sigma_eligibility(), SigmaEligibility::Paper);
+    /// learner.set_sigma_eligibility(SigmaEligibility::ZeroMean);
+    /// assert_eq!(learner.sigma_eligibility(), SigmaEligibility::ZeroMean);
+    /// ```
+    pub fn set_sigma_eligibility(&mut self, eligibility: SigmaEligibility) {
+        self.sigma_reference = eligibility.reference();
+    }
+
+    /// The bound of every |μ| the update keeps (∞, the paper's unbounded μ, by default).
+    pub fn mu_limit(&self) -> f32 {
+        self.mu_limit
+    }
+
+    /// Bounds every μ to [−`limit`, `limit`] from the next update on: each μ an update
+    /// touches is clamped (one already outside moves in at its next update). `limit`
+    /// must be > 0 (∞ for unbounded); anything else is refused, nothing changed. An
+    /// option of the learner: [`restart`](Self::restart) and a snapshot's restore keep
+    /// it.
+    ///
+    /// ```
+    /// use ssrl_nostd::{ConfigField, Error, PaperLearner};
+    ///
+    /// let mut learner = PaperLearner::blank();
+    /// learner.set_mu_limit(2.0)?;
+    /// assert_eq!(learner.mu_limit(), 2.0);
+    /// assert_eq!(learner.set_mu_limit(f32::NAN), Err(Error::InvalidConfig(ConfigField::MuLimit)));
+    /// assert_eq!(learner.mu_limit(), 2.0);
+    /// # Ok::<(), ssrl_nostd::Error>(())
+    /// ```
+    pub fn set_mu_limit(&mut self, limit: f32) -> Result<(), Error> {
+        if limit.is_nan() || limit <= 0.0 {
+            return Err(Error::InvalidConfig(ConfigField::MuLimit));
+        }
+        self.mu_limit = limit;
+        Ok(())
     }
 }
 

@@ -101,7 +101,7 @@ pub use config::Config;
 pub use control::{LoopError, RunError, Task, TrialLimits, TrialOutcome, run_trial};
 pub use controller::{Controller, MAX_ABS_REWARD, TrialReport};
 pub use error::{ConfigField, Error};
-pub use learner::Learner;
+pub use learner::{Learner, SigmaEligibility};
 pub use network::{StepObserver, StepRecord, Synapses};
 pub use paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
 pub use rand_core;

@@ -101,6 +101,34 @@ impl<const W: usize> RewardWindow<W> {
         self.sum.to_f32() / self.len as f32
     }
 
+    /// The mean [`mean`](Self::mean) would give once `reward` were pushed (the oldest
+    /// slot dropping out), computed without pushing: the same exact sum and the same two
+    /// roundings, O(1). For an expectation taken *after* the push; a reward
+    /// [`push`](Self::push) would refuse is refused here too.
+    ///
+    /// ```
+    /// use ssrl_nostd::RewardWindow;
+    ///
+    /// let mut window = RewardWindow::<4>::with_len(2)?;
+    /// window.push(1.0)?;
+    /// assert_eq!(window.mean_after(3.0)?, 2.0); // (1 + 3) / 2
+    /// window.push(5.0)?;
+    /// assert_eq!(window.mean_after(3.0)?, 4.0); // 1 drops out: (5 + 3) / 2
+    /// assert!(window.mean_after(f32::INFINITY).is_err());
+    /// # Ok::<(), ssrl_nostd::Error>(())
+    /// ```
+    pub fn mean_after(&self, reward: f32) -> Result<f32, Error> {
+        check_reward(reward)?;
+        let mut sum = self.sum;
+        if self.rewards.len() >= self.len
+            && let Some(&oldest) = self.rewards.front()
+        {
+            sum.add(oldest, true);
+        }
+        sum.add(reward, false);
+        Ok(sum.to_f32() / self.len as f32)
+    }
+
     /// The sum of the slots, computed exactly and rounded once to the nearest `f32`. O(1).
     pub fn sum(&self) -> f32 {
         self.sum.to_f32()
