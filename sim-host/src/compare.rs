@@ -254,6 +254,29 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
             mark(goal[3]),
         );
     }
+    let _ = writeln!(
+        s,
+        "\nPer seed: mean reward, wins of 30, Welch p, slopes of the halves (per 1000 trials), stuck lifetimes.\n"
+    );
+    let _ = writeln!(s, "| condition | seed | mean | wins | p | slopes | stuck |");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---|---:|");
+    for r in results {
+        for x in &r.seeds {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3} | {}/{} | {:.1e} | {:+.4} / {:+.4} | {} |",
+                r.name,
+                x.seed,
+                x.mean,
+                x.wins,
+                x.lifetimes,
+                x.p.unwrap_or(f64::NAN),
+                x.slopes.0 * 1000.0,
+                x.slopes.1 * 1000.0,
+                x.stuck,
+            );
+        }
+    }
     if !missing.is_empty() {
         let _ = writeln!(s, "\nNot finished (left out): {}", missing.join(", "));
     }

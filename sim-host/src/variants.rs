@@ -212,6 +212,19 @@ mod tests {
     use ssrl_nostd::Config;
 
     use super::*;
+    use crate::conditions::Boxed;
+
+    /// Runs `test` on a thread with a large stack: a test build moves the 400 KB
+    /// host learners and windows through stack temporaries that an optimised build
+    /// writes in place.
+    fn on_a_large_stack(test: fn()) {
+        std::thread::Builder::new()
+            .stack_size(64 << 20)
+            .spawn(test)
+            .unwrap()
+            .join()
+            .unwrap();
+    }
 
     fn build(window: usize) -> Build {
         Build {
@@ -287,8 +300,14 @@ mod tests {
 
     #[test]
     fn the_window_before_variant_is_the_papers_learner_bit_for_bit() {
+        on_a_large_stack(the_window_before_variant_is_the_papers_learner_bit_for_bit_body);
+    }
+
+    fn the_window_before_variant_is_the_papers_learner_bit_for_bit_body() {
         let mut rng = DefaultRng::seed_from_u64(5);
-        let mut paper = HostLearner::with_window(Config::PAPER, 10, &mut rng).unwrap();
+        let mut paper = Boxed(Box::new(
+            HostLearner::with_window(Config::PAPER, 10, &mut rng).unwrap(),
+        ));
         let mut rng = DefaultRng::seed_from_u64(5);
         let mut variant = Variant::PAPER.build(&build(10), &mut rng).unwrap();
         assert_eq!(run(&mut paper, 40, 9), run(&mut variant, 40, 9));
@@ -300,12 +319,18 @@ mod tests {
         };
         let mut other = last.build(&build(10), &mut rng).unwrap();
         let mut rng = DefaultRng::seed_from_u64(5);
-        let mut paper = HostLearner::with_window(Config::PAPER, 10, &mut rng).unwrap();
+        let mut paper = Boxed(Box::new(
+            HostLearner::with_window(Config::PAPER, 10, &mut rng).unwrap(),
+        ));
         assert_ne!(run(&mut paper, 40, 9), run(&mut other, 40, 9));
     }
 
     #[test]
     fn a_refused_reward_changes_no_variant() {
+        on_a_large_stack(a_refused_reward_changes_no_variant_body);
+    }
+
+    fn a_refused_reward_changes_no_variant_body() {
         for kind in [
             ExpectationKind::WindowBefore,
             ExpectationKind::WindowAfter,
@@ -318,9 +343,13 @@ mod tests {
                 sigma_eligibility: SigmaEligibility::ZeroMean,
                 mu_limit: MU_LIMIT,
             };
-            let mut rng = DefaultRng::seed_from_u64(2);
-            let mut a = variant.build(&build(10), &mut rng).unwrap();
-            let mut b = a.clone();
+            // Twins built alike (a clone would pass 400 KB learners through the stack).
+            let mut a = variant
+                .build(&build(10), &mut DefaultRng::seed_from_u64(2))
+                .unwrap();
+            let mut b = variant
+                .build(&build(10), &mut DefaultRng::seed_from_u64(2))
+                .unwrap();
             run(&mut a, 5, 3);
             run(&mut b, 5, 3);
             for bad in [f32::NAN, f32::INFINITY, 2.0e6] {
