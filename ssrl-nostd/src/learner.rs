@@ -89,7 +89,7 @@ pub struct Learner<const I: usize, const O: usize, const W: usize> {
 ///
 /// Under w ~ N(μ, σ), E|w − μ| = σ·√(2/π) ≈ 0.80σ, so the paper's e_σ has mean
 /// −0.20σ: every positive surprise shrinks σ on average, whatever the weights did.
-/// [`ZeroMean`](Self::ZeroMean) takes k = √(2/π), so that E[e_σ] = 0 and σ moves only
+/// [`ZeroMean`](Self::ZeroMean) takes k = √(2/π), so that E(e_σ) = 0 and σ moves only
 /// with what the deviations did (`docs/variants.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
