@@ -449,6 +449,11 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
                 self.mu_bound = max_abs(&self.mu);
             }
         }
+        if self.mu_limit < f32::INFINITY {
+            // A separate pass, so that the paper's update (no bound) pays one compare a
+            // trial for the option. Clamping only lowers |μ|: `mu_bound` stays a bound.
+            clamp_all(self.mu.as_mut_slice(), self.mu_limit);
+        }
         self.reset_traces();
         self.trials = self.trials.saturating_add(1);
         Ok(TrialReport {
@@ -502,7 +507,6 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     /// arithmetic.
     fn update(&mut self, c_mu: f32, c_sigma: f32) {
         let (low, high) = (self.config.sigma_min, self.config.sigma_max);
-        let limit = self.mu_limit;
         // Plain mode keeps the traces up to date: p = 0, no decay.
         let p = u32::from(self.shift);
         let tau = self.tau;
@@ -525,15 +529,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
                 ($decayed:expr) => {{
                     let decayed = $decayed;
                     for j in 0..O {
-                        let m = mu[j][i] + decayed(trace_mu[j][i]) * c_mu;
-                        // ±∞ (the paper) leaves every finite m as it is.
-                        mu[j][i] = if m < -limit {
-                            -limit
-                        } else if m > limit {
-                            limit
-                        } else {
-                            m
-                        };
+                        mu[j][i] += decayed(trace_mu[j][i]) * c_mu;
                         let s = sigma[j][i] + decayed(trace_sigma[j][i]) * c_sigma;
                         // Eq. 5, written out: `f32::clamp` would carry an assert (and
                         // its formatting code, ~23 KiB of flash) that `Config::validate`
@@ -659,8 +655,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         self.mu_limit
     }
 
-    /// Bounds every μ to [−`limit`, `limit`] from the next update on: each μ an update
-    /// touches is clamped (one already outside moves in at its next update). `limit`
+    /// Bounds every μ to [−`limit`, `limit`] from the next update on: after each update
+    /// every μ is clamped (nothing changes until then). `limit`
     /// must be > 0 (∞ for unbounded); anything else is refused, nothing changed. An
     /// option of the learner: [`restart`](Self::restart) and a snapshot's restore keep
     /// it.
@@ -765,6 +761,20 @@ fn largest_magnitude(values: &[f32]) -> f32 {
     // |v| as bits: for finite values integer order is magnitude order.
     let bits = values.iter().map(|v| v.to_bits() & 0x7fff_ffff).max();
     f32::from_bits(bits.unwrap_or(0))
+}
+
+/// Every value clamped to [−`limit`, `limit`]. Out of line: the rare option's loop.
+#[inline(never)]
+fn clamp_all(values: &mut [f32], limit: f32) {
+    for v in values {
+        *v = if *v < -limit {
+            -limit
+        } else if *v > limit {
+            limit
+        } else {
+            *v
+        };
+    }
 }
 
 /// One column of traces as of decay time `tau` (see [`Learner::current`]). Over slices,

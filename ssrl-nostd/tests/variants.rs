@@ -156,22 +156,21 @@ fn the_zero_mean_eligibility_averages_to_zero_and_the_papers_does_not() {
 }
 
 #[test]
-fn a_mu_limit_clamps_the_means_the_update_touches() {
+fn a_mu_limit_clamps_every_mean_after_the_update() {
     let mut learner = tiny();
     learner.set_mu_limit(0.35).unwrap();
     let mut rng = DefaultRng::seed_from_u64(8);
     learner.step(&[true, false, true], &mut rng, &mut ());
     let tm = learner.trace_mu();
     // A large surprise sends every touched μ far out: each lands on ±0.35 or stays
-    // within; input 1 was not used and keeps μ = −0.4, outside the limit.
+    // within; input 1 was not used, and its μ = −0.4 is clamped too.
     learner.learn(1.0e5, 0.0).unwrap();
     for (s, &mu) in MU.iter().enumerate() {
         let free = mu + tm.as_slice()[s] * (0.3 * 1.0e5);
-        let hand = if s % 3 == 1 {
-            mu
-        } else {
-            free.clamp(-0.35, 0.35)
-        };
+        let hand = free.clamp(-0.35, 0.35);
+        if s % 3 == 1 {
+            assert_eq!(free, mu, "unused this trial");
+        }
         assert_eq!(learner.mu().as_slice()[s], hand, "μ synapse {s}");
     }
     assert_eq!(learner.mu_limit(), 0.35);
