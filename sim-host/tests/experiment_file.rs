@@ -202,7 +202,7 @@ fn bad_files_are_refused_with_the_key_s_name_and_line() {
         ("conditions = []\n", "conditions = []", "line 1"),
         (
             "conditions = [\"learner\", \"nobody\"]\n",
-            "unknown condition `nobody` (known: learner, random)",
+            "unknown condition `nobody` (known: learner, random, all-previous,",
             "line 1",
         ),
         (
