@@ -257,6 +257,19 @@ pub fn run_controller_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     record: &[u32],
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<LifetimeRun, SimError> {
+    run_built_lifetime(spec, condition, build, lifetime, record, progress).map(|(run, _)| run)
+}
+
+/// [`run_controller_lifetime`], also handing back the controller at the lifetime's end
+/// (`sim-host diagnose` reads what its watching controller recorded).
+pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
+    spec: &ExperimentSpec,
+    condition: &dyn Condition,
+    build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
+    lifetime: u32,
+    record: &[u32],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(LifetimeRun, C), SimError> {
     let seeds = spec.seeds(lifetime).condition(condition.seed_stream());
     let layout = spec.layout(lifetime);
     let mut rng = DefaultRng::seed_from_u64(seeds.controller);
@@ -275,13 +288,14 @@ pub fn run_controller_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
         record,
         progress,
     )?;
-    Ok(LifetimeRun {
+    let run = LifetimeRun {
         condition: condition.name(),
         lifetime,
         layout,
         trials,
         recorded,
-    })
+    };
+    Ok((run, controller))
 }
 
 /// The lifetime loop, the same for any controller.

@@ -15,6 +15,7 @@
 //! | [`world`] | [`SimWorld`]: all of the above behind `hal::{Camera, Wheels, Arena}` |
 //! | [`conditions`] | the conditions by name: any `Controller` behind one trait |
 //! | [`experiment`] | seeds, lifetimes, the parallel runner |
+//! | [`dynamics`] | `sim-host diagnose`: the learner's updates trial by trial, absorbing state and lock-in |
 //! | [`experiment_file`] | experiments as TOML files, overrides, errors with key and line |
 //! | [`ideal`] | the ideal non-learner and the good / moderate / poor classes |
 //! | [`stats`] | mean, sd, Welch's t-test |
@@ -31,6 +32,7 @@ pub mod body;
 pub mod calibration;
 pub mod camera;
 pub mod conditions;
+pub mod dynamics;
 pub mod error;
 pub mod experiment;
 pub mod experiment_file;

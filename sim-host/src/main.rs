@@ -91,6 +91,8 @@ enum Command {
     Inspect(InspectArgs),
     /// Sweep arena side, light width and time step with the random control (the calibration).
     Calibrate(CalibrateArgs),
+    /// The learner's dynamics: run an experiment's learner lifetimes watched, write dynamics.csv (one row per trial: r, r̄, r − r̄, σ statistics, the bias synapses, where the update's μ change went, the light, steps) and dynamics.json (absorbing state, lock-in, σ collapse per lifetime).
+    Diagnose(DiagnoseArgs),
     /// Firmware in the loop: the real firmware in QEMU learns in this arena over its UART (about 1,000 control steps a second: give --lifetimes and --trials); writes experiment.toml, trials.csv, summary.json, fil.json.
     Fil(FilArgs),
     /// Run a sweep file's cells (all of them, or one shard's) and, when all ran here, merge them; or plan, merge, or write a Slurm array script.
@@ -321,6 +323,15 @@ struct ReproduceArgs {
     /// No progress display.
     #[arg(long)]
     quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct DiagnoseArgs {
+    #[command(flatten)]
+    experiment: ExperimentArgs,
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "dynamics")]
+    out: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -961,6 +972,74 @@ fn run_bisect_side(args: CalibrateArgs) -> Result<(), SimError> {
     Ok(())
 }
 
+fn run_diagnose(args: DiagnoseArgs) -> Result<(), SimError> {
+    use sim_host::dynamics;
+    let experiment = args.experiment.load()?;
+    let spec = &experiment.spec;
+    check_size(spec.lifetimes, spec.trials, 1)?;
+    prepare_output_dir(&args.out)?;
+    say!(
+        "diagnose: {} learner lifetimes x {} trials, master seed {}, arena {} cm, time step {} s (one thread)",
+        spec.lifetimes,
+        spec.trials,
+        spec.master_seed,
+        spec.world.arena.side,
+        spec.world.body.time_step
+    );
+    let mut lifetimes = Vec::new();
+    for lifetime in 0..spec.lifetimes {
+        let l = dynamics::diagnose_lifetime(spec, lifetime)?;
+        let s = &l.summary;
+        let lock = |h: usize| {
+            s.lock_in[h].as_ref().map_or("-".to_string(), |k| {
+                format!("{} {} from {}", k.colour, k.value, k.from)
+            })
+        };
+        say!(
+            "lifetime {:>2}: mean {:.3}, sigma collapse {}, absorbed from {}, locked in: 1st half {}, 2nd half {}, r-bar at swap {}",
+            lifetime,
+            s.mean_reward,
+            s.sigma_collapse.map_or("-".into(), |t| t.to_string()),
+            s.absorbed_from.map_or("-".into(), |t| t.to_string()),
+            lock(0),
+            lock(1),
+            s.expected_at_swap.map_or("-".into(), |r| format!("{r:.3}"))
+        );
+        lifetimes.push(l);
+    }
+    let summary = dynamics::summary(spec.master_seed, &lifetimes);
+    say!(
+        "absorbed {} of {}; sigma collapsed in {} (median trial {}); locked in 1st / 2nd half {} / {} (on the 0.9 light {} / {}); r-bar at swap of the high-locked {}; share of |dmu| on bias {:.3}; mean last-2-steps share of the trace {:.3}",
+        summary.absorbed,
+        summary.lifetimes,
+        summary.sigma_collapsed,
+        summary
+            .median_sigma_collapse
+            .map_or("-".into(), |m| m.to_string()),
+        summary.locked_in[0],
+        summary.locked_in[1],
+        summary.locked_on_high[0],
+        summary.locked_on_high[1],
+        summary
+            .expected_at_swap_high_locked
+            .map_or("-".into(), |r| format!("{r:.3}")),
+        summary.dmu_bias_share,
+        summary.mean_last2_share
+    );
+    let json =
+        serde_json::to_string_pretty(&summary).map_err(|e| SimError::Experiment(e.to_string()))?;
+    sim_host::output::write_atomically(
+        &args.out.join("dynamics.csv"),
+        dynamics::csv(&lifetimes).as_bytes(),
+    )?;
+    sim_host::output::write_atomically(&args.out.join("dynamics.json"), json.as_bytes())?;
+    say!(
+        "written to {}: dynamics.csv, dynamics.json",
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn run_sweep(args: SweepArgs) -> Result<(), SimError> {
     let (sweep, out) = args.files.load()?;
     let env = |name: &str| std::env::var(name).ok();
@@ -1229,6 +1308,7 @@ fn main() -> ExitCode {
         Command::Export(args) => run_export(args),
         Command::Inspect(args) => run_inspect(args),
         Command::Calibrate(args) => run_calibrate(args),
+        Command::Diagnose(args) => run_diagnose(args),
         Command::Sweep(args) => match args.action {
             None => run_sweep(args),
             Some(SweepAction::Plan(plan)) => run_sweep_plan(plan),

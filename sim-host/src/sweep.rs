@@ -1348,6 +1348,9 @@ impl Aggregate {
             }
             out.push_str(&format!("| {} |\n", f.join(" | ")));
         }
+        if self.seeds.len() > 1 {
+            out.push_str(&self.per_seed_markdown(&names));
+        }
         if !self.missing.is_empty() {
             out.push_str(&format!(
                 "\n{} of {} cells missing: {}\n",
@@ -1359,6 +1362,85 @@ impl Aggregate {
                     .collect::<Vec<_>>()
                     .join(", ")
             ));
+        }
+        out
+    }
+}
+
+impl Aggregate {
+    /// The per-seed section of `aggregate.md` (sweeps of more than one seed): for each
+    /// grid point, one row per finished seed (each condition's mean, the difference,
+    /// lifetimes won, Welch p of that seed's 30 + 30 lifetimes), then the mean ± sample
+    /// sd over those seeds of the per-seed figures. The pooled table above tests the
+    /// pooled lifetimes; this one shows how much a single seed's run varies.
+    fn per_seed_markdown(&self, names: &[String]) -> String {
+        let mut out = String::from("\nPer master seed (mean ± sd: over the seeds' figures):\n");
+        for point in &self.points {
+            let rows: Vec<&CellRow> = self
+                .cells
+                .iter()
+                .filter(|c| c.point == point.point)
+                .collect();
+            let mut header: Vec<String> = vec!["seed".into()];
+            header.extend(names.iter().cloned());
+            if let Some((a, b)) = &self.compared {
+                header.push(format!("{a} − {b}"));
+                header.push("lifetimes won".into());
+                header.push("Welch p".into());
+            }
+            if !self.dimensions.is_empty() {
+                out.push_str(&format!("\n{}:\n", point.labels.join(", ")));
+            }
+            out.push_str(&format!("\n| {} |\n", header.join(" | ")));
+            out.push_str(&format!("|{}|\n", vec!["---:"; header.len()].join("|")));
+            for row in &rows {
+                let mut f = vec![row.seed.to_string()];
+                for n in names {
+                    f.push(
+                        row.means
+                            .iter()
+                            .find(|m| &m.0 == n)
+                            .map_or("".into(), |m| format!("{:.3}", m.1)),
+                    );
+                }
+                if self.compared.is_some() {
+                    let c = row.comparison.as_ref();
+                    f.push(c.map_or("".into(), |c| format!("{:+.3}", c.difference)));
+                    f.push(c.map_or("".into(), |c| format!("{} / {}", c.ahead, c.lifetimes)));
+                    f.push(
+                        c.and_then(|c| c.welch)
+                            .map_or("".into(), |w| format!("{:.1e}", w.p)),
+                    );
+                }
+                out.push_str(&format!("| {} |\n", f.join(" | ")));
+            }
+            let spread = |xs: Vec<f64>, decimals: usize| -> String {
+                if xs.is_empty() {
+                    return String::new();
+                }
+                let sd = stats::sample_sd(&xs);
+                if sd.is_finite() {
+                    format!("{:.*} ± {:.*}", decimals, stats::mean(&xs), decimals, sd)
+                } else {
+                    format!("{:.*}", decimals, stats::mean(&xs))
+                }
+            };
+            let mut f = vec![format!("mean ± sd ({} seeds)", rows.len())];
+            for n in names {
+                let xs = rows
+                    .iter()
+                    .filter_map(|r| r.means.iter().find(|m| &m.0 == n).map(|m| m.1))
+                    .collect();
+                f.push(spread(xs, 3));
+            }
+            if self.compared.is_some() {
+                let cs: Vec<&CellComparison> =
+                    rows.iter().filter_map(|r| r.comparison.as_ref()).collect();
+                f.push(spread(cs.iter().map(|c| c.difference).collect(), 3));
+                f.push(spread(cs.iter().map(|c| c.ahead as f64).collect(), 1));
+                f.push(String::new());
+            }
+            out.push_str(&format!("| {} |\n", f.join(" | ")));
         }
         out
     }

@@ -228,6 +228,14 @@ fn the_aggregate_is_byte_identical_however_the_cells_are_split() {
     );
     let md = std::fs::read_to_string(one.join("aggregate.md")).unwrap();
     assert!(md.contains("| 0.5 | narrow |"), "{md}");
+    // Two seeds: a per-seed table per point, each cell a row, then mean ± sd.
+    assert!(md.contains("Per master seed"), "{md}");
+    assert_eq!(md.matches("| mean ± sd (2 seeds) |").count(), 4, "{md}");
+    for cell in &merged.aggregate.cells {
+        let learner = cell.means.iter().find(|m| m.0 == "learner").unwrap().1;
+        let row = format!("| {} | {learner:.3} |", cell.seed);
+        assert!(md.contains(&row), "{row} in {md}");
+    }
     assert!(one.join("timing.json").is_file());
 }
 
