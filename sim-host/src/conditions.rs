@@ -150,10 +150,13 @@ pub static LEARNER: ControllerCondition<Boxed<HostLearner>> = ControllerConditio
     },
 };
 
-/// The paper's control condition: μ and σ redrawn every trial, no learning.
+/// The paper's control condition: μ and σ redrawn every trial, no learning. The paper
+/// does not give the random control's ranges; it reuses the learner's: μ ~
+/// U[mu_init_min, mu_init_max), σ ~ U[sigma_min, sigma_max) (the description in
+/// `summary.json` says so, so a sweep of the σ bounds visibly changes it too).
 pub static RANDOM: ControllerCondition<PaperRandomControl> = ControllerCondition {
     name: "random",
-    description: "the paper's random control (mu, sigma redrawn every trial, no learning)",
+    description: "the paper's random control (no learning: every trial mu ~ U[learner.mu_init_min, learner.mu_init_max) and sigma ~ U[learner.sigma_min, learner.sigma_max), the learner's ranges)",
     seed_stream: 1,
     per_trial_figure: "fig3b_random_per_trial.png",
     build: |build, _rng| PaperRandomControl::new(build.config),
