@@ -5,6 +5,7 @@
 //! sim-host trajectory --lifetime L --trial T [--config FILE] [--seed S] [--trials N] [--condition learner] [--out trajectory.png]
 //! sim-host calibrate [--lifetimes 30] [--trials 1000] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
 //! sim-host calibrate --bisect-side LO,HI [--target 0.23] [--resolution 0.5] [--check-trials 4000] [--widths W] [--time-steps S]
+//! sim-host diagnose [--config FILE] [overrides as for reproduce] [--out dynamics]
 //! sim-host sweep --config sweep.toml [--out DIR] [--shard I/N | slurm | all] [--jobs N]
 //! sim-host sweep plan|merge|slurm --config sweep.toml [--out DIR]
 //! sim-host fil [--config FILE] [overrides as for reproduce] [--out fil-results] [--elf ELF] [--fault-rate 0.01]
@@ -89,7 +90,7 @@ enum Command {
     Export(ExportArgs),
     /// Check a snapshot file and describe it (exit 1 when it is refused).
     Inspect(InspectArgs),
-    /// Sweep arena side, light width and time step with the random control (the calibration).
+    /// The calibration, on the random control only: bisect the arena side for a target mean (--bisect-side LO,HI), or sweep side, light width and time step on a grid.
     Calibrate(CalibrateArgs),
     /// The learner's dynamics: run an experiment's learner lifetimes watched, write dynamics.csv (one row per trial: r, r̄, r − r̄, σ statistics, the bias synapses, where the update's μ change went, the light, steps) and dynamics.json (absorbing state, lock-in, σ collapse per lifetime).
     Diagnose(DiagnoseArgs),
