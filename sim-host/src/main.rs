@@ -5,6 +5,7 @@
 //! sim-host trajectory --lifetime L --trial T [--config FILE] [--seed S] [--trials N] [--condition learner] [--out trajectory.png]
 //! sim-host calibrate [--lifetimes 30] [--trials 1000] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
 //! sim-host calibrate --bisect-side LO,HI [--target 0.23] [--resolution 0.5] [--check-trials 4000] [--widths W] [--time-steps S]
+//! sim-host diagnose [--config FILE] [overrides as for reproduce] [--out dynamics]
 //! sim-host sweep --config sweep.toml [--out DIR] [--shard I/N | slurm | all] [--jobs N]
 //! sim-host sweep plan|merge|slurm --config sweep.toml [--out DIR]
 //! sim-host fil [--config FILE] [overrides as for reproduce] [--out fil-results] [--elf ELF] [--fault-rate 0.01]
@@ -89,8 +90,10 @@ enum Command {
     Export(ExportArgs),
     /// Check a snapshot file and describe it (exit 1 when it is refused).
     Inspect(InspectArgs),
-    /// Sweep arena side, light width and time step with the random control (the calibration).
+    /// The calibration, on the random control only: bisect the arena side for a target mean (--bisect-side LO,HI), or sweep side, light width and time step on a grid.
     Calibrate(CalibrateArgs),
+    /// The learner's dynamics: run an experiment's learner lifetimes watched, write dynamics.csv (one row per trial: r, r̄, r − r̄, σ statistics, the bias synapses, where the update's μ change went, the light, steps) and dynamics.json (absorbing state, lock-in, σ collapse per lifetime).
+    Diagnose(DiagnoseArgs),
     /// Firmware in the loop: the real firmware in QEMU learns in this arena over its UART (about 1,000 control steps a second: give --lifetimes and --trials); writes experiment.toml, trials.csv, summary.json, fil.json.
     Fil(FilArgs),
     /// Run lifetimes on a real robot (e-puck2, selector 2) over its serial link: you place it and confirm the light it reached; writes experiment.toml, trials.csv, summary.json after every trial.
@@ -325,6 +328,15 @@ struct ReproduceArgs {
     /// No progress display.
     #[arg(long)]
     quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct DiagnoseArgs {
+    #[command(flatten)]
+    experiment: ExperimentArgs,
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "dynamics")]
+    out: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -975,6 +987,74 @@ fn run_bisect_side(args: CalibrateArgs) -> Result<(), SimError> {
     Ok(())
 }
 
+fn run_diagnose(args: DiagnoseArgs) -> Result<(), SimError> {
+    use sim_host::dynamics;
+    let experiment = args.experiment.load()?;
+    let spec = &experiment.spec;
+    check_size(spec.lifetimes, spec.trials, 1)?;
+    prepare_output_dir(&args.out)?;
+    say!(
+        "diagnose: {} learner lifetimes x {} trials, master seed {}, arena {} cm, time step {} s (one thread)",
+        spec.lifetimes,
+        spec.trials,
+        spec.master_seed,
+        spec.world.arena.side,
+        spec.world.body.time_step
+    );
+    let mut lifetimes = Vec::new();
+    for lifetime in 0..spec.lifetimes {
+        let l = dynamics::diagnose_lifetime(spec, lifetime)?;
+        let s = &l.summary;
+        let lock = |h: usize| {
+            s.lock_in[h].as_ref().map_or("-".to_string(), |k| {
+                format!("{} {} from {}", k.colour, k.value, k.from)
+            })
+        };
+        say!(
+            "lifetime {:>2}: mean {:.3}, sigma collapse {}, absorbed from {}, locked in: 1st half {}, 2nd half {}, r-bar at swap {}",
+            lifetime,
+            s.mean_reward,
+            s.sigma_collapse.map_or("-".into(), |t| t.to_string()),
+            s.absorbed_from.map_or("-".into(), |t| t.to_string()),
+            lock(0),
+            lock(1),
+            s.expected_at_swap.map_or("-".into(), |r| format!("{r:.3}"))
+        );
+        lifetimes.push(l);
+    }
+    let summary = dynamics::summary(spec.master_seed, &lifetimes);
+    say!(
+        "absorbed {} of {}; sigma collapsed in {} (median trial {}); locked in 1st / 2nd half {} / {} (on the 0.9 light {} / {}); r-bar at swap of the high-locked {}; share of |dmu| on bias {:.3}; mean last-2-steps share of the trace {:.3}",
+        summary.absorbed,
+        summary.lifetimes,
+        summary.sigma_collapsed,
+        summary
+            .median_sigma_collapse
+            .map_or("-".into(), |m| m.to_string()),
+        summary.locked_in[0],
+        summary.locked_in[1],
+        summary.locked_on_high[0],
+        summary.locked_on_high[1],
+        summary
+            .expected_at_swap_high_locked
+            .map_or("-".into(), |r| format!("{r:.3}")),
+        summary.dmu_bias_share,
+        summary.mean_last2_share
+    );
+    let json =
+        serde_json::to_string_pretty(&summary).map_err(|e| SimError::Experiment(e.to_string()))?;
+    sim_host::output::write_atomically(
+        &args.out.join("dynamics.csv"),
+        dynamics::csv(&lifetimes).as_bytes(),
+    )?;
+    sim_host::output::write_atomically(&args.out.join("dynamics.json"), json.as_bytes())?;
+    say!(
+        "written to {}: dynamics.csv, dynamics.json",
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn run_sweep(args: SweepArgs) -> Result<(), SimError> {
     let (sweep, out) = args.files.load()?;
     let env = |name: &str| std::env::var(name).ok();
@@ -1253,6 +1333,7 @@ fn main() -> ExitCode {
         Command::Export(args) => run_export(args),
         Command::Inspect(args) => run_inspect(args),
         Command::Calibrate(args) => run_calibrate(args),
+        Command::Diagnose(args) => run_diagnose(args),
         Command::Sweep(args) => match args.action {
             None => run_sweep(args),
             Some(SweepAction::Plan(plan)) => run_sweep_plan(plan),
