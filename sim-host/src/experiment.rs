@@ -362,6 +362,13 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     Ok((trials, recorded))
 }
 
+/// The stack of each experiment thread. The host's learners and windows are 400 KB
+/// values (a window of capacity 100,000); an unoptimised build moves them through
+/// stack temporaries on their way into their boxes, which overflows rayon's default
+/// 2 MiB stack for the variants' conditions (`cargo run` without `--release`). Only
+/// the pages a thread touches are committed.
+const WORKER_STACK_BYTES: usize = 64 << 20;
+
 /// Runs `lifetimes` lifetimes of every condition in `conditions` on `jobs` threads.
 /// The result is ordered by condition (as given), then lifetime, whatever `jobs` is.
 pub fn run_conditions(
@@ -376,6 +383,7 @@ pub fn run_conditions(
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
+        .stack_size(WORKER_STACK_BYTES)
         .build()
         .map_err(|e| SimError::ThreadPool(e.to_string()))?;
     let work: Vec<(&dyn Condition, u32)> = conditions
