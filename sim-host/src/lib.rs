@@ -16,6 +16,7 @@
 //! | [`conditions`] | the conditions by name: any `Controller` behind one trait |
 //! | [`experiment`] | seeds, lifetimes, the parallel runner |
 //! | [`dynamics`] | `sim-host diagnose`: the learner's updates trial by trial, absorbing state and lock-in |
+//! | [`dynamics_figures`] | the three figures `diagnose` draws for `docs/dynamics.md` |
 //! | [`experiment_file`] | experiments as TOML files, overrides, errors with key and line |
 //! | [`ideal`] | the ideal non-learner and the good / moderate / poor classes |
 //! | [`stats`] | mean, sd, Welch's t-test |
@@ -36,6 +37,7 @@ pub mod camera;
 pub mod compare;
 pub mod conditions;
 pub mod dynamics;
+pub mod dynamics_figures;
 pub mod error;
 pub mod experiment;
 pub mod experiment_file;

@@ -92,7 +92,7 @@ enum Command {
     Inspect(InspectArgs),
     /// The calibration, on the random control only: bisect the arena side for a target mean (--bisect-side LO,HI), or sweep side, light width and time step on a grid.
     Calibrate(CalibrateArgs),
-    /// The learner's dynamics: run an experiment's learner lifetimes watched, write dynamics.csv (one row per trial: r, r̄, r − r̄, σ statistics, the bias synapses, where the update's μ change went, the light, steps) and dynamics.json (absorbing state, lock-in, σ collapse per lifetime).
+    /// The learner's dynamics: run an experiment's learner lifetimes watched, write dynamics.csv (one row per trial: r, r̄, r − r̄, σ statistics, the bias synapses, where the update's μ change went, the light, steps) and dynamics.json (absorbing state, lock-in, σ collapse per lifetime), and three figures of them (dynamics_sigma_collapse.png, dynamics_timeline.png, dynamics_credit.png).
     Diagnose(DiagnoseArgs),
     /// Firmware in the loop: the real firmware in QEMU learns in this arena over its UART (about 1,000 control steps a second: give --lifetimes and --trials); writes experiment.toml, trials.csv, summary.json, fil.json.
     Fil(FilArgs),
@@ -1048,9 +1048,11 @@ fn run_diagnose(args: DiagnoseArgs) -> Result<(), SimError> {
         dynamics::csv(&lifetimes).as_bytes(),
     )?;
     sim_host::output::write_atomically(&args.out.join("dynamics.json"), json.as_bytes())?;
+    sim_host::dynamics_figures::write_all(&args.out, &lifetimes, &summary)?;
     say!(
-        "written to {}: dynamics.csv, dynamics.json",
-        args.out.display()
+        "written to {}: dynamics.csv, dynamics.json, {}",
+        args.out.display(),
+        sim_host::dynamics_figures::FILES.join(", ")
     );
     Ok(())
 }

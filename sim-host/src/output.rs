@@ -120,12 +120,28 @@ pub fn prepare_output_dir(dir: &Path) -> Result<(), SimError> {
 /// Writes `bytes` to `path` through a temporary file beside it and a rename: `path`
 /// holds its old content or the new, never part of it.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
+    write_atomically_with(path, |temp| {
+        fs::write(temp, bytes).map_err(write_error(temp))
+    })
+}
+
+/// As [`write_atomically`], for a writer that needs a path (a PNG drawn by plotters):
+/// `write` fills the temporary file it is given, which keeps `path`'s extension (the
+/// bitmap encoder picks the format from it), then that file is renamed onto `path`.
+/// If `write` fails, the temporary file is removed and `path` is left as it was.
+pub fn write_atomically_with(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), SimError>,
+) -> Result<(), SimError> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let temp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    fs::write(&temp, bytes).map_err(write_error(&temp))?;
+    let temp = path.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
+    if let Err(e) = write(&temp) {
+        let _ = fs::remove_file(&temp);
+        return Err(e);
+    }
     fs::rename(&temp, path).map_err(|source| {
         let _ = fs::remove_file(&temp);
         SimError::Write {

@@ -495,3 +495,40 @@ fn bad_experiment_files_are_refused_with_the_key_and_line_before_anything_runs()
         "give KEY=VALUE",
     );
 }
+
+#[test]
+fn a_tiny_diagnose_writes_its_data_and_three_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("dynamics");
+    let output = sim_host(&[
+        "diagnose",
+        "--lifetimes",
+        "2",
+        "--trials",
+        "30",
+        "--seed",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for file in sim_host::dynamics_figures::FILES {
+        assert_png_has_content(&out.join(file));
+    }
+    let csv = std::fs::read_to_string(out.join("dynamics.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 2 * 30);
+    // Only the outputs: no temporary file is left beside them.
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let mut expected = vec!["dynamics.csv".to_string(), "dynamics.json".to_string()];
+    expected.extend(sim_host::dynamics_figures::FILES.map(String::from));
+    expected.sort();
+    assert_eq!(names, expected);
+}
