@@ -22,6 +22,7 @@ use ssrl_nostd::{
 };
 
 use crate::SimError;
+use crate::baselines::{Reinforce, Srv, build_reinforce, build_srv};
 use crate::experiment::{ExperimentSpec, LifetimeRun, run_controller_lifetime};
 use crate::variants::{ExpectationKind, MU_LIMIT, Variant, VariantLearner};
 
@@ -305,8 +306,26 @@ pub static DISCOUNTED_BOUNDED: VariantCondition = ControllerCondition {
     },
 };
 
+/// Gullapalli's SRV units on the paper's network (`crate::baselines`).
+pub static SRV: ControllerCondition<Srv> = ControllerCondition {
+    name: "srv",
+    description: "Gullapalli's stochastic real-valued units, episodic (alpha = learner.eta_mu, rho = learner.eta_sigma, d = learner.discount_mu, sigma = clamp(sigma_max*(1 - r-hat), sigma_min, sigma_max))",
+    seed_stream: 11,
+    per_trial_figure: "fig3c_srv_per_trial.png",
+    build: build_srv,
+};
+
+/// Williams' REINFORCE with a window-mean baseline (`crate::baselines`).
+pub static REINFORCE: ControllerCondition<Reinforce> = ControllerCondition {
+    name: "reinforce",
+    description: "Williams' REINFORCE, Gaussian units, fixed sigma = learner.sigma_init, alpha = learner.eta_mu, d = learner.discount_mu, baseline = mean of the last learner.window rewards",
+    seed_stream: 12,
+    per_trial_figure: "fig3c_reinforce_per_trial.png",
+    build: build_reinforce,
+};
+
 /// Every condition, in output order. Seed streams are distinct.
-pub static ALL: [&dyn Condition; 11] = [
+pub static ALL: [&dyn Condition; 13] = [
     &LEARNER,
     &RANDOM,
     &ALL_PREVIOUS,
@@ -318,6 +337,8 @@ pub static ALL: [&dyn Condition; 11] = [
     &ZERO_MEAN_BOUNDED,
     &ALL_PREVIOUS_BOUNDED,
     &DISCOUNTED_BOUNDED,
+    &SRV,
+    &REINFORCE,
 ];
 
 /// The paper's two conditions, the default experiment.

@@ -30,6 +30,7 @@
 //! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
 //! | [`fil`] | firmware in the loop: the real firmware in QEMU as the brain, this arena as its body |
 
+pub mod baselines;
 pub mod body;
 pub mod calibration;
 pub mod camera;
