@@ -233,7 +233,8 @@ pub fn firmware_dir() -> PathBuf {
 
 /// `program`, free of every variable an outer cargo set, so that rustup and cargo
 /// resolve the firmware's toolchain and `.cargo/config.toml` from its own folder.
-fn clean_command(program: &str) -> Command {
+/// (The firmware tests in `tests/` build and run the firmware through this too.)
+pub fn clean_command(program: &str) -> Command {
     let mut command = Command::new(program);
     for (key, _) in std::env::vars_os() {
         let key = key.to_string_lossy().into_owned();

@@ -2,40 +2,14 @@
 //! toolchain with its `thumbv7em-none-eabihf` target, and `qemu-system-arm`. A test
 //! whose prerequisites are missing skips with the command that provides them —
 //! unless `SSRL_REQUIRE_QEMU=1` (set by CI), when it fails instead.
-//!
-//! (The same checks as `tests/firmware_qemu.rs` makes for itself; new firmware tests
-//! share these.)
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-/// `firmware-example/`.
-pub fn firmware_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("firmware-example")
-}
-
-/// `program`, with every variable the outer cargo set removed, so that rustup
-/// resolves the firmware's toolchain from its own folder.
-fn clean_command(program: &str) -> Command {
-    let mut command = Command::new(program);
-    for (key, _) in std::env::vars_os() {
-        let key = key.to_string_lossy().into_owned();
-        let keep =
-            key == "CARGO_HOME" || key.starts_with("CARGO_NET_") || key.starts_with("CARGO_HTTP_");
-        if (key.starts_with("CARGO") && !keep)
-            || key.starts_with("RUSTC")
-            || key.starts_with("RUSTDOC")
-            || key == "RUSTUP_TOOLCHAIN"
-            || key == "RUSTFLAGS"
-        {
-            command.env_remove(&key);
-        }
-    }
-    command
-}
+/// `firmware-example/`, and a command free of the outer cargo's variables: the
+/// simulator's firmware-in-the-loop runner and these tests build the firmware alike.
+pub use sim_host::fil::{clean_command, firmware_dir};
 
 /// What a firmware test needs that is missing on this machine, with the one command
 /// that provides it; `None` when everything is there.

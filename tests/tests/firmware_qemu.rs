@@ -21,6 +21,7 @@ use std::time::{Duration, Instant};
 
 use object::{Object, ObjectSection, ObjectSymbol};
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
+use ssrl_tests::qemu::{clean_command, firmware_dir, ready};
 
 /// QEMU runs the self-test in about 2 s here; anything near this is a hang.
 const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
@@ -61,82 +62,6 @@ mod target {
     pub const FLASH_BYTES: u64 = 32 * 1024;
     pub const STATIC_RAM_BYTES: u64 = 8 * 1024;
     pub const STACK_BYTES: u64 = 2 * 1024;
-}
-
-fn firmware_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("firmware-example")
-}
-
-/// What a firmware test needs that may be missing on a machine, each with the one
-/// command that provides it: `None` when everything is there.
-fn missing_prerequisite(needs_qemu: bool) -> Option<String> {
-    const INSTALL: &str = "run `rustup toolchain install` in the repository root (or `./x test`, \
-        which does it): it installs the toolchain rust-toolchain.toml pins, with its \
-        thumbv7em-none-eabihf target, beside your default toolchain";
-    // The sysroot of the toolchain rustup picks in firmware-example/ (the root pin).
-    match clean_command("rustc")
-        .current_dir(firmware_dir())
-        .args(["--print", "sysroot"])
-        .output()
-    {
-        Err(e) => {
-            return Some(format!(
-                "cannot run rustc ({e}); install rustup, then {INSTALL}"
-            ));
-        }
-        Ok(out) if !out.status.success() => {
-            let why = String::from_utf8_lossy(&out.stderr);
-            let why = why.lines().next().unwrap_or("rustc failed").trim();
-            return Some(format!(
-                "the pinned toolchain cannot run ({why}); {INSTALL}"
-            ));
-        }
-        Ok(out) => {
-            let sysroot = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-            if !sysroot
-                .join("lib/rustlib/thumbv7em-none-eabihf/lib")
-                .is_dir()
-            {
-                return Some(format!(
-                    "the thumbv7em-none-eabihf target is not installed in {}; {INSTALL}",
-                    sysroot.display()
-                ));
-            }
-        }
-    }
-    let qemu_found = Command::new("qemu-system-arm")
-        .arg("--version")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if needs_qemu && !qemu_found {
-        return Some(
-            "qemu-system-arm is not on PATH; install it with `sudo apt-get install \
-             qemu-system-arm` (Debian/Ubuntu; `./x test` does it when run as root)"
-                .into(),
-        );
-    }
-    None
-}
-
-/// Whether `test` can run: true when its prerequisites are there; otherwise a printed
-/// skip naming what is missing and how to get it, or a failure when
-/// `SSRL_REQUIRE_QEMU=1` (CI), where nothing may skip.
-fn ready(test: &str, needs_qemu: bool) -> bool {
-    let Some(missing) = missing_prerequisite(needs_qemu) else {
-        return true;
-    };
-    let required = std::env::var("SSRL_REQUIRE_QEMU").is_ok_and(|v| v == "1");
-    assert!(!required, "SSRL_REQUIRE_QEMU=1, but {missing}");
-    // Straight to stderr, past libtest's capture, so the skip shows in a normal run.
-    let _ = writeln!(
-        std::io::stderr(),
-        "{test}: skipped: {missing} (set SSRL_REQUIRE_QEMU=1 to fail instead)"
-    );
-    false
 }
 
 /// One firmware build at a time from this process (the variants share cargo's cache).
@@ -268,26 +193,6 @@ fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
 /// The board binary's size bounds, the ones `.ci/run` gives `size.py` (80 KiB, 8 KiB).
 const BOARD_FLASH_BOUND_BYTES: u64 = 80 * 1024;
 const BOARD_STATIC_RAM_BOUND_BYTES: u64 = 8 * 1024;
-
-/// `program`, with every variable the outer cargo set removed, so that rustup and
-/// cargo resolve the firmware's toolchain and config from its own directory.
-fn clean_command(program: &str) -> Command {
-    let mut command = Command::new(program);
-    for (key, _) in std::env::vars_os() {
-        let key = key.to_string_lossy().into_owned();
-        let keep =
-            key == "CARGO_HOME" || key.starts_with("CARGO_NET_") || key.starts_with("CARGO_HTTP_");
-        if (key.starts_with("CARGO") && !keep)
-            || key.starts_with("RUSTC")
-            || key.starts_with("RUSTDOC")
-            || key == "RUSTUP_TOOLCHAIN"
-            || key == "RUSTFLAGS"
-        {
-            command.env_remove(&key);
-        }
-    }
-    command
-}
 
 /// The QEMU command line of the firmware's cargo runner (one source of truth).
 fn runner() -> Vec<String> {
