@@ -1,5 +1,7 @@
 //! The SSRL learner (paper §II).
 
+use core::num::{NonZeroU8, NonZeroU32};
+
 use rand_core::Rng;
 
 use crate::controller::check_reward;
@@ -70,7 +72,8 @@ pub struct Learner<const I: usize, const O: usize, const W: usize> {
     /// every step. Derived from `config`.
     shift: u8,
     /// Decay time per step: p in lazy mode, 1 in plain mode. Derived from `config`.
-    tick: u8,
+    /// Non-zero by type, so that dividing by it has no panic path on the target.
+    tick: NonZeroU8,
     /// An upper bound of every |μ| (derived: max |μ| is always a valid value), for
     /// [`cannot_overflow`](Self::cannot_overflow).
     mu_bound: f32,
@@ -272,7 +275,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     /// Decay time per step: p in lazy mode, 1 in plain mode.
     #[inline(always)]
     fn tick(&self) -> u32 {
-        u32::from(self.tick)
+        u32::from(self.tick.get())
     }
 
     /// One control step. Returns the activations a_j ∈ [−1, 1].
@@ -476,7 +479,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
             // Grown past use (after ~10⁸ trials, or a large update): recompute it.
             self.mu_bound = max_abs(&self.mu);
         }
-        let steps = (self.tau - 1) / self.tick();
+        let steps = (self.tau - 1) / NonZeroU32::from(self.tick);
         let sigma_max = self.config.sigma_max;
         let c = libm::fabsf(c_mu).max(libm::fabsf(c_sigma));
         let change = 128.0 * steps as f32 * sigma_max * c;
@@ -800,11 +803,15 @@ const fn shift_of(config: &Config) -> u8 {
     }
 }
 
-/// [`Learner::tick`]: p for the lazy decay, 1 for the plain update.
-const fn tick_of(config: &Config) -> u8 {
-    match decay::shift(config) {
+/// [`Learner::tick`]: p for the lazy decay (1..=126), 1 for the plain update.
+const fn tick_of(config: &Config) -> NonZeroU8 {
+    let p = match decay::shift(config) {
         Some(p) => p,
         None => 1,
+    };
+    match NonZeroU8::new(p) {
+        Some(p) => p,
+        None => NonZeroU8::MIN,
     }
 }
 

@@ -163,7 +163,8 @@ fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
         "checks the board's column against a fresh build. `.rodata` holds the dependencies' panic ";
     r += "locations, so the bytes depend on their paths: the registry's for both binaries (measured with ";
     r += &format!(
-        "`{}`), and for the QEMU build also the checkout's folder (its path dependencies').\n\n",
+        "`{}`), and for the QEMU build also the checkout's folder (its path dependencies'); the \
+         test fails if the board binary's flash names that folder.\n\n",
         registry_prefix(board_elf)
     );
     r += "| figure | QEMU self-test build (`firmware-example`) | board binary (`firmware-epuck2`) | board bound in CI (`.ci/run`) |\n";
@@ -488,6 +489,15 @@ fn board_binary_figures_in_budgets_md_are_current() {
         board_flash <= BOARD_FLASH_BOUND_BYTES && board_ram <= BOARD_STATIC_RAM_BOUND_BYTES,
         "board binary over its bounds: flash {board_flash}, static RAM {board_ram}"
     );
+    let checkout = std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
+        .expect("the checkout's folder");
+    let named = flash_strings_naming(&board, checkout.to_string_lossy().as_bytes());
+    assert!(
+        named.is_empty(),
+        "the board binary's flash names the checkout's folder, so its bytes differ from one \
+         checkout to the next: a panic location in a path dependency (ssrl-nostd, ssrl-link, \
+         epuck2) the optimiser could not remove. Make that code panic-free. Found: {named:?}"
+    );
     let fresh = board_report(&qemu, &board);
     let committed = std::fs::read_to_string(firmware_dir().join("BUDGETS.md"))
         .expect("read firmware-example/BUDGETS.md");
@@ -504,7 +514,7 @@ fn board_binary_figures_in_budgets_md_are_current() {
     // The board's column only: the QEMU build's `.rodata` also holds the panic
     // locations of the path dependencies (ssrl-nostd, …), whose absolute paths name
     // the checkout's folder, so its bytes differ between checkouts; the board
-    // binary's hold no such path (no reachable panic location in them names one).
+    // binary's hold no such path (asserted above).
     let committed_section = committed
         .split("\n## ")
         .find(|s| s.starts_with("The e-puck2 board binary"))
@@ -516,6 +526,26 @@ fn board_binary_figures_in_budgets_md_are_current() {
          `SSRL_WRITE_BUDGETS=1 SSRL_REQUIRE_QEMU=1 cargo test -p ssrl-tests --test \
          firmware_qemu`. Fresh:\n{fresh}"
     );
+}
+
+/// The printable strings of the ELF's flash sections (vectors, code, constants,
+/// initialised data) that contain `needle`.
+fn flash_strings_naming(elf: &[u8], needle: &[u8]) -> Vec<String> {
+    let file = object::File::parse(elf).expect("the firmware is an ELF");
+    let flash = [".vector_table", ".text", ".rodata", ".data"];
+    let mut found = Vec::new();
+    for section in file
+        .sections()
+        .filter(|s| s.name().is_ok_and(|n| flash.contains(&n)))
+    {
+        let data = section.data().expect("the section's bytes");
+        for string in data.split(|b| !(0x20..0x7f).contains(b)) {
+            if string.windows(needle.len()).any(|w| w == needle) {
+                found.push(String::from_utf8_lossy(string).into_owned());
+            }
+        }
+    }
+    found
 }
 
 /// The (figure, board binary) cells of the board section's table rows.
