@@ -514,7 +514,11 @@ fn board_binary_figures_in_budgets_md_are_current() {
     // The board's column only: the QEMU build's `.rodata` also holds the panic
     // locations of the path dependencies (ssrl-nostd, …), whose absolute paths name
     // the checkout's folder, so its bytes differ between checkouts; the board
-    // binary's hold no such path (asserted above).
+    // binary's hold no such path (asserted above). Its code's layout still varies with
+    // the folder (cargo's crate hashes include path dependencies' absolute paths, and
+    // the functions' order follows them); `.text` was the same at every folder tried,
+    // CI's among them, but padding between 4-aligned functions could move by a few
+    // bytes at another: if only `.text` differs here by < 8 B, suspect that first.
     let committed_section = committed
         .split("\n## ")
         .find(|s| s.starts_with("The e-puck2 board binary"))
