@@ -157,7 +157,7 @@ fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
     let ram = |s| size(s, ".data") + size(s, ".bss") + size(s, ".uninit");
     let mut r = String::new();
     r += "\n## The e-puck2 board binary (`firmware-epuck2`)\n\n";
-    r += "Built with `cargo build --release` in `firmware-epuck2/` (stm32f4xx-hal, fat LTO, opt-level 3; ";
+    r += "Built with `cargo build --release` in `firmware-epuck2/` (stm32f4xx-hal, fat LTO, opt-level 3, every function 8-byte aligned; ";
     r += "QEMU cannot run it: see firmware-epuck2/README.md). `cargo test -p ssrl-tests --test firmware_qemu` ";
     r +=
         "checks the board's column against a fresh build. `.rodata` holds the dependencies' panic ";
@@ -514,11 +514,10 @@ fn board_binary_figures_in_budgets_md_are_current() {
     // The board's column only: the QEMU build's `.rodata` also holds the panic
     // locations of the path dependencies (ssrl-nostd, …), whose absolute paths name
     // the checkout's folder, so its bytes differ between checkouts; the board
-    // binary's hold no such path (asserted above). Its code's layout still varies with
-    // the folder (cargo's crate hashes include path dependencies' absolute paths, and
-    // the functions' order follows them); `.text` was the same at every folder tried,
-    // CI's among them, but padding between 4-aligned functions could move by a few
-    // bytes at another: if only `.text` differs here by < 8 B, suspect that first.
+    // binary's hold no such path (asserted above). Its functions' order still varies
+    // with the folder (cargo's crate hashes include path dependencies' absolute paths);
+    // firmware-epuck2/.cargo/config.toml aligns every function alike so that the
+    // padding between them, and so `.text`'s size, does not.
     let committed_section = committed
         .split("\n## ")
         .find(|s| s.starts_with("The e-puck2 board binary"))
