@@ -5,13 +5,13 @@
 
 use std::path::Path;
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::SimError;
 use crate::dynamics::{COLLAPSED_SIGMA, DiagnosedLifetime, DynamicsSummary};
 use crate::plot::{
-    Anchor, Axes, LegendEntry, TextStyle, draw_axes, draw_legend, draw_text, fit_range, ticks,
+    Axes, LegendEntry, draw_axes, draw_legend, draw_swap, fit_range, legend_width, plot_error,
+    ticks, title, titled_chart,
 };
 
 /// The σ-collapse figure's file.
@@ -33,29 +33,6 @@ const BIAS_RGB: RGBColor = RGBColor(200, 60, 40);
 const REACHED_RGB: RGBColor = RGBColor(30, 150, 60);
 const TIMEOUT_RGB: RGBColor = RGBColor(90, 90, 90);
 const ABSORBED_RGB: RGBColor = RGBColor(150, 60, 180);
-
-fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Debug) -> SimError + '_ {
-    move |e| SimError::Plot {
-        path: path.to_path_buf(),
-        message: format!("{e:?}"),
-    }
-}
-
-/// Draws a centred title at the top of `root`.
-fn title<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    text: &str,
-    size: f32,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let (width, _) = root.dim_in_pixel();
-    let base = root.get_base_pixel();
-    draw_text(
-        root,
-        text,
-        (base.0 + width as i32 / 2, base.1 + 8),
-        TextStyle::new(size).anchored(Anchor::Middle, Anchor::Start),
-    )
-}
 
 /// Writes the three figures into `out`, each atomically (a temporary file beside it,
 /// then a rename, as `diagnose` writes its CSV and JSON).
@@ -132,15 +109,7 @@ pub fn sigma_collapse(
             .chain([0.0, 1.0]),
         0.5,
     );
-    let mut chart = ChartBuilder::on(&root)
-        .margin_top(44)
-        .margin_right(30)
-        .margin_left(14)
-        .margin_bottom(10)
-        .x_label_area_size(52)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0f64..end, 0f64..hi)
-        .map_err(|e| err(&e))?;
+    let mut chart = titled_chart(&root, 0f64..end, 0f64..hi, 70).map_err(|e| err(&e))?;
     let axes = Axes {
         x_ticks: ticks(0.0, end, 10, 1.0),
         y_ticks: ticks(0.0, hi, 6, 0.0),
@@ -235,11 +204,7 @@ pub fn sigma_collapse(
         }),
     }
     let (right, top) = chart.backend_coord(&(end, hi));
-    let width = legend
-        .iter()
-        .map(|e| crate::plot::text_width(&e.text, 16.0))
-        .fold(0.0f32, f32::max) as i32
-        + 48;
+    let width = legend_width(&legend, 16.0);
     draw_legend(&root, &legend, (right - width - 8, top + 8), 16.0).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))
 }
@@ -280,15 +245,7 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
     .map_err(|e| err(&e))?;
     let end = trials as f64;
     let (lo, hi) = (-0.5, rows as f64 + 8.5);
-    let mut chart = ChartBuilder::on(&root)
-        .margin_top(44)
-        .margin_right(30)
-        .margin_left(14)
-        .margin_bottom(10)
-        .x_label_area_size(52)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0f64..end, lo..hi)
-        .map_err(|e| err(&e))?;
+    let mut chart = titled_chart(&root, 0f64..end, lo..hi, 60).map_err(|e| err(&e))?;
     let axes = Axes {
         x_ticks: ticks(0.0, end, 8, 1.0),
         y_ticks: ticks(0.0, (rows - 1) as f64, 10, 1.0),
@@ -352,25 +309,9 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
             filled: true,
         });
     }
-    if let Some(swap) = lifetimes
-        .first()
-        .map(|l| l.run.layout.swap_trial)
-        .filter(|&s| s > 0 && (s as usize) < trials)
-    {
-        let swap = f64::from(swap);
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(swap, lo), (swap, hi)],
-                6,
-                4,
-                BLACK.mix(0.6).stroke_width(1),
-            ))
-            .map_err(|e| err(&e))?;
-        legend.push(LegendEntry {
-            text: "high/low swap".into(),
-            colour: BLACK.mix(0.6),
-            filled: false,
-        });
+    if let Some(first) = lifetimes.first() {
+        let swap = first.run.layout.swap_trial;
+        draw_swap(&mut chart, swap, trials, (lo, hi), &mut legend).map_err(|e| err(&e))?;
     }
     let (left, top) = chart.backend_coord(&(0.0, hi));
     draw_legend(&root, &legend, (left + 8, top + 6), 15.0).map_err(|e| err(&e))?;
@@ -430,16 +371,8 @@ pub fn credit(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimErr
     )
     .map_err(|e| err(&e))?;
     let end = trials as f64;
-    let mut chart = ChartBuilder::on(&root)
-        .margin_top(44)
-        .margin_right(30)
-        .margin_left(14)
-        .margin_bottom(10)
-        .x_label_area_size(52)
-        .y_label_area_size(70)
-        // Room above 1 for the legend, clear of the lines.
-        .build_cartesian_2d(0f64..end, 0f64..1.25)
-        .map_err(|e| err(&e))?;
+    // Room above 1 for the legend, clear of the lines.
+    let mut chart = titled_chart(&root, 0f64..end, 0f64..1.25, 70).map_err(|e| err(&e))?;
     let x_title =
         format!("trial, 0-based (sum over the lifetimes and per {CREDIT_BLOCK}-trial block)");
     let axes = Axes {

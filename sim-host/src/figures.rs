@@ -12,19 +12,13 @@ use crate::geometry::{ArenaGeometry, Point};
 use crate::ideal::IdealHalves;
 use crate::lifetime::LightLayout;
 use crate::plot::{
-    Anchor, Axes, LegendEntry, TextStyle, draw_axes, draw_legend, draw_text, fit_range, ticks,
+    Anchor, Axes, LegendEntry, TextStyle, draw_axes, draw_legend, draw_swap, draw_text, fit_range,
+    plot_error, ticks, title, titled_chart,
 };
 use ssrl_nostd::vision::LightColour;
 
 /// Trials per smoothing block in Fig. 3b/3c.
 pub const SMOOTHING_BLOCK: usize = 20;
-
-fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Debug) -> SimError + '_ {
-    move |e| SimError::Plot {
-        path: path.to_path_buf(),
-        message: format!("{e:?}"),
-    }
-}
 
 /// Colour of a light as drawn in the arena.
 fn light_rgb(colour: LightColour) -> RGBColor {
@@ -58,22 +52,6 @@ const SERIES_RGB: [RGBColor; 6] = [
     RGBColor(20, 160, 170),
     RGBColor(90, 90, 90),
 ];
-
-/// Draws a centred title at the top of `root`.
-fn title<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    text: &str,
-    size: f32,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let (width, _) = root.dim_in_pixel();
-    let base = root.get_base_pixel();
-    draw_text(
-        root,
-        text,
-        (base.0 + width as i32 / 2, base.1 + 8),
-        TextStyle::new(size).anchored(Anchor::Middle, Anchor::Start),
-    )
-}
 
 /// The trial axis of a lifetime of `trials` trials: 0 … `trials`, whole trials.
 fn trial_axis(trials: usize) -> (f64, Vec<f64>) {
@@ -199,15 +177,7 @@ pub fn reward_per_trial(
             .chain([0.0]),
         0.5,
     );
-    let mut chart = ChartBuilder::on(&root)
-        .margin_top(44)
-        .margin_right(30)
-        .margin_left(14)
-        .margin_bottom(10)
-        .x_label_area_size(52)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0f64..end, lo..hi)
-        .map_err(|e| err(&e))?;
+    let mut chart = titled_chart(&root, 0f64..end, lo..hi, 70).map_err(|e| err(&e))?;
     let x_title = format!(
         "trial, 0-based (mean and sd over {} lifetimes, averaged per {SMOOTHING_BLOCK}-trial block)",
         runs.len()
@@ -253,22 +223,7 @@ pub fn reward_per_trial(
             filled: true,
         },
     ];
-    if swap_trial > 0 && (swap_trial as usize) < trials {
-        let swap = f64::from(swap_trial);
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(swap, lo), (swap, hi)],
-                6,
-                4,
-                BLACK.mix(0.6).stroke_width(1),
-            ))
-            .map_err(|e| err(&e))?;
-        legend.push(LegendEntry {
-            text: "high/low swap".into(),
-            colour: BLACK.mix(0.6),
-            filled: false,
-        });
-    }
+    draw_swap(&mut chart, swap_trial, trials, (lo, hi), &mut legend).map_err(|e| err(&e))?;
     let (left, top) = chart.backend_coord(&(0.0, hi));
     draw_legend(&root, &legend, (left + 8, top + 8), 16.0).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))

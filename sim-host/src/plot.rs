@@ -8,12 +8,16 @@
 //! Axes are drawn here too, with ticks at round values that always fit the range,
 //! so a one-trial run gets ticks 0 and 1, not 0.0, 0.2, …
 
+use std::ops::Range;
+use std::path::Path;
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+
+use crate::SimError;
 
 /// Where a text's anchor sits in its box.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -209,6 +213,75 @@ pub fn fit_range(values: impl Iterator<Item = f64>, min_span: f64) -> (f64, f64)
 /// A cartesian chart over f64 × f64.
 pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
+/// Turns a plotters error while drawing `path` into the [`SimError`] that names it.
+pub fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Debug) -> SimError + '_ {
+    move |e| SimError::Plot {
+        path: path.to_path_buf(),
+        message: format!("{e:?}"),
+    }
+}
+
+/// Draws a centred title at the top of `root`.
+pub fn title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    text: &str,
+    size: f32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (width, _) = root.dim_in_pixel();
+    let base = root.get_base_pixel();
+    draw_text(
+        root,
+        text,
+        (base.0 + width as i32 / 2, base.1 + 8),
+        TextStyle::new(size).anchored(Anchor::Middle, Anchor::Start),
+    )
+}
+
+/// The chart of a whole-figure plot under a [`title`]: the margins every such figure
+/// shares, `y_label_area` px for the y tick labels and title.
+pub fn titled_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    x: Range<f64>,
+    y: Range<f64>,
+    y_label_area: u32,
+) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    ChartBuilder::on(root)
+        .margin_top(44)
+        .margin_right(30)
+        .margin_left(14)
+        .margin_bottom(10)
+        .x_label_area_size(52)
+        .y_label_area_size(y_label_area)
+        .build_cartesian_2d(x, y)
+}
+
+/// The high/low swap of a lifetime of `trials` trials as a dashed vertical line from
+/// `lo` to `hi`, with its `legend` entry; nothing when the swap is not inside the plot.
+pub fn draw_swap<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    swap_trial: u32,
+    trials: usize,
+    (lo, hi): (f64, f64),
+    legend: &mut Vec<LegendEntry>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    if swap_trial == 0 || swap_trial as usize >= trials {
+        return Ok(());
+    }
+    let swap = f64::from(swap_trial);
+    chart.draw_series(DashedLineSeries::new(
+        vec![(swap, lo), (swap, hi)],
+        6,
+        4,
+        BLACK.mix(0.6).stroke_width(1),
+    ))?;
+    legend.push(LegendEntry {
+        text: "high/low swap".into(),
+        colour: BLACK.mix(0.6),
+        filled: false,
+    });
+    Ok(())
+}
+
 /// The axes of a chart: grid, frame, tick labels and titles.
 pub struct Axes<'a> {
     /// The x ticks.
@@ -303,6 +376,15 @@ pub struct LegendEntry {
     pub filled: bool,
 }
 
+/// The width of [`draw_legend`]'s box, px: the widest text, the swatch and the padding.
+pub fn legend_width(entries: &[LegendEntry], size: f32) -> i32 {
+    entries
+        .iter()
+        .map(|e| text_width(&e.text, size))
+        .fold(0.0f32, f32::max) as i32
+        + 48
+}
+
 /// Draws a legend box with its top-left corner at `at` (pixels).
 pub fn draw_legend<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -311,11 +393,7 @@ pub fn draw_legend<DB: DrawingBackend>(
     size: f32,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let row = (1.5 * size) as i32;
-    let width = entries
-        .iter()
-        .map(|e| text_width(&e.text, size))
-        .fold(0.0f32, f32::max) as i32
-        + 48;
+    let width = legend_width(entries, size);
     let height = row * entries.len() as i32 + 10;
     let base = root.get_base_pixel();
     let at = (at.0 - base.0, at.1 - base.1);
