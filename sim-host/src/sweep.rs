@@ -852,6 +852,15 @@ impl CellStatus {
     }
 }
 
+/// A table cell: the mean of the condition `name` in `means` to 3 decimals, empty when
+/// that condition has none.
+fn mean_cell(means: &[(String, f64)], name: &str) -> String {
+    means
+        .iter()
+        .find(|m| m.0 == name)
+        .map_or(String::new(), |m| format!("{:.3}", m.1))
+}
+
 /// A value that is finite, or none (JSON has no NaN).
 fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
@@ -1330,12 +1339,7 @@ impl Aggregate {
         for row in &self.points {
             let mut f: Vec<String> = row.labels.clone();
             for n in &names {
-                f.push(
-                    row.means
-                        .iter()
-                        .find(|m| &m.0 == n)
-                        .map_or("".into(), |m| format!("{:.3}", m.1)),
-                );
+                f.push(mean_cell(&row.means, n));
             }
             if self.compared.is_some() {
                 f.push(row.difference.map_or("".into(), |d| format!("{d:+.3}")));
@@ -1396,12 +1400,7 @@ impl Aggregate {
             for row in &rows {
                 let mut f = vec![row.seed.to_string()];
                 for n in names {
-                    f.push(
-                        row.means
-                            .iter()
-                            .find(|m| &m.0 == n)
-                            .map_or("".into(), |m| format!("{:.3}", m.1)),
-                    );
+                    f.push(mean_cell(&row.means, n));
                 }
                 if self.compared.is_some() {
                     let c = row.comparison.as_ref();
