@@ -10,7 +10,7 @@ use epuck2::camera::line::{
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use ssrl_nostd::gaussian::standard_normal;
-use ssrl_nostd::vision::{self, CAMERA_PIXELS, CameraLine, LightColour, Pixel};
+use ssrl_nostd::paper::vision::{self, CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 
 const WIDTH: usize = 160;
 const ROWS: usize = 8;

@@ -9,7 +9,7 @@
 use epuck2::camera::line::{Band, LineReducer};
 use epuck2::camera::po8030::{CaptureConfig, Po8030, Po8030Error};
 use epuck2::clocks::{TIMCLK1_HZ, TimerPeriod};
-use ssrl_nostd::vision::CameraLine;
+use ssrl_nostd::paper::vision::CameraLine;
 use stm32f4xx_hal::dma::config::{DmaConfig, FifoThreshold, Priority};
 use stm32f4xx_hal::dma::traits::StreamISR;
 use stm32f4xx_hal::dma::{PeripheralToMemory, Stream1, StreamsTuple, Transfer};

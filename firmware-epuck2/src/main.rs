@@ -30,7 +30,7 @@ use cortex_m_rt::{ExceptionFrame, entry, exception};
 use epuck2::stepper::StepRate;
 use ssrl_link::Link;
 use ssrl_link::brain::Brain;
-use ssrl_nostd::vision::{CAMERA_PIXELS, Pixel};
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, Pixel};
 use stm32f4xx_hal::pac;
 use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::rcc::Config as RccConfig;
@@ -273,9 +273,9 @@ fn monitor(camera: &mut Camera, wheels: &mut Wheels, tick: &mut ControlTick, log
                 for (t, p) in text.iter_mut().zip(line.iter().rev()) {
                     *t = match p {
                         Pixel::Background => b'.',
-                        Pixel::Light(ssrl_nostd::vision::LightColour::Red) => b'R',
-                        Pixel::Light(ssrl_nostd::vision::LightColour::Green) => b'G',
-                        Pixel::Light(ssrl_nostd::vision::LightColour::Blue) => b'B',
+                        Pixel::Light(ssrl_nostd::paper::vision::LightColour::Red) => b'R',
+                        Pixel::Light(ssrl_nostd::paper::vision::LightColour::Green) => b'G',
+                        Pixel::Light(ssrl_nostd::paper::vision::LightColour::Blue) => b'B',
                     };
                 }
                 let shown = core::str::from_utf8(&text).unwrap_or("?");

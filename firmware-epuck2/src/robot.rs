@@ -19,7 +19,7 @@ use core::convert::Infallible;
 
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, ControlClock, Robot, Sensor};
-use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, Pixel};
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, Pixel};
 use stm32f4xx_hal::pac::USART3;
 use stm32f4xx_hal::serial::Rx;
 

@@ -31,8 +31,9 @@ use core::mem::{MaybeUninit, size_of};
 
 use cortex_m_rt::entry;
 use ssrl_nostd::hal::Robot;
+use ssrl_nostd::paper::{PaperLearner, PaperTask};
 use ssrl_nostd::self_test::{self, Figures, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
-use ssrl_nostd::{PaperLearner, PaperTask, TrialLimits, run_trial};
+use ssrl_nostd::{TrialLimits, run_trial};
 
 #[cfg(all(feature = "qemu", feature = "rtt"))]
 compile_error!("choose one of the features `qemu` (default) and `rtt`");
@@ -334,16 +335,9 @@ fn board_run(learner: &mut PaperLearner, rng: &mut ssrl_nostd::DefaultRng) -> bo
         arena: sim::SimArena(&bus),
     };
     let (mut updates, mut reached, mut steps) = (0u32, 0u32, 0u32);
+    let mut task = PaperTask::PAPER;
     for _ in 0..BOARD_TRIALS {
-        let task = PaperTask::PAPER;
-        match run_trial(
-            &task,
-            &TrialLimits::PAPER,
-            learner,
-            &mut robot,
-            rng,
-            &mut (),
-        ) {
+        match run_trial(&mut task, &TrialLimits::PAPER, learner, &mut robot, rng) {
             Ok(outcome) => {
                 updates += u32::from(outcome.expected_reward.is_some());
                 reached += u32::from(outcome.reached.is_some());
@@ -392,7 +386,8 @@ fn profile(
 ) {
     use core::hint::black_box;
     use rand_core::Rng;
-    use ssrl_nostd::{Task, gaussian, network, tanh, vision};
+    use ssrl_nostd::paper::vision;
+    use ssrl_nostd::{Task, gaussian, network, tanh};
     let mut rng = rng.clone();
     let time = |f: &mut dyn FnMut()| {
         let begin = measure::now();
@@ -434,7 +429,7 @@ fn profile(
         let inputs = vision::encode(black_box(&line));
         black_box(vision::reached_light(&inputs));
     });
-    let task = PaperTask::PAPER;
+    let mut task = PaperTask::PAPER;
     let command = time(&mut || {
         black_box(task.command(black_box(&[0.3, -0.7])));
     });
@@ -480,7 +475,7 @@ fn profile(
     }
     // The worst end-of-trial update: the 800-slot window full and every synapse's
     // traces nonzero (all 19 inputs active in the step before). The steps are not timed.
-    for _ in 0..ssrl_nostd::PAPER_WINDOW {
+    for _ in 0..ssrl_nostd::paper::PAPER_WINDOW {
         let _ = learner.end_trial(0.0);
     }
     let all = [true; vision::PAPER_INPUTS];

@@ -22,10 +22,11 @@
 use core::ops::Range;
 
 use embedded_storage::nor_flash::NorFlash;
+use ssrl_nostd::paper::PaperLearner;
 use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, ScriptedWorld};
 use ssrl_nostd::snapshot::{self, SnapshotError};
-use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+use ssrl_nostd::{Config, DefaultRng};
 use ssrl_store::{BlockingAsync, SnapshotStore, scratch_len};
 
 use crate::measure;
@@ -106,6 +107,8 @@ fn name(e: SnapshotError) -> &'static str {
         SnapshotError::SigmaOutOfBounds => "sigma_out_of_bounds",
         SnapshotError::InvalidReward => "invalid_reward",
         SnapshotError::InconsistentWindow => "inconsistent_window",
+        // A refusal added to ssrl-nostd after this firmware was written.
+        _ => "other",
     }
 }
 

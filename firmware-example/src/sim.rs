@@ -9,8 +9,8 @@ use embedded_hal::digital::{self, OutputPin};
 use embedded_hal::pwm::{self, SetDutyCycle};
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Arena, ControlClock, Sensor};
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
 use ssrl_nostd::self_test::ScriptedWorld;
-use ssrl_nostd::vision::{CameraLine, LightColour};
 
 /// The simulated timers' full-scale duty (a TIM ARR of 1000, as on many STM32 boards).
 pub const MAX_DUTY: u16 = 1000;
@@ -155,6 +155,7 @@ pub struct SimArena<'a>(pub &'a SimBus);
 
 impl Arena for SimArena<'_> {
     type Event = LightColour;
+    type Value = f32;
     type Error = SimFault;
     fn begin_trial(&mut self) -> Result<(), SimFault> {
         let mut world = self.0.world.try_borrow_mut().map_err(|_| SimFault::Busy)?;

@@ -13,7 +13,8 @@ use rand_core::SeedableRng;
 use sim_host::lifetime::{LightLayout, Rewards};
 use sim_host::{SimWorld, WorldConfig};
 use ssrl_nostd::drive::WheelSpeeds;
-use ssrl_nostd::{Config, DefaultRng, PaperLearner, PaperTask, Task};
+use ssrl_nostd::paper::{PaperLearner, PaperTask};
+use ssrl_nostd::{Config, DefaultRng, Task};
 
 fn world() -> SimWorld {
     let layout = LightLayout::random(&mut DefaultRng::seed_from_u64(1), &Rewards::PAPER, 4000);
@@ -65,11 +66,13 @@ fn full_step(c: &mut Criterion) {
     let mut world = world();
     let mut rng = DefaultRng::seed_from_u64(3);
     let mut learner = PaperLearner::new(Config::PAPER, &mut rng).expect("paper config is valid");
-    let task = PaperTask::PAPER;
+    let mut task = PaperTask::PAPER;
     c.bench_function("full_step (camera + encode + learner + physics)", |b| {
         b.iter(|| {
             let line = world.render();
-            let inputs = task.encode(&line);
+            let inputs = task
+                .encode(&line)
+                .expect("the paper's task refuses no line");
             black_box(task.terminal(&line, &inputs));
             let activations = learner.step(&inputs, &mut rng, &mut ());
             world.advance(task.command(&activations));

@@ -26,9 +26,10 @@
 //! | `learner.window` | — | the baseline's window |
 
 use rand_core::Rng;
+use ssrl_nostd::Inputs;
 use ssrl_nostd::gaussian;
 use ssrl_nostd::network::StepObserver;
-use ssrl_nostd::vision::{PAPER_INPUTS, PAPER_OUTPUTS};
+use ssrl_nostd::paper::vision::{PAPER_INPUTS, PAPER_OUTPUTS};
 use ssrl_nostd::{
     Config, Controller, DefaultRng, Error, MAX_ABS_REWARD, RewardWindow, StepRecord, Synapses,
     TrialReport,
@@ -55,19 +56,19 @@ fn check_reward(reward: f32) -> Result<(), Error> {
 }
 
 /// Σ_i w_i x_i over the active inputs.
-fn dot(weights: &[f32; I], inputs: &[bool; I]) -> f32 {
+fn dot(weights: &[f32; I], inputs: &[f32; I]) -> f32 {
     weights
         .iter()
         .zip(inputs)
-        .filter(|(_, on)| **on)
-        .map(|(w, _)| *w)
+        .filter(|(_, x)| **x != 0.0)
+        .map(|(w, x)| w * x)
         .sum()
 }
 
 /// e ← d·e + g·x for every synapse of `column`.
-fn accumulate(trace: &mut [f32; I], discount: f32, gain: f32, inputs: &[bool; I]) {
-    for (e, on) in trace.iter_mut().zip(inputs) {
-        *e = discount * *e + if *on { gain } else { 0.0 };
+fn accumulate(trace: &mut [f32; I], discount: f32, gain: f32, inputs: &[f32; I]) {
+    for (e, &x) in trace.iter_mut().zip(inputs) {
+        *e = discount * *e + if x != 0.0 { gain * x } else { 0.0 };
     }
 }
 
@@ -107,7 +108,7 @@ fn initial_weights(config: &Config, rng: &mut DefaultRng) -> Weights {
 /// activations the commanded outputs.
 fn observe<Obs: StepObserver<I, O>>(
     observer: &mut Obs,
-    inputs: &[bool; I],
+    inputs: &[f32; I],
     weights: &Weights,
     outputs: &[f32; O],
 ) {
@@ -208,12 +209,15 @@ impl Controller<I, O> for Srv {
         self.steps = 0;
     }
 
-    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {
+        // x_i as numbers; for binary inputs each product below is by 1 or skipped: the
+        // same bits as before real-valued inputs existed.
+        let inputs = &inputs.values();
         let mut outputs = [0.0; O];
         for (j, output) in outputs.iter_mut().enumerate() {
             let mean = dot(&self.mean_weights[j], inputs);
@@ -320,12 +324,15 @@ impl Controller<I, O> for Reinforce {
         self.trace = [[0.0; I]; O];
     }
 
-    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {
+        // x_i as numbers; for binary inputs each product below is by 1 or skipped: the
+        // same bits as before real-valued inputs existed.
+        let inputs = &inputs.values();
         let mut outputs = [0.0; O];
         for (j, output) in outputs.iter_mut().enumerate() {
             let mean = dot(&self.mean_weights[j], inputs);

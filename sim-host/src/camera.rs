@@ -2,7 +2,7 @@
 //! front rim of the body, looking ahead (Enki's e-puck camera).
 //!
 //! Pixel i looks along −30° + i·60°/59 relative to the heading (pixel 0 on the
-//! robot's right, as [`ssrl_nostd::vision`] documents). A pixel shows a light when its
+//! robot's right, as [`ssrl_nostd::paper::vision`] documents). A pixel shows a light when its
 //! ray meets the light wall within that light's segment; anything else is the
 //! neutral wall ([`Pixel::Background`]).
 //!
@@ -17,7 +17,7 @@
 
 use std::f32::consts::PI;
 
-use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 
 use crate::geometry::{ArenaGeometry, Point, Pose, Vector, wrap_angle};
 
@@ -90,7 +90,7 @@ fn fill_bearings(line: &mut CameraLine, from: f32, to: f32, pixel: Pixel) {
 /// reached: pixels 5 and 54 (each region's 5th pixel from the centre) must see it,
 /// i.e. the light's half width must subtend at least |bearing of pixel 5|.
 pub fn reach_distance(arena: &ArenaGeometry) -> f32 {
-    use ssrl_nostd::vision::{PIXELS_PER_REGION, REGION_THRESHOLD};
+    use ssrl_nostd::paper::vision::{PIXELS_PER_REGION, REGION_THRESHOLD};
     let outermost_needed = PIXELS_PER_REGION - REGION_THRESHOLD; // pixel 5
     0.5 * arena.light_width / libm::tanf(-pixel_bearing(outermost_needed))
 }

@@ -12,14 +12,12 @@
 //! experiment file: by default 20 % of the lifetime) on storage of
 //! [`HOST_WINDOW_CAPACITY`] trials, boxed. A window's numbers do not depend on the
 //! capacity of its storage, so with the paper's 800-trial window it gives exactly the
-//! lifetimes [`ssrl_nostd::PaperLearner`] gives (tested in `tests/experiment_file.rs`).
+//! lifetimes [`ssrl_nostd::paper::PaperLearner`] gives (tested in `tests/experiment_file.rs`).
 
 use rand_core::Rng;
 use ssrl_nostd::network::StepObserver;
-use ssrl_nostd::{
-    Config, Controller, DefaultRng, Learner, PaperRandomControl, SigmaEligibility, TrialReport,
-    vision::PAPER_INPUTS, vision::PAPER_OUTPUTS,
-};
+use ssrl_nostd::paper::{PaperRandomControl, vision::PAPER_INPUTS, vision::PAPER_OUTPUTS};
+use ssrl_nostd::{Config, Controller, DefaultRng, Inputs, Learner, SigmaEligibility, TrialReport};
 
 use crate::SimError;
 use crate::baselines::{Reinforce, Srv, build_reinforce, build_srv};
@@ -93,9 +91,9 @@ impl<C: Controller<I, O>, const I: usize, const O: usize> Controller<I, O> for B
     fn begin_trial<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         self.0.begin_trial(rng);
     }
-    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {

@@ -20,9 +20,9 @@
 use std::collections::VecDeque;
 
 use serde::Serialize;
+use ssrl_nostd::paper::vision::{BIAS_INPUT, PAPER_INPUTS, PAPER_OUTPUTS};
 use ssrl_nostd::rand_core::Rng;
-use ssrl_nostd::vision::{BIAS_INPUT, PAPER_INPUTS, PAPER_OUTPUTS};
-use ssrl_nostd::{Controller, DefaultRng, StepObserver, Synapses, TrialReport};
+use ssrl_nostd::{Controller, DefaultRng, Inputs, StepObserver, Synapses, TrialReport};
 
 use crate::SimError;
 use crate::conditions::{self, Boxed, Build, HostLearner};
@@ -108,9 +108,13 @@ impl Controller<PAPER_INPUTS, PAPER_OUTPUTS> for Diagnosed {
         self.inner.begin_trial(rng);
     }
 
-    fn step<R: Rng + ?Sized, Obs: StepObserver<PAPER_INPUTS, PAPER_OUTPUTS>>(
+    fn step<
+        X: Inputs<PAPER_INPUTS> + ?Sized,
+        R: Rng + ?Sized,
+        Obs: StepObserver<PAPER_INPUTS, PAPER_OUTPUTS>,
+    >(
         &mut self,
-        inputs: &[bool; PAPER_INPUTS],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; PAPER_OUTPUTS] {

@@ -100,6 +100,10 @@ pub enum SimError {
     /// The controller refused a parameter or a reward.
     #[error("the controller refused: {0}")]
     Controller(ssrl_nostd::Error),
+    /// The control loop stopped on something other than the controller (the task
+    /// refused an observation, a part of the robot failed).
+    #[error("the control loop failed: {0}")]
+    Loop(String),
     /// The worker threads could not start.
     #[error("could not start the worker threads: {0}")]
     ThreadPool(String),

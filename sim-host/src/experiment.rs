@@ -13,10 +13,9 @@ use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::SplitMix64;
 use rayon::prelude::*;
 use serde::Serialize;
-use ssrl_nostd::vision::{LightColour, PAPER_INPUTS, PAPER_OUTPUTS};
-use ssrl_nostd::{
-    Config, Controller, DefaultRng, LoopError, PaperTask, TrialLimits, TrialOutcome, run_trial,
-};
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::paper::vision::{LightColour, PAPER_INPUTS, PAPER_OUTPUTS};
+use ssrl_nostd::{Config, Controller, DefaultRng, LoopError, TrialLimits, TrialOutcome, run_trial};
 
 use crate::SimError;
 use crate::conditions::{Build, Condition, HOST_WINDOW_CAPACITY};
@@ -115,7 +114,7 @@ impl ExperimentSpec {
             limits: TrialLimits::PAPER,
             task: PaperTask::PAPER,
             config: Config::PAPER,
-            window: ssrl_nostd::PAPER_WINDOW,
+            window: ssrl_nostd::paper::PAPER_WINDOW,
             learner_start: None,
         }
     }
@@ -323,19 +322,15 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     let mut trials = Vec::with_capacity(end as usize);
     let mut recorded = Vec::new();
     let mut unreported = 0;
+    let mut task = spec.task;
     for trial in 0..end.min(spec.trials) {
         crate::interrupt::check()?;
         let recording = record.contains(&trial);
         world.set_recording(recording);
-        let outcome: TrialOutcome<LightColour> =
-            run_trial(&spec.task, &spec.limits, controller, world, rng, &mut ()).map_err(|e| {
-                match e {
-                    LoopError::Controller(e) => SimError::Controller(e),
-                    LoopError::Sensor(never)
-                    | LoopError::Actuator(never)
-                    | LoopError::Clock(never)
-                    | LoopError::Arena(never) => match never {},
-                }
+        let outcome: TrialOutcome<LightColour, f32> =
+            run_trial(&mut task, &spec.limits, controller, world, rng).map_err(|e| match e {
+                LoopError::Controller(e) => SimError::Controller(e),
+                other => SimError::Loop(other.to_string()),
             })?;
         let record = TrialRecord {
             reward: outcome.reward,

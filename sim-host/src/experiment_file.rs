@@ -40,7 +40,8 @@ use std::path::Path;
 
 use serde::de::{self, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
-use ssrl_nostd::{Config, ConfigField, PaperTask, TrialLimits};
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::{Config, ConfigField, TrialLimits};
 
 use crate::SimError;
 use crate::body::{self, Body};
@@ -441,6 +442,8 @@ fn config_field(field: ConfigField) -> (&'static str, &'static str) {
         ),
         // Set by a condition of the registry, not by a key.
         ConfigField::MuLimit => ("a condition's mu limit", "must be > 0"),
+        // A field this version of the file does not set.
+        _ => ("a learner or loop field", "is out of range"),
     }
 }
 
@@ -568,9 +571,12 @@ impl ExperimentFile {
             None => None,
             Some(path) => Some(check_start(path, &config, window)?),
         };
-        let limits = TrialLimits::new(self.limits.max_steps, self.limits.timeout_penalty as f32)
-            .map_err(refused)?;
-        let task = PaperTask::with_wheel_scale(self.task.wheel_scale as f32).map_err(refused)?;
+        let limits = TrialLimits::new(self.limits.max_steps).map_err(refused)?;
+        let task = PaperTask::new(
+            self.task.wheel_scale as f32,
+            self.limits.timeout_penalty as f32,
+        )
+        .map_err(refused)?;
         let body = self.check_robot()?;
         let arena = self.check_arena(body.radius)?;
         let rewards = self.check_rewards(arena.light_count())?;

@@ -15,7 +15,7 @@ use crate::plot::{
     Anchor, Axes, LegendEntry, TextStyle, draw_axes, draw_legend, draw_swap, draw_text, fit_range,
     plot_error, ticks, title, titled_chart,
 };
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::vision::LightColour;
 
 /// Trials per smoothing block in Fig. 3b/3c.
 pub const SMOOTHING_BLOCK: usize = 20;

@@ -54,10 +54,9 @@ use ssrl_link::remote::{self, ForcedAbandon, Recovery, RemoteError};
 use ssrl_link::{ControllerKind, LifetimeAck, Status};
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::vision::{CameraLine, LightColour};
-use ssrl_nostd::{
-    Config, DefaultRng, PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask, TrialLimits,
-};
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
+use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
+use ssrl_nostd::{Config, DefaultRng, TrialLimits};
 
 use crate::conditions::{self, Condition};
 use crate::experiment::{ExperimentSpec, LifetimeRun, LifetimeSeeds, TrialRecord};
@@ -585,6 +584,7 @@ impl ControlClock for TrialWorld {
 
 impl Arena for TrialWorld {
     type Event = LightColour;
+    type Value = f32;
     type Error = std::convert::Infallible;
     fn begin_trial(&mut self) -> Result<(), Self::Error> {
         self.world.begin_trial()

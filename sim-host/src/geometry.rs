@@ -55,7 +55,7 @@ pub const MAX_SIDE: f32 = 1000.0;
 pub const MIN_LIGHT_WIDTH: f32 = 1.0;
 
 /// The most lights an arena holds: one per colour the network tells apart.
-pub const MAX_LIGHTS: usize = ssrl_nostd::vision::COLOURS;
+pub const MAX_LIGHTS: usize = ssrl_nostd::paper::vision::COLOURS;
 
 /// One of the arena's four walls.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

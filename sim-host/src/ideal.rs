@@ -19,7 +19,8 @@
 
 use serde::Serialize;
 use ssrl_nostd::drive::WheelSpeeds;
-use ssrl_nostd::vision::{self, LightColour};
+use ssrl_nostd::paper::vision::{self, LightColour};
+use ssrl_nostd::paper::{self, PaperTask};
 use ssrl_nostd::{DefaultRng, TrialLimits};
 
 use rand_core::SeedableRng;
@@ -98,6 +99,7 @@ pub fn ideal_halves(
     steps: &[Option<u32>],
     layout: &LightLayout,
     limits: &TrialLimits,
+    task: &PaperTask,
     trials: u32,
 ) -> IdealHalves {
     let half = |trial: u32| {
@@ -105,8 +107,12 @@ pub fn ideal_halves(
             .iter()
             .enumerate()
             .map(|(p, s)| match s {
-                Some(s) => f64::from(limits.reward_for(*s, layout.value_at_position(p, trial))),
-                None => f64::from(limits.timeout_penalty()),
+                Some(s) => f64::from(paper::reward_for(
+                    *s,
+                    limits.max_steps(),
+                    layout.value_at_position(p, trial),
+                )),
+                None => f64::from(task.timeout_penalty()),
             })
             .sum();
         total / steps.len().max(1) as f64

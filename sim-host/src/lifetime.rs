@@ -3,7 +3,7 @@
 
 use rand_core::Rng;
 use serde::Serialize;
-use ssrl_nostd::vision::{COLOURS, LightColour};
+use ssrl_nostd::paper::vision::{COLOURS, LightColour};
 
 use crate::SimError;
 use crate::geometry::{MAX_LIGHTS, PerLight};

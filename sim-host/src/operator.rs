@@ -35,7 +35,7 @@ use std::time::Duration;
 use ssrl_link::host::{Host, HostConfig, HostError};
 use ssrl_link::textlog::LogLines;
 use ssrl_link::{ControllerKind, TrialReport, TrialResult, Update};
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::vision::LightColour;
 
 use crate::experiment::{LifetimeRun, LifetimeSeeds, TrialRecord};
 use crate::experiment_file::Experiment;
@@ -415,7 +415,7 @@ pub fn run<T: Read + Write, O: Operator>(
                     TrialReport::TimedOut { steps, ack } => {
                         if steps != spec.limits.max_steps()
                             || ack.trial != trial
-                            || ack.reward.to_bits() != spec.limits.timeout_penalty().to_bits()
+                            || ack.reward.to_bits() != spec.task.timeout_penalty().to_bits()
                         {
                             return Err(robot(
                                 trial,
@@ -456,7 +456,11 @@ pub fn run<T: Read + Write, O: Operator>(
                                 },
                             )
                             .map_err(link(trial))?;
-                        let reward = spec.limits.reward_for(steps, raw_value);
+                        let reward = ssrl_nostd::paper::reward_for(
+                            steps,
+                            spec.limits.max_steps(),
+                            raw_value,
+                        );
                         if ack.reward.to_bits() != reward.to_bits() {
                             return Err(robot(
                                 trial,

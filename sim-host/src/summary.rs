@@ -448,7 +448,7 @@ fn layout_record(layout: &LightLayout) -> LayoutRecord {
             .iter()
             .map(|&c| colour_name(c))
             .collect(),
-        first_half_values: ssrl_nostd::vision::LightColour::ALL
+        first_half_values: ssrl_nostd::paper::vision::LightColour::ALL
             .iter()
             .filter_map(|&c| Some((colour_name(c), layout.first_half_values[c as usize]?)))
             .collect(),
@@ -491,7 +491,7 @@ fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameter
             heading_deg: w.start_heading.to_degrees(),
         },
         camera: CameraRecord {
-            pixels: ssrl_nostd::vision::CAMERA_PIXELS,
+            pixels: ssrl_nostd::paper::vision::CAMERA_PIXELS,
             field_of_view_deg: 2.0 * camera::HALF_FIELD_OF_VIEW.to_degrees(),
             mount: "front rim",
         },
@@ -501,7 +501,7 @@ fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameter
         },
         limits: LimitsRecord {
             max_steps: spec.limits.max_steps(),
-            timeout_penalty: spec.limits.timeout_penalty(),
+            timeout_penalty: spec.task.timeout_penalty(),
         },
         task: TaskRecord {
             wheel_scale_cm_per_s: spec.task.wheel_scale(),
@@ -564,7 +564,15 @@ pub fn summarise(
 
     let steps = ideal::shortest_steps(&spec.world, &spec.limits);
     let per_lifetime: Vec<IdealHalves> = (0..spec.lifetimes)
-        .map(|l| ideal::ideal_halves(&steps, &spec.layout(l), &spec.limits, spec.trials))
+        .map(|l| {
+            ideal::ideal_halves(
+                &steps,
+                &spec.layout(l),
+                &spec.limits,
+                &spec.task,
+                spec.trials,
+            )
+        })
         .collect();
     let classes = summaries
         .iter()

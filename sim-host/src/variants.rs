@@ -13,8 +13,10 @@
 
 use rand_core::Rng;
 use ssrl_nostd::network::StepObserver;
-use ssrl_nostd::vision::{PAPER_INPUTS, PAPER_OUTPUTS};
-use ssrl_nostd::{Controller, DefaultRng, Error, RewardWindow, SigmaEligibility, TrialReport};
+use ssrl_nostd::paper::vision::{PAPER_INPUTS, PAPER_OUTPUTS};
+use ssrl_nostd::{
+    Controller, DefaultRng, Error, Inputs, RewardWindow, SigmaEligibility, TrialReport,
+};
 
 use crate::conditions::{Build, HOST_WINDOW_CAPACITY, HostLearner};
 
@@ -112,9 +114,13 @@ impl Controller<PAPER_INPUTS, PAPER_OUTPUTS> for VariantLearner {
         self.learner.begin_trial(rng);
     }
 
-    fn step<R: Rng + ?Sized, Obs: StepObserver<PAPER_INPUTS, PAPER_OUTPUTS>>(
+    fn step<
+        X: Inputs<PAPER_INPUTS> + ?Sized,
+        R: Rng + ?Sized,
+        Obs: StepObserver<PAPER_INPUTS, PAPER_OUTPUTS>,
+    >(
         &mut self,
-        inputs: &[bool; PAPER_INPUTS],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; PAPER_OUTPUTS] {

@@ -14,7 +14,7 @@ use serde::Serialize;
 use ssrl_nostd::DefaultRng;
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::vision::{CameraLine, LightColour};
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
 
 use crate::body::Body;
 use crate::camera;
@@ -179,6 +179,7 @@ impl ControlClock for SimWorld {
 
 impl Arena for SimWorld {
     type Event = LightColour;
+    type Value = f32;
     type Error = Infallible;
     fn begin_trial(&mut self) -> Result<(), Infallible> {
         self.trials_begun = self.trials_begun.saturating_add(1);

@@ -6,7 +6,7 @@ use std::f32::consts::FRAC_PI_2;
 use sim_host::body::BODY_RADIUS;
 use sim_host::camera::{self, pixel_bearing, reach_distance};
 use sim_host::geometry::{ArenaGeometry, Point, Pose};
-use ssrl_nostd::vision::{self, CAMERA_PIXELS, LightColour, Pixel};
+use ssrl_nostd::paper::vision::{self, CAMERA_PIXELS, LightColour, Pixel};
 
 const ARENA: ArenaGeometry = ArenaGeometry::CALIBRATED;
 /// West, middle, east.

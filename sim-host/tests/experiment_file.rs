@@ -6,7 +6,8 @@
 use sim_host::conditions::{Build, ControllerCondition, LEARNER, RANDOM};
 use sim_host::experiment::{ExperimentSpec, run_conditions, run_lifetime, window_for};
 use sim_host::experiment_file::{Experiment, ExperimentFile, Loaded, PAPER_TOML};
-use ssrl_nostd::{DefaultRng, PaperLearner};
+use ssrl_nostd::DefaultRng;
+use ssrl_nostd::paper::PaperLearner;
 
 fn resolve(text: &str) -> Result<Experiment, String> {
     Loaded::from_str("test.toml", text)

@@ -12,9 +12,10 @@ use sim_host::ideal::{self, LearnerClass};
 use sim_host::lifetime::{LightLayout, PAPER_VALUES, Rewards, Swap};
 use sim_host::{SimWorld, WorldConfig};
 use ssrl_nostd::hal::Arena;
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::paper::vision::LightColour;
 use ssrl_nostd::{
-    Controller, DefaultRng, Error, LoopError, PaperTask, RunError, StepObserver, TrialLimits,
+    Controller, DefaultRng, Error, Inputs, LoopError, RunError, StepObserver, TrialLimits,
     TrialOutcome, TrialReport, run_trial,
 };
 
@@ -25,9 +26,9 @@ struct Straight {
 
 impl Controller<19, 2> for Straight {
     fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {}
-    fn step<R: Rng + ?Sized, Obs: StepObserver<19, 2>>(
+    fn step<X: Inputs<19> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<19, 2>>(
         &mut self,
-        _: &[bool; 19],
+        _: &X,
         _: &mut R,
         _: &mut Obs,
     ) -> [f32; 2] {
@@ -45,14 +46,13 @@ fn straight() -> Straight {
 }
 
 /// One trial of the paper's task through the world.
-fn trial(world: &mut SimWorld, rng: &mut DefaultRng) -> TrialOutcome<LightColour> {
+fn trial(world: &mut SimWorld, rng: &mut DefaultRng) -> TrialOutcome<LightColour, f32> {
     let outcome: Result<_, RunError<SimWorld>> = run_trial(
-        &PaperTask::PAPER,
+        &mut PaperTask::default(),
         &TrialLimits::PAPER,
         &mut straight(),
         world,
         rng,
-        &mut (),
     );
     outcome.unwrap_or_else(|e: LoopError<_, _, _, _>| panic!("{e:?}"))
 }
@@ -177,9 +177,15 @@ fn the_ideal_non_learner_turns_then_goes_straight() {
     assert_eq!(steps[0], steps[2]);
     assert!(steps[0].unwrap() > steps[1].unwrap());
 
-    let halves = ideal::ideal_halves(&steps, &layout(), &TrialLimits::PAPER, 6);
+    let halves = ideal::ideal_halves(&steps, &layout(), &TrialLimits::PAPER, &PaperTask::PAPER, 6);
     let limits = TrialLimits::PAPER;
-    let value = |s: Option<u32>, v: f32| f64::from(limits.reward_for(s.unwrap(), v));
+    let value = |s: Option<u32>, v: f32| {
+        f64::from(ssrl_nostd::paper::reward_for(
+            s.unwrap(),
+            limits.max_steps(),
+            v,
+        ))
+    };
     // West blue 0.5, middle red 0.9 → 0.1, east green 0.1 → 0.9.
     let first = (value(steps[0], 0.5) + value(steps[1], 0.9) + value(steps[2], 0.1)) / 3.0;
     let second = (value(steps[0], 0.5) + value(steps[1], 0.1) + value(steps[2], 0.9)) / 3.0;

@@ -33,7 +33,7 @@ use ssrl_link::{Link, Refusal};
 use ssrl_nostd::DefaultRng;
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::vision::{CameraLine, LightColour};
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
 
 const SEED: u64 = 3;
 

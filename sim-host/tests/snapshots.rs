@@ -6,9 +6,10 @@ use std::process::Command;
 use sim_host::conditions::LEARNER;
 use sim_host::experiment::{ExperimentSpec, run_lifetime};
 use sim_host::snapshots::{export, summarise};
+use ssrl_nostd::DefaultRng;
+use ssrl_nostd::paper::PaperLearner;
 use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::snapshot::Lifetime;
-use ssrl_nostd::{DefaultRng, PaperLearner};
 
 fn small() -> ExperimentSpec {
     ExperimentSpec {

@@ -4,7 +4,7 @@
 
 use ssrl_link::frame::{self, CRC_BYTES, HEADER_BYTES, REPLY_MAX_FRAME};
 use ssrl_link::*;
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::vision::LightColour;
 
 fn row<M: Message>(name: &str, note: &str, message: &M) {
     let mut out = [0u8; REPLY_MAX_FRAME];

@@ -84,12 +84,10 @@
 
 use embedded_io::{Read, Write};
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
+use ssrl_nostd::paper::{PaperLearner, PaperRandomControl, PaperTask};
 use ssrl_nostd::rand_core::SeedableRng;
-use ssrl_nostd::vision::{CameraLine, LightColour};
-use ssrl_nostd::{
-    Config, DefaultRng, LoopError, PaperLearner, PaperRandomControl, PaperTask, Synapses,
-    TrialLimits, run_trial,
-};
+use ssrl_nostd::{Config, DefaultRng, LoopError, Synapses, Task, TrialEnd, TrialLimits, run_trial};
 
 use crate::message::{
     ControllerKind, LifetimeAck, PROTOCOL_VERSION, Refusal, Reply, Request, Status, StepAction,
@@ -399,14 +397,14 @@ impl Brain {
             kind,
             max_steps: limits.max_steps(),
         };
-        let task = PaperTask::PAPER;
+        let mut task = PaperTask::PAPER;
         let rng = &mut lifetime.rng;
         let result = match (kind, &mut self.random) {
             (ControllerKind::Learner, _) => {
-                run_trial(&task, &limits, &mut self.learner, &mut seams, rng, &mut ())
+                run_trial(&mut task, &limits, &mut self.learner, &mut seams, rng)
             }
             (ControllerKind::RandomControl, Some(c)) => {
-                run_trial(&task, &limits, c, &mut seams, rng, &mut ())
+                run_trial(&mut task, &limits, c, &mut seams, rng)
             }
             // Not reachable: a random-control lifetime begins only once it is built
             // (checked above).
@@ -437,12 +435,7 @@ impl Brain {
             Err(LoopError::Controller(err)) => {
                 // The controller refused the reward: its state is as before.
                 record.refused = record.refused.saturating_add(1);
-                let reward = match end {
-                    Some((steps, TrialResult::Reached { raw_value, .. })) => {
-                        limits.reward_for(steps, raw_value)
-                    }
-                    _ => limits.timeout_penalty(),
-                };
+                let reward = task.reward(&trial_end(end, &limits));
                 link.reply(&Reply::TrialEnded(TrialEndAck {
                     trial,
                     reward,
@@ -462,7 +455,34 @@ impl Brain {
                     SeamError::Abandoned | SeamError::Sequence => Ok(()),
                 }
             }
+            // The paper's task refuses no camera line (`LoopError::Task`), and the loop
+            // has no other error: counted as an abandoned trial all the same.
+            Err(_) => {
+                record.abandoned = record.abandoned.saturating_add(1);
+                Ok(())
+            }
         }
+    }
+}
+
+/// The finished trial the task scores, from what the seams recorded of its end (the
+/// reward of a trial whose update the controller refused is still reported).
+pub(crate) fn trial_end(
+    end: Option<(u32, TrialResult)>,
+    limits: &TrialLimits,
+) -> TrialEnd<LightColour, f32> {
+    let max_steps = limits.max_steps();
+    match end {
+        Some((steps, TrialResult::Reached { colour, raw_value })) => TrialEnd {
+            reached: Some((colour, raw_value)),
+            steps,
+            max_steps,
+        },
+        _ => TrialEnd {
+            reached: None,
+            steps: max_steps,
+            max_steps,
+        },
     }
 }
 
@@ -657,6 +677,7 @@ impl<T: Read + Write, M: Meter<T>> ControlClock for Seams<'_, T, M> {
 
 impl<T: Read + Write, M: Meter<T>> Arena for Seams<'_, T, M> {
     type Event = LightColour;
+    type Value = f32;
     type Error = SeamError<T::Error>;
 
     /// Answers the pending `BeginTrial`.

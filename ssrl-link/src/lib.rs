@@ -159,7 +159,7 @@
 //! ```
 //! use ssrl_link::frame::{self, RequestDecoder, REQUEST_MAX_FRAME};
 //! use ssrl_link::{PackedLine, Request};
-//! use ssrl_nostd::vision::{Pixel, CAMERA_PIXELS};
+//! use ssrl_nostd::paper::vision::{Pixel, CAMERA_PIXELS};
 //!
 //! // The host's camera frame for step 12, as the robot's decoder sees it.
 //! let line = PackedLine::pack(&[Pixel::GREEN; CAMERA_PIXELS]);

@@ -6,7 +6,7 @@
 //! job, sequence numbers the endpoints'.
 
 use serde::{Deserialize, Serialize};
-use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 
 /// The protocol version this crate speaks. It is the first byte of every frame and
 /// the field of [`Request::Hello`] and [`HelloAck`]; a peer speaking another version
@@ -43,7 +43,7 @@ enum LightColourDef {
 ///
 /// ```
 /// use ssrl_link::PackedLine;
-/// use ssrl_nostd::vision::{Pixel, CAMERA_PIXELS};
+/// use ssrl_nostd::paper::vision::{Pixel, CAMERA_PIXELS};
 ///
 /// let mut line = [Pixel::Background; CAMERA_PIXELS];
 /// line[0] = Pixel::RED;
@@ -444,9 +444,9 @@ impl From<ssrl_nostd::Error> for Refusal {
             ssrl_nostd::Error::NonFiniteReward => Refusal::NonFiniteReward,
             ssrl_nostd::Error::RewardOutOfRange => Refusal::RewardOutOfRange,
             ssrl_nostd::Error::NonFiniteUpdate => Refusal::NonFiniteUpdate,
-            ssrl_nostd::Error::InvalidConfig(_)
-            | ssrl_nostd::Error::InvalidSynapses
-            | ssrl_nostd::Error::InputLength { .. } => Refusal::InvalidConfig,
+            // The configuration, the synapses or the inputs: what the robot was asked
+            // to run with is not valid.
+            _ => Refusal::InvalidConfig,
         }
     }
 }

@@ -39,10 +39,11 @@
 use embedded_io::{Read, Write};
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::vision::{CameraLine, LightColour};
-use ssrl_nostd::{LoopError, PaperTask, TrialLimits, run_trial};
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
+use ssrl_nostd::{LoopError, Task, TrialLimits, run_trial};
 
-use crate::brain::{Brain, Record, state_of, status_of};
+use crate::brain::{Brain, Record, state_of, status_of, trial_end};
 use crate::message::{
     ControllerKind, Refusal, Reply, Request, TrialEndAck, TrialReport, TrialResult, Update,
 };
@@ -127,6 +128,7 @@ impl<T: Read + Write, B: ControlClock> ControlClock for Operated<'_, T, B> {
 
 impl<T: Read + Write, B: Actuator> Arena for Operated<'_, T, B> {
     type Event = LightColour;
+    type Value = f32;
     type Error = ArenaError<T::Error>;
 
     /// Answers the pending `BeginTrial`: the operator has placed the robot.
@@ -281,7 +283,7 @@ impl Brain {
             return Ok(None);
         }
         let limits = TrialLimits::PAPER;
-        let task = PaperTask::PAPER;
+        let mut task = PaperTask::PAPER;
         let mut robot = Operated {
             link,
             body,
@@ -295,9 +297,9 @@ impl Brain {
         let rng = &mut lifetime.rng;
         let result = match &mut self.random {
             Some(c) if kind == ControllerKind::RandomControl => {
-                run_trial(&task, &limits, c, &mut robot, rng, &mut ())
+                run_trial(&mut task, &limits, c, &mut robot, rng)
             }
-            _ => run_trial(&task, &limits, &mut self.learner, &mut robot, rng, &mut ()),
+            _ => run_trial(&mut task, &limits, &mut self.learner, &mut robot, rng),
         };
         let (end, steps) = (robot.end, robot.steps);
         let record = &mut lifetime.record;
@@ -337,12 +339,7 @@ impl Brain {
             }
             Err(LoopError::Controller(err)) => {
                 record.refused = record.refused.saturating_add(1);
-                let reward = match end {
-                    Some((steps, TrialResult::Reached { raw_value, .. })) => {
-                        limits.reward_for(steps, raw_value)
-                    }
-                    _ => limits.timeout_penalty(),
-                };
+                let reward = task.reward(&trial_end(end, &limits));
                 let ack = TrialEndAck {
                     trial,
                     reward,
@@ -359,7 +356,9 @@ impl Brain {
                     ArenaError::Stop => Ok(Some(Finished::Failed)),
                 }
             }
-            Err(LoopError::Sensor(_) | LoopError::Actuator(_) | LoopError::Clock(_)) => {
+            // The paper's task refuses no camera line (`LoopError::Task`): what is left
+            // is the robot's own hardware.
+            Err(_) => {
                 record.abandoned = record.abandoned.saturating_add(1);
                 if end.is_some() {
                     // The wheels failed to stop after the operator's answer.

@@ -28,8 +28,9 @@ use std::io::{Read, Write};
 use std::string::{String, ToString};
 
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::vision::{CameraLine, LightColour};
-use ssrl_nostd::{PaperTask, Task, TrialLimits, TrialOutcome, drive};
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::paper::vision::{self, CameraLine, LightColour};
+use ssrl_nostd::{Task, TrialEnd, TrialLimits, TrialOutcome, drive};
 
 use crate::host::{Clock, Host, HostError};
 use crate::message::{
@@ -42,7 +43,7 @@ pub trait World:
     Sensor<Observation = CameraLine>
     + Actuator<Command = drive::WheelSpeeds>
     + ControlClock
-    + Arena<Event = LightColour>
+    + Arena<Event = LightColour, Value = f32>
 {
 }
 
@@ -50,7 +51,7 @@ impl<W> World for W where
     W: Sensor<Observation = CameraLine>
         + Actuator<Command = drive::WheelSpeeds>
         + ControlClock
-        + Arena<Event = LightColour>
+        + Arena<Event = LightColour, Value = f32>
 {
 }
 
@@ -205,7 +206,7 @@ pub enum Driven {
     /// Completed and learned from: the outcome, `expected_reward` as the robot said
     /// (`None` from the random control, or when its acknowledgement was lost and
     /// the update was recognised from the status).
-    Completed(TrialOutcome<LightColour>),
+    Completed(TrialOutcome<LightColour, f32>),
     /// Abandoned on purpose (`abandon_at`).
     Abandoned,
 }
@@ -250,7 +251,7 @@ fn drive<T: Read + Write, C: Clock, W: World>(
     abandon_at: Option<u32>,
 ) -> Result<Driven, Failed> {
     Arena::begin_trial(world).map_err(self::world)?;
-    let ended = drive_steps(host, world, trial, limits, task, abandon_at);
+    let ended = drive_steps(host, world, trial, limits, abandon_at);
     // Stop on every path, as the control loop does.
     let stopped = world.stop().map_err(self::world);
     let ended = ended?;
@@ -262,7 +263,7 @@ fn drive<T: Read + Write, C: Clock, W: World>(
         error: e.into(),
         ending: Some((steps, result)),
     })?;
-    let (reached, reward) = outcome_of(limits, steps, result);
+    let (reached, reward) = outcome_of(task, limits, steps, result);
     if let Update::Refused(code) = ack.update {
         return Err(RemoteError::Robot(Disagreement::UpdateRefused { trial, code }).into());
     }
@@ -284,17 +285,21 @@ fn drive<T: Read + Write, C: Clock, W: World>(
 
 /// The reached light and the reward of a trial that ended at `steps` with `result`.
 fn outcome_of(
+    task: &PaperTask,
     limits: &TrialLimits,
     steps: u32,
     result: TrialResult,
 ) -> (Option<(LightColour, f32)>, f32) {
-    match result {
-        TrialResult::Reached { colour, raw_value } => (
-            Some((colour, raw_value)),
-            limits.reward_for(steps, raw_value),
-        ),
-        TrialResult::TimedOut => (None, limits.timeout_penalty()),
-    }
+    let reached = match result {
+        TrialResult::Reached { colour, raw_value } => Some((colour, raw_value)),
+        TrialResult::TimedOut => None,
+    };
+    let end = TrialEnd {
+        reached,
+        steps,
+        max_steps: limits.max_steps(),
+    };
+    (reached, { *task }.reward(&end))
 }
 
 /// The steps of a trial up to its end: t_c and the result, or `None` when abandoned.
@@ -303,7 +308,6 @@ fn drive_steps<T: Read + Write, C: Clock, W: World>(
     world: &mut W,
     trial: u32,
     limits: &TrialLimits,
-    task: &PaperTask,
     abandon_at: Option<u32>,
 ) -> Result<Option<(u32, TrialResult)>, RemoteError> {
     host.begin_trial(trial)?;
@@ -314,8 +318,8 @@ fn drive_steps<T: Read + Write, C: Clock, W: World>(
             return Ok(None);
         }
         let line = world.sense().map_err(self::world)?;
-        let inputs = task.encode(&line);
-        let light = task.terminal(&line, &inputs);
+        let inputs = vision::encode(&line);
+        let light = vision::reached_light(&inputs);
         let action = host.step(step, PackedLine::pack(&line))?;
         match (action, light) {
             (StepAction::Reached(colour), Some(seen)) if colour == seen => {
@@ -381,7 +385,7 @@ pub struct ForcedAbandon {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Completed {
     /// Its outcome.
-    pub outcome: TrialOutcome<LightColour>,
+    pub outcome: TrialOutcome<LightColour, f32>,
     /// Attempts that failed before it completed (the link gave up; each was
     /// abandoned, or never began on the robot).
     pub failed_attempts: u32,
@@ -479,7 +483,7 @@ pub fn drive_trial_recovering<T: Read + Write, C: Clock, W: World>(
             // The update happened; only its acknowledgement was lost. The outcome is
             // the ending the host sent (the robot's expected reward is unknown).
             (After::Completed, Some((steps, result))) => {
-                let (reached, reward) = outcome_of(limits, steps, result);
+                let (reached, reward) = outcome_of(task, limits, steps, result);
                 return Ok(Completed {
                     outcome: TrialOutcome {
                         reached,

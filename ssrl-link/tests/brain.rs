@@ -15,13 +15,11 @@ use ssrl_link::host::{Host, HostConfig, HostError};
 use ssrl_link::remote::{Recovery, drive_trial_recovering};
 use ssrl_link::stdio::FromStd;
 use ssrl_link::*;
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, LightColour, Pixel};
+use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
 use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::self_test::ScriptedWorld;
-use ssrl_nostd::vision::{CAMERA_PIXELS, LightColour, Pixel};
-use ssrl_nostd::{
-    Config, DefaultRng, PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask, TrialLimits,
-    TrialOutcome, run_trial,
-};
+use ssrl_nostd::{Config, DefaultRng, TrialLimits, TrialOutcome, run_trial};
 
 type TestHost = Host<Faulty<UnixStream>>;
 
@@ -58,22 +56,22 @@ fn host_only(
     seed: u64,
     window: usize,
     trials: u32,
-) -> (Vec<TrialOutcome<LightColour>>, u64) {
+) -> (Vec<TrialOutcome<LightColour, f32>>, u64) {
     let mut rng = DefaultRng::seed_from_u64(seed);
     let mut world = ScriptedWorld::new();
-    let (task, limits) = (PaperTask::PAPER, TrialLimits::PAPER);
+    let (mut task, limits) = (PaperTask::PAPER, TrialLimits::PAPER);
     match kind {
         ControllerKind::Learner => {
             let mut c = PaperLearner::with_window(Config::PAPER, window, &mut rng).unwrap();
             let outcomes = (0..trials)
-                .map(|_| run_trial(&task, &limits, &mut c, &mut world, &mut rng, &mut ()).unwrap())
+                .map(|_| run_trial(&mut task, &limits, &mut c, &mut world, &mut rng).unwrap())
                 .collect();
             (outcomes, digest(c.mu(), c.sigma()))
         }
         ControllerKind::RandomControl => {
             let mut c = PaperRandomControl::new(Config::PAPER).unwrap();
             let outcomes = (0..trials)
-                .map(|_| run_trial(&task, &limits, &mut c, &mut world, &mut rng, &mut ()).unwrap())
+                .map(|_| run_trial(&mut task, &limits, &mut c, &mut world, &mut rng).unwrap())
                 .collect();
             (outcomes, digest(c.mu(), c.sigma()))
         }
@@ -87,7 +85,7 @@ fn drive(
     kind: ControllerKind,
     trials: std::ops::Range<u32>,
     abandon: &[(u32, u32)],
-) -> (Vec<TrialOutcome<LightColour>>, u32) {
+) -> (Vec<TrialOutcome<LightColour, f32>>, u32) {
     let mut outcomes = Vec::new();
     let mut failed = 0;
     for trial in trials {
@@ -290,7 +288,7 @@ fn a_trial_abandoned_in_any_way_leaves_the_learner_untouched() {
     );
     let ack = host.end_trial(6, 3, right_colour).unwrap();
     assert_eq!(ack.update, Update::Applied);
-    assert_eq!(ack.reward, TrialLimits::PAPER.reward_for(3, 0.9));
+    assert_eq!(ack.reward, ssrl_nostd::paper::reward_for(3, 1000, 0.9));
     let learned = status(&mut host);
     assert_eq!(learned.trials, 7);
     assert_ne!(

@@ -12,7 +12,7 @@ use proptest::test_runner::RngSeed;
 use ssrl_link::brain::Brain;
 use ssrl_link::frame::{self, REQUEST_MAX_FRAME};
 use ssrl_link::*;
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::vision::LightColour;
 
 /// A camera line: arbitrary, or one light everywhere (which ends a trial).
 fn line() -> impl Strategy<Value = PackedLine> {

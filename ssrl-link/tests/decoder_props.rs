@@ -8,7 +8,7 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use ssrl_link::frame::{Decoder, Frame, FrameError};
 use ssrl_link::*;
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::vision::LightColour;
 
 fn config(cases: u32, seed: u64) -> ProptestConfig {
     ProptestConfig {

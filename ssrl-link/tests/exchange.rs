@@ -14,7 +14,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use ssrl_link::fault::{FaultRates, FaultStats, Faulty};
 use ssrl_link::host::{Host, HostConfig, HostError, HostStats};
 use ssrl_link::*;
-use ssrl_nostd::vision::{CAMERA_PIXELS, LightColour, Pixel};
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, LightColour, Pixel};
 
 /// t_m of the scripted trials.
 const MAX_STEPS: u32 = 30;

@@ -5,8 +5,9 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand_core::SeedableRng;
-use ssrl_nostd::vision::{self, CAMERA_PIXELS, Pixel};
-use ssrl_nostd::{Config, DefaultRng, PaperLearner, PaperTask, Task, gaussian, tanh};
+use ssrl_nostd::paper::vision::{self, CAMERA_PIXELS, Pixel};
+use ssrl_nostd::paper::{PaperLearner, PaperTask};
+use ssrl_nostd::{Config, DefaultRng, RealInputs, Task, gaussian, tanh};
 
 /// A typical frame: a green light filling the centre regions.
 fn frame() -> [Pixel; CAMERA_PIXELS] {
@@ -28,15 +29,22 @@ fn benches(c: &mut Criterion) {
         "learner step (3 active inputs: 6 draws, 2 tanh, traces)",
         |b| b.iter(|| learner.step(black_box(&inputs), &mut rng, &mut ())),
     );
+    // The same three inputs, real-valued: the same draws, and x·e where the binary path
+    // has e.
+    let real = RealInputs::new(inputs.map(|x| if x { 0.75 } else { 0.0 })).unwrap();
+    c.bench_function(
+        "learner step, real-valued inputs (3 active: 6 draws, 2 tanh, traces)",
+        |b| b.iter(|| learner.step(black_box(&real), &mut rng, &mut ())),
+    );
 
     let line = frame();
-    let task = PaperTask::PAPER;
+    let mut task = PaperTask::PAPER;
     c.bench_function(
         "control step (encode + reached check + learner step + wheel speeds)",
         |b| {
             b.iter(|| {
                 let line = black_box(&line);
-                let inputs = task.encode(line);
+                let inputs = task.encode(line).unwrap();
                 black_box(task.terminal(line, &inputs));
                 let a = learner.step(&inputs, &mut rng, &mut ());
                 task.command(&a)

@@ -10,10 +10,9 @@
 
 use core::mem::size_of;
 
-use ssrl_nostd::vision::CameraLine;
-use ssrl_nostd::{
-    Config, DefaultRng, Learner, PaperLearner, PaperRandomControl, RewardWindow, Synapses,
-};
+use ssrl_nostd::paper::vision::CameraLine;
+use ssrl_nostd::paper::{PaperLearner, PaperRandomControl};
+use ssrl_nostd::{Config, DefaultRng, Learner, RewardWindow, Synapses};
 
 /// The e-puck2 budget of DESIGN.md for the paper's learner: 4 KiB.
 const PAPER_BUDGET: usize = 4096;

@@ -6,7 +6,8 @@
 //!
 //! Three pieces, each the robot's or the task's, none of them the loop's:
 //! - the **task** ([`Task`]): a range reading → 3 distance bits + bias; the trial ends
-//!   when the end wall is within reach; activations → wheel speeds in cm/s;
+//!   when the end wall is within reach; activations → wheel speeds in cm/s; the reward
+//!   is the share of the trial's time left when the end was reached, −0.25 if never;
 //! - the **robot** (`Sensor`, `Actuator`, `ControlClock`, `Arena`): here a simulated
 //!   corridor; on a real robot, a distance-sensor driver, a motor driver, a timer and
 //!   an operator link;
@@ -17,7 +18,7 @@ use core::convert::Infallible;
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::rand_core::SeedableRng;
-use ssrl_nostd::{Config, DefaultRng, Learner, LoopError, Task, TrialLimits, run_trial};
+use ssrl_nostd::{Config, DefaultRng, Learner, Task, TrialEnd, TrialLimits, run_trial};
 
 /// The corridor's length and the distance at which its end counts as reached, cm.
 const LENGTH: f32 = 100.0;
@@ -30,22 +31,30 @@ struct DriveToTheEnd;
 
 impl Task<4, 2> for DriveToTheEnd {
     type Observation = f32; // cm to the end wall
+    type Inputs = [bool; 4];
     type Event = (); // the end wall reached
+    type Value = (); // the arena has nothing to add: the task knows the reward
     type Command = WheelSpeeds;
 
-    fn encode(&self, distance: &f32) -> [bool; 4] {
-        [
+    fn encode(&mut self, distance: &f32) -> Result<[bool; 4], ssrl_nostd::Error> {
+        Ok([
             *distance > 60.0,
             (20.0..=60.0).contains(distance),
             *distance < 20.0,
             true, // the bias
-        ]
+        ])
     }
-    fn terminal(&self, distance: &f32, _inputs: &[bool; 4]) -> Option<()> {
+    fn terminal(&mut self, distance: &f32, _inputs: &[bool; 4]) -> Option<()> {
         (*distance <= REACH).then_some(())
     }
-    fn command(&self, activations: &[f32; 2]) -> WheelSpeeds {
+    fn command(&mut self, activations: &[f32; 2]) -> WheelSpeeds {
         WheelSpeeds::from_activations(*activations, 20.0) // ±20 cm/s at full activation
+    }
+    fn reward(&mut self, end: &TrialEnd<(), ()>) -> f32 {
+        match end.reached {
+            Some(_) => (end.max_steps - end.steps) as f32 / end.max_steps as f32,
+            None => -0.25,
+        }
     }
 }
 
@@ -88,40 +97,35 @@ impl ControlClock for Corridor {
 
 impl Arena for Corridor {
     type Event = ();
+    type Value = ();
     type Error = Infallible;
     fn begin_trial(&mut self) -> Result<(), Infallible> {
         self.position = 0.0;
         Ok(())
     }
-    fn raw_value(&mut self, _: ()) -> Result<f32, Infallible> {
-        Ok(1.0)
+    fn raw_value(&mut self, _: ()) -> Result<(), Infallible> {
+        Ok(())
     }
 }
 
-fn main() -> Result<(), ssrl_nostd::Error> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut rng = DefaultRng::seed_from_u64(7);
     let mut learner = Learner::<4, 2, 200>::new(Config::PAPER, &mut rng)?;
     let mut corridor = Corridor {
         position: 0.0,
         speeds: WheelSpeeds::STOP,
     };
-    let limits = TrialLimits::new(200, -0.25)?;
+    let limits = TrialLimits::new(200)?;
     let mut rewards = Vec::new();
     for _ in 0..1000 {
         let outcome = run_trial(
-            &DriveToTheEnd,
+            &mut DriveToTheEnd,
             &limits,
             &mut learner,
             &mut corridor,
             &mut rng,
-            &mut (),
-        );
-        match outcome {
-            Ok(outcome) => rewards.push(outcome.reward),
-            Err(LoopError::Controller(e)) => return Err(e),
-            Err(LoopError::Sensor(never) | LoopError::Actuator(never))
-            | Err(LoopError::Clock(never) | LoopError::Arena(never)) => match never {},
-        }
+        )?;
+        rewards.push(outcome.reward);
     }
     let mean = |r: &[f32]| r.iter().sum::<f32>() / r.len() as f32;
     println!(

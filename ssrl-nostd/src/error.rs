@@ -6,9 +6,10 @@
 use core::fmt;
 
 /// A field of [`Config`](crate::Config), [`TrialLimits`](crate::TrialLimits) or
-/// [`PaperTask`](crate::PaperTask), named by [`Error::InvalidConfig`].
+/// [`PaperTask`](crate::paper::PaperTask), named by [`Error::InvalidConfig`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum ConfigField {
     /// `eta_mu` must be finite and ≥ 0.
     EtaMu,
@@ -28,14 +29,14 @@ pub enum ConfigField {
     MuInitMin,
     /// `mu_init_max` must be finite and ≥ `mu_init_min`.
     MuInitMax,
-    /// [`PaperTask`](crate::PaperTask)'s wheel speed at full activation must be finite
+    /// [`PaperTask`](crate::paper::PaperTask)'s wheel speed at full activation must be finite
     /// and > 0.
     WheelScale,
     /// A reward window's length must lie in 1..=W, its storage's capacity.
     WindowLength,
     /// `max_steps` must be ≥ 1.
     MaxSteps,
-    /// `timeout_penalty` must be finite and within ±[`MAX_ABS_REWARD`](crate::MAX_ABS_REWARD).
+    /// [`PaperTask`](crate::paper::PaperTask)'s `timeout_penalty` must be finite and within ±[`MAX_ABS_REWARD`](crate::MAX_ABS_REWARD).
     TimeoutPenalty,
     /// [`Learner::set_mu_limit`](crate::Learner::set_mu_limit)'s bound must be > 0 (∞
     /// for unbounded).
@@ -45,6 +46,7 @@ pub enum ConfigField {
 /// Why a call was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum Error {
     /// A configuration field is out of range.
     InvalidConfig(ConfigField),
@@ -59,6 +61,12 @@ pub enum Error {
     /// Synapse parameters given to [`Learner::from_parts`](crate::Learner::from_parts)
     /// hold a non-finite mean or a standard deviation outside the configured bounds.
     InvalidSynapses,
+    /// A real-valued input is NaN, infinite or beyond ±1
+    /// ([`RealInputs::new`](crate::RealInputs::new)); no controller saw it.
+    InputOutOfRange {
+        /// The first offending input's index.
+        index: usize,
+    },
     /// An input slice had the wrong number of elements.
     InputLength {
         /// The number of inputs the network has.
@@ -82,6 +90,9 @@ impl fmt::Display for Error {
             Error::InvalidSynapses => f.write_str(
                 "synapse means must be finite and deviations within the configured bounds",
             ),
+            Error::InputOutOfRange { index } => {
+                write!(f, "input {index} is not a finite number within [-1, 1]")
+            }
             Error::InputLength { expected, found } => {
                 write!(f, "expected {expected} inputs, found {found}")
             }

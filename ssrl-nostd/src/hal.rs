@@ -6,7 +6,7 @@
 //! | [`Sensor`] | reads an observation | the 60-pixel classified camera line |
 //! | [`Actuator`] | applies a command until the next one | both wheels' speeds, in cm/s |
 //! | [`ControlClock`] | says when a control period is over | a hardware timer; the simulator's time step |
-//! | [`Arena`] | starts a trial, knows what an ending is worth | the operator, or the simulated arena |
+//! | [`Arena`] | starts a trial, says what an ending event is worth | the operator, or the simulated arena |
 //!
 //! The simulator implements them with physics; a firmware on its board; the control
 //! loop ([`run_trial`](crate::run_trial)) drives either. What an observation and a
@@ -15,7 +15,7 @@
 
 /// Reads what the robot perceives.
 pub trait Sensor {
-    /// One reading (the paper's robot: a [`CameraLine`](crate::vision::CameraLine)).
+    /// One reading (the paper's robot: a [`CameraLine`](crate::paper::vision::CameraLine)).
     type Observation;
     /// Why a reading could not be taken.
     type Error: core::fmt::Debug;
@@ -56,6 +56,10 @@ pub trait ControlClock {
 pub trait Arena {
     /// What can end a trial early (the paper: the light the robot reached, by colour).
     type Event;
+    /// What the arena says of an event that ended a trial (the paper: the light's raw
+    /// reward r_v, an `f32`). `()` when it has nothing to say: a task whose robot
+    /// computes its own reward needs no word from the arena.
+    type Value;
     /// Why the arena could not answer.
     type Error: core::fmt::Debug;
 
@@ -63,9 +67,56 @@ pub trait Arena {
     /// returns when the operator or a homing routine has done so).
     fn begin_trial(&mut self) -> Result<(), Self::Error>;
 
-    /// The raw reward r_v of `event` (the light reached). The robot sees that it
-    /// reached a light, but only the arena knows its worth.
-    fn raw_value(&mut self, event: Self::Event) -> Result<f32, Self::Error>;
+    /// What `event` is worth, the raw value the task's reward starts from (the paper:
+    /// the light reached; the robot sees that it reached a light, but only the arena
+    /// knows its worth).
+    fn raw_value(&mut self, event: Self::Event) -> Result<Self::Value, Self::Error>;
+}
+
+/// A part borrowed mutably is the part (as embedded-hal's `&mut T` impls): a
+/// [`Robot`] can borrow drivers that live elsewhere.
+impl<T: Sensor + ?Sized> Sensor for &mut T {
+    type Observation = T::Observation;
+    type Error = T::Error;
+    #[inline(always)]
+    fn sense(&mut self) -> Result<T::Observation, T::Error> {
+        T::sense(self)
+    }
+}
+
+impl<T: Actuator + ?Sized> Actuator for &mut T {
+    type Command = T::Command;
+    type Error = T::Error;
+    #[inline(always)]
+    fn actuate(&mut self, command: T::Command) -> Result<(), T::Error> {
+        T::actuate(self, command)
+    }
+    #[inline(always)]
+    fn stop(&mut self) -> Result<(), T::Error> {
+        T::stop(self)
+    }
+}
+
+impl<T: ControlClock + ?Sized> ControlClock for &mut T {
+    type Error = T::Error;
+    #[inline(always)]
+    fn wait_for_tick(&mut self) -> Result<(), T::Error> {
+        T::wait_for_tick(self)
+    }
+}
+
+impl<T: Arena + ?Sized> Arena for &mut T {
+    type Event = T::Event;
+    type Value = T::Value;
+    type Error = T::Error;
+    #[inline(always)]
+    fn begin_trial(&mut self) -> Result<(), T::Error> {
+        T::begin_trial(self)
+    }
+    #[inline(always)]
+    fn raw_value(&mut self, event: T::Event) -> Result<T::Value, T::Error> {
+        T::raw_value(self, event)
+    }
 }
 
 /// A robot assembled from four separate parts, each one trait: what a firmware with
@@ -123,11 +174,12 @@ impl<S, A, C: ControlClock, E> ControlClock for Robot<S, A, C, E> {
 
 impl<S, A, C, E: Arena> Arena for Robot<S, A, C, E> {
     type Event = E::Event;
+    type Value = E::Value;
     type Error = E::Error;
     fn begin_trial(&mut self) -> Result<(), E::Error> {
         self.arena.begin_trial()
     }
-    fn raw_value(&mut self, event: E::Event) -> Result<f32, E::Error> {
+    fn raw_value(&mut self, event: E::Event) -> Result<E::Value, E::Error> {
         self.arena.raw_value(event)
     }
 }

@@ -6,17 +6,17 @@ use rand_core::Rng;
 
 use crate::controller::check_reward;
 use crate::error::ConfigField;
-use crate::network::{self, ActiveInputs};
+use crate::network;
 use crate::{
-    Config, Controller, Error, RewardWindow, StepObserver, StepRecord, Synapses, TrialReport,
-    gaussian,
+    Config, Controller, Error, Inputs, RewardWindow, StepObserver, StepRecord, Synapses,
+    TrialReport, gaussian,
 };
 
 mod decay;
 use decay::Decay;
 
-/// An SSRL learner over `I` binary inputs (bias included), `O` tanh outputs and a
-/// reward window of `W` trials.
+/// An SSRL learner over `I` inputs (bias included; binary, or real-valued in [−1, 1]),
+/// `O` tanh outputs and a reward window of `W` trials.
 ///
 /// Per step (Eq. 1, 2, 4, 7) it draws the weights of the active inputs' synapses (the
 /// only ones that enter the outputs or the traces, see [`network`]),
@@ -36,7 +36,8 @@ use decay::Decay;
 ///
 /// ```
 /// use ssrl_nostd::rand_core::SeedableRng;
-/// use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+/// use ssrl_nostd::{Config, DefaultRng};
+/// use ssrl_nostd::paper::PaperLearner;
 ///
 /// let mut rng = DefaultRng::seed_from_u64(1);
 /// let mut learner = PaperLearner::new(Config::PAPER, &mut rng)?;
@@ -134,7 +135,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     ///
     /// ```
     /// use ssrl_nostd::rand_core::SeedableRng;
-    /// use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+    /// use ssrl_nostd::{Config, DefaultRng};
+    /// use ssrl_nostd::paper::PaperLearner;
     ///
     /// let mut rng = DefaultRng::seed_from_u64(1);
     /// let learner = PaperLearner::with_window(Config::PAPER, 400, &mut rng)?; // a 2000-trial lifetime
@@ -163,7 +165,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     /// ```
     /// use core::mem::MaybeUninit;
     /// use ssrl_nostd::rand_core::SeedableRng;
-    /// use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+    /// use ssrl_nostd::{Config, DefaultRng};
+    /// use ssrl_nostd::paper::PaperLearner;
     ///
     /// let mut slot = MaybeUninit::<PaperLearner>::uninit(); // a `static` on the robot
     /// let learner = slot.write(PaperLearner::blank());
@@ -218,7 +221,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     ///
     /// ```
     /// use ssrl_nostd::rand_core::SeedableRng;
-    /// use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+    /// use ssrl_nostd::{Config, DefaultRng};
+    /// use ssrl_nostd::paper::PaperLearner;
     ///
     /// let mut learner = PaperLearner::blank();
     /// let mut rng = DefaultRng::seed_from_u64(2);
@@ -278,10 +282,16 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         u32::from(self.tick.get())
     }
 
-    /// One control step. Returns the activations a_j ∈ [−1, 1].
-    pub fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    /// One control step on binary inputs (`[bool; I]`, the fast path) or real-valued
+    /// ones ([`RealInputs`](crate::RealInputs), valid by construction). Returns the
+    /// activations a_j ∈ [−1, 1].
+    ///
+    /// Every multiplication by x_i of Eq. 2, 4 and 7 is by the constant 1 for binary
+    /// inputs and is compiled away: the binary step is the same code, and bits, as
+    /// before real-valued inputs existed.
+    pub fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {
@@ -297,7 +307,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         let mut sums = [0.0f32; O];
         match u32::from(self.shift) {
             p @ 1.. => {
-                for i in ActiveInputs::new(inputs) {
+                for (i, x) in inputs.active() {
                     let w: [f32; O] = network::draw(&self.mu, &self.sigma, i, rng);
                     // Ê(t) = d·Ê(t−1) + e(t) (Eq. 4, 7), with d·Ê(t−1) the stored Ê
                     // decayed the n steps since it was written, at once; a first use in
@@ -309,14 +319,14 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
                         ($decayed:expr) => {{
                             let decayed = $decayed;
                             for (j, &w) in w.iter().enumerate() {
-                                sums[j] += w;
+                                sums[j] += x * w;
                                 let deviation = w - self.mu.columns()[j][i];
                                 let e_sigma =
                                     libm::fabsf(deviation) - self.sigma.columns()[j][i] * k;
                                 let tm = &mut self.trace_mu.columns_mut()[j][i];
-                                *tm = decayed(*tm) + deviation;
+                                *tm = decayed(*tm) + x * deviation;
                                 let ts = &mut self.trace_sigma.columns_mut()[j][i];
-                                *ts = decayed(*ts) + e_sigma;
+                                *ts = decayed(*ts) + x * e_sigma;
                                 drawn.columns_mut()[j][i] = w;
                             }
                         }};
@@ -342,24 +352,24 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
             0 => {
                 // Any other discount: Ê ← d·Ê + x·e on every synapse, every step.
                 let (d_mu, d_sigma) = (self.config.discount_mu, self.config.discount_sigma);
-                for i in ActiveInputs::new(inputs) {
+                for (i, x) in inputs.active() {
                     let w: [f32; O] = network::draw(&self.mu, &self.sigma, i, rng);
                     let fresh = core::mem::replace(&mut self.stamp[i], tau) == 0;
                     for (j, &w) in w.iter().enumerate() {
-                        sums[j] += w;
+                        sums[j] += x * w;
                         let deviation = w - self.mu.columns()[j][i];
                         let e_sigma = libm::fabsf(deviation) - self.sigma.columns()[j][i] * k;
                         let tm = &mut self.trace_mu.columns_mut()[j][i];
-                        *tm = if fresh { 0.0 } else { d_mu * *tm } + deviation;
+                        *tm = if fresh { 0.0 } else { d_mu * *tm } + x * deviation;
                         let ts = &mut self.trace_sigma.columns_mut()[j][i];
-                        *ts = if fresh { 0.0 } else { d_sigma * *ts } + e_sigma;
+                        *ts = if fresh { 0.0 } else { d_sigma * *ts } + x * e_sigma;
                         drawn.columns_mut()[j][i] = w;
                     }
                 }
                 let traces = self.trace_mu.columns_mut().iter_mut();
                 for (tm_col, ts_col) in traces.zip(self.trace_sigma.columns_mut().iter_mut()) {
-                    for ((tm, ts), &x) in tm_col.iter_mut().zip(ts_col.iter_mut()).zip(inputs) {
-                        if !x {
+                    for (i, (tm, ts)) in tm_col.iter_mut().zip(ts_col.iter_mut()).enumerate() {
+                        if !inputs.is_active(i) {
                             *tm *= d_mu;
                             *ts *= d_sigma;
                         }
@@ -368,7 +378,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
             }
         }
         let outputs = network::activations(&sums);
-        observer.observe(&StepRecord::new(inputs, &drawn, &outputs));
+        // Dead code for the observer `()`, removed with it.
+        observer.observe(&StepRecord::new(&inputs.values(), &drawn, &outputs));
         outputs
     }
 
@@ -401,7 +412,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     ///
     /// ```
     /// use ssrl_nostd::rand_core::SeedableRng;
-    /// use ssrl_nostd::{Config, DefaultRng, Error, PaperLearner};
+    /// use ssrl_nostd::{Config, DefaultRng, Error};
+    /// use ssrl_nostd::paper::PaperLearner;
     ///
     /// let mut rng = DefaultRng::seed_from_u64(1);
     /// let mut learner = PaperLearner::new(Config::PAPER, &mut rng)?;
@@ -642,7 +654,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     ///
     /// ```
     /// use ssrl_nostd::learner::SigmaEligibility;
-    /// use ssrl_nostd::PaperLearner;
+    /// use ssrl_nostd::paper::PaperLearner;
     ///
     /// let mut learner = PaperLearner::blank();
     /// assert_eq!(learner.sigma_eligibility(), SigmaEligibility::Paper);
@@ -665,7 +677,8 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     /// it.
     ///
     /// ```
-    /// use ssrl_nostd::{ConfigField, Error, PaperLearner};
+    /// use ssrl_nostd::{ConfigField, Error};
+    /// use ssrl_nostd::paper::PaperLearner;
     ///
     /// let mut learner = PaperLearner::blank();
     /// learner.set_mu_limit(2.0)?;
@@ -718,9 +731,9 @@ impl<const I: usize, const O: usize, const W: usize> Controller<I, O> for Learne
         self.reset_traces();
     }
 
-    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {

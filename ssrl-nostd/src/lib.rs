@@ -8,12 +8,17 @@
 //! ## Design goals
 //!
 //! - **Fits an e-puck.** `#![no_std]`, no allocator, every size a const generic: the
-//!   paper's 19 × 2 learner with its 800-trial window ([`PaperLearner`]) is under
-//!   4 KiB of RAM, and nothing grows at run time.
+//!   paper's 19 × 2 learner with its 800-trial window
+//!   ([`PaperLearner`](paper::PaperLearner)) is under 4 KiB of RAM, and nothing grows
+//!   at run time.
+//! - **Any robot, any task.** The loop knows nothing of cameras or lights: a [`Task`]
+//!   says what the observations mean, which inputs the network gets (binary, or
+//!   real-valued in [−1, 1]: [`Inputs`]) and what a finished trial is worth. The
+//!   paper's task is one such task, under [`paper`].
 //! - **Never panics on accepted input, never half-updates.** Every fallible call
-//!   checks first and changes nothing on `Err` ([`Error`]): a NaN reward, a config
-//!   out of range or an overflowing update is refused with the learner's state
-//!   bit-identical.
+//!   checks first and changes nothing on `Err` ([`Error`]): a NaN reward, a NaN input,
+//!   a config out of range or an overflowing update is refused with the learner's
+//!   state bit-identical.
 //! - **One loop for robot and simulator.** [`run_trial`] drives any controller
 //!   through the [`hal`] traits; the simulator and the firmware implement those
 //!   traits, never the loop.
@@ -27,6 +32,7 @@
 //! | module | paper | what |
 //! |---|---|---|
 //! | [`config`] | §II–III | [`Config`]: the learner's parameters, paper values, `validate()` |
+//! | [`inputs`] | Eq. 2 | [`Inputs`]: binary `[bool; I]` or [`RealInputs`] in [−1, 1] |
 //! | [`gaussian`] | Eq. 1 | ziggurat N(0, 1), uniform draws |
 //! | [`network`] | Eq. 1, 2 | [`Synapses`], drawing the used weights, tanh outputs, [`StepObserver`] |
 //! | [`tanh`] | Eq. 2 | the outputs' tanh: error measured over every `f32`, the same bits everywhere |
@@ -36,10 +42,9 @@
 //! | [`rng`] | — | [`DefaultRng`]: xoshiro128++ that remembers where it is |
 //! | [`controller`] | — | the [`Controller`] trait both implement |
 //! | [`hal`] | — | the robot: [`Sensor`](hal::Sensor), [`Actuator`](hal::Actuator), [`ControlClock`](hal::ControlClock), [`Arena`](hal::Arena) |
-//! | [`control`] | §III-A | [`Task`], [`TrialLimits`] (Eq. 8, the timeout), [`run_trial`] |
-//! | [`paper`] | §III | [`PaperTask`] and the paper-sized types |
-//! | [`vision`] | §III-B | camera line → 18 bits + bias, the "reached" predicate |
-//! | [`drive`] | §III-C | [`WheelSpeeds`](drive::WheelSpeeds): the wheel command, in cm/s |
+//! | [`control`] | §III-A | [`Task`] (inputs, ending, reward), [`TrialLimits`] (t_m), [`run_trial`] |
+//! | [`drive`] | §III-C | [`WheelSpeeds`](drive::WheelSpeeds): a differential drive's command, in cm/s |
+//! | [`paper`] | §III | the paper's task: [`PaperTask`](paper::PaperTask) (Eq. 8), [`vision`](paper::vision), the paper-sized types |
 //! | [`probe`] | — | [`Probed`](probe::Probed): time or count a controller inside the loop |
 //! | `self_test` | — | (feature `self-test`) the scripted world and the host = target self-test |
 //! | `snapshot` | — | (feature `serde`) a lifetime's whole state, versioned and CRC-checked |
@@ -50,18 +55,41 @@
 //! - `self-test`: the scripted world and self-test the firmware and the tests run.
 //! - `serde`: snapshots of a lifetime (learner and generator), for flash and files.
 //!
+//! ## Choosing η, the reward scale and the trace decay
+//!
+//! The update of a synapse is η·(r − r̄)·Ê (Eq. 3, 6), so η and the reward's scale
+//! act only as their product: doubling every reward is doubling η. What matters is
+//! the size of a typical surprise r − r̄ times η against the synapses' own scale
+//! (μ ~ U[0, 1], σ ∈ [0.05, 1]). The paper's rewards lie in [−0.25, 0.9] with η = 0.5:
+//! a surprise of 0.3 moves a μ by about 0.15·Ê. Scale a new task's rewards into about
+//! [−1, 1] and start from η = 0.5; if σ collapses to its floor within a few hundred
+//! trials, lower η, and if the reward curve does not move in a thousand trials, raise
+//! it. Rewards are refused beyond ±[`MAX_ABS_REWARD`] (10⁶), a bound that only keeps
+//! every window sum finite: it is no advice on scale.
+//!
+//! The trace decay d weighs a step k steps before the end of a trial by d^k: with the
+//! paper's d = 0.5, only the last few steps before the light was reached learn (half
+//! the credit goes to the last step, 97 % to the last five). That fits a task whose
+//! reward is earned by the final approach. A task whose reward is earned over the
+//! whole trial (distance covered, obstacles avoided) wants d close to 1 − 1/n, with n
+//! the number of steps that earn it: d = 0.99 keeps a step's credit above 1/e for 100
+//! steps. A d that is a power of two (½, ¼, …) takes the learner's fast path (lazy
+//! decay); any other d decays every trace on every step. The window's length sets how
+//! quickly r̄ follows a change in the rewards: the paper's 20 % of a lifetime.
+//!
 //! ## Example
 //!
 //! ```
 //! use ssrl_nostd::rand_core::SeedableRng;
-//! use ssrl_nostd::{vision, Config, DefaultRng, PaperLearner, PaperTask, Task};
+//! use ssrl_nostd::paper::{vision, PaperLearner, PaperTask};
+//! use ssrl_nostd::{Config, DefaultRng, Task};
 //!
 //! let mut rng = DefaultRng::seed_from_u64(42);
 //! let mut learner = PaperLearner::new(Config::PAPER, &mut rng)?;
-//! let task = PaperTask::PAPER;
+//! let mut task = PaperTask::PAPER;
 //! let mut line = [vision::Pixel::Background; vision::CAMERA_PIXELS];
 //! line[20..40].fill(vision::Pixel::GREEN); // a green light ahead
-//! let activations = learner.step(&task.encode(&line), &mut rng, &mut ());
+//! let activations = learner.step(&task.encode(&line)?, &mut rng, &mut ());
 //! let speeds = task.command(&activations); // cm/s
 //! assert!(speeds.left.abs() <= 15.0 && speeds.right.abs() <= 15.0);
 //! learner.end_trial(0.5)?;
@@ -69,7 +97,8 @@
 //! # Ok::<(), ssrl_nostd::Error>(())
 //! ```
 //!
-//! A whole trial through a robot is [`run_trial`] (see its example).
+//! A whole trial through a robot is [`run_trial`] (see its example); a robot with
+//! real-valued sensors and a reward of its own is `examples/obstacle.rs`.
 
 #![no_std]
 #![forbid(unsafe_code)]
@@ -81,6 +110,7 @@ pub mod drive;
 pub mod error;
 pub mod gaussian;
 pub mod hal;
+pub mod inputs;
 pub mod learner;
 pub mod network;
 pub mod paper;
@@ -92,18 +122,19 @@ pub mod self_test;
 #[cfg(feature = "serde")]
 pub mod snapshot;
 pub mod tanh;
-pub mod vision;
 pub mod window;
 #[rustfmt::skip] // generated; `tests/ziggurat_tables.rs` checks it
 mod ziggurat_tables;
 
 pub use config::Config;
-pub use control::{LoopError, RunError, Task, TrialLimits, TrialOutcome, run_trial};
+pub use control::{
+    LoopError, RunError, Task, TrialEnd, TrialLimits, TrialOutcome, run_trial, run_trial_observed,
+};
 pub use controller::{Controller, MAX_ABS_REWARD, TrialReport};
 pub use error::{ConfigField, Error};
+pub use inputs::{Inputs, RealInputs};
 pub use learner::{Learner, SigmaEligibility};
 pub use network::{StepObserver, StepRecord, Synapses};
-pub use paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
 pub use rand_core;
 pub use random_control::RandomControl;
 pub use rng::DefaultRng;

@@ -1,11 +1,11 @@
-//! The stochastic-synapse network of paper Fig. 1: binary inputs fully connected to
+//! The stochastic-synapse network of paper Fig. 1: inputs fully connected to
 //! tanh outputs, every synapse a Gaussian N(μ, σ) whose weight is drawn afresh on every
 //! step it is used.
 //!
 //! ## Which weights are drawn (Eq. 1)
 //!
 //! Every synapse has its N(μ_ij, σ_ij); a weight is drawn when it is used. A weight
-//! w_ij whose input is off (x_i = 0) enters neither the output a_j = tanh(Σ_i x_i w_ij)
+//! w_ij whose input is off (x_i = 0, binary or real) enters neither the output a_j = tanh(Σ_i x_i w_ij)
 //! (Eq. 2) nor either eligibility, x_i (w_ij − μ_ij) (Eq. 4) and x_i (|w_ij − μ_ij| − σ_ij)
 //! (Eq. 7): both are multiplied by x_i. Drawing it would change nothing anyone can
 //! observe except the generator's position, so [`forward`] draws the weights of the
@@ -19,7 +19,7 @@ use core::ops::{Index, IndexMut};
 
 use rand_core::Rng;
 
-use crate::{gaussian, tanh};
+use crate::{Inputs, gaussian, tanh};
 
 /// One `f32` per synapse of an `I`-input, `O`-output network, stored output by output
 /// (column `j` holds the `I` synapses into output `j`), indexed `[(input, output)]`.
@@ -132,7 +132,7 @@ impl<const I: usize, const O: usize> IndexMut<(usize, usize)> for Synapses<I, O>
 /// ```
 /// use ssrl_nostd::{StepRecord, Synapses};
 ///
-/// let inputs = [true, false];
+/// let inputs = [1.0, 0.0];
 /// let drawn = Synapses::<2, 1>::from_columns([[0.7, 0.0]]);
 /// let record = StepRecord::new(&inputs, &drawn, &[0.6]);
 /// assert_eq!(record.weight(0, 0), Some(0.7));
@@ -141,8 +141,8 @@ impl<const I: usize, const O: usize> IndexMut<(usize, usize)> for Synapses<I, O>
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct StepRecord<'a, const I: usize, const O: usize> {
-    /// The inputs x(t).
-    pub inputs: &'a [bool; I],
+    /// The inputs x(t) (binary inputs as 0 and 1).
+    pub inputs: &'a [f32; I],
     /// The drawn weights at the active inputs' synapses; anything elsewhere.
     weights: &'a Synapses<I, O>,
     /// The activations a(t) (Eq. 2).
@@ -154,7 +154,7 @@ impl<'a, const I: usize, const O: usize> StepRecord<'a, I, O> {
     /// inputs' synapses of `weights` (its other entries are never read), and the
     /// `activations`.
     pub fn new(
-        inputs: &'a [bool; I],
+        inputs: &'a [f32; I],
         weights: &'a Synapses<I, O>,
         activations: &'a [f32; O],
     ) -> Self {
@@ -166,10 +166,10 @@ impl<'a, const I: usize, const O: usize> StepRecord<'a, I, O> {
     }
 
     /// The weight w_ij(t) ~ N(μ_ij, σ_ij) drawn this step for the synapse from `input`
-    /// to `output`; `None` when that input was off (not drawn) or out of range.
+    /// to `output`; `None` when that input was 0 (not drawn) or out of range.
     pub fn weight(&self, input: usize, output: usize) -> Option<f32> {
         match self.inputs.get(input) {
-            Some(true) => self.weights.get(input, output),
+            Some(&x) if x != 0.0 => self.weights.get(input, output),
             _ => None,
         }
     }
@@ -196,15 +196,17 @@ impl<const I: usize, const O: usize> StepObserver<I, O> for () {
 }
 
 /// One forward pass (Eq. 1, 2): draws w_ij ~ N(μ_ij, σ_ij) for every synapse of every
-/// active input and computes a_j = tanh(Σ_i x_i w_ij), the sum running over the active
-/// inputs in index order. Inactive inputs' weights are not drawn (module docs).
+/// active (non-zero) input and computes a_j = tanh(Σ_i x_i w_ij), the sum running over
+/// the active inputs in index order. Inactive inputs' weights are not drawn (module
+/// docs).
 ///
 /// The random stream is fixed by this order: active inputs in index order; for each,
 /// the raw 32 bits of its `O` weights (output by output), then whatever redraws the
 /// sampler's rare slow path needs, output by output.
 ///
 /// `per_input(i, w)` is called once per active input `i` right after its weights
-/// `w[j]` = w_ij are drawn, so a learner can fold its trace update into this pass.
+/// `w[j]` = w_ij are drawn (the weights, not x_i·w_ij), so a controller can fold its
+/// per-input work into this pass.
 ///
 /// ```
 /// use ssrl_nostd::rand_core::SeedableRng;
@@ -220,27 +222,30 @@ impl<const I: usize, const O: usize> StepObserver<I, O> for () {
 /// assert_eq!(a[0], ssrl_nostd::tanh::tanh(sum0));
 /// ```
 #[inline(always)]
-pub fn forward<const I: usize, const O: usize, R: Rng + ?Sized>(
+pub fn forward<const I: usize, const O: usize, X: Inputs<I> + ?Sized, R: Rng + ?Sized>(
     mu: &Synapses<I, O>,
     sigma: &Synapses<I, O>,
-    inputs: &[bool; I],
+    inputs: &X,
     rng: &mut R,
     mut per_input: impl FnMut(usize, &[f32; O]),
 ) -> [f32; O] {
     let mut sums = [0.0f32; O];
-    for i in ActiveInputs::new(inputs) {
+    for (i, x) in inputs.active() {
         let w = draw(mu, sigma, i, rng);
         for (sum, &w) in sums.iter_mut().zip(&w) {
-            *sum += w;
+            // x = 1 for binary inputs: the multiply is folded away, the bits unchanged.
+            *sum += x * w;
         }
         per_input(i, &w);
     }
     activations(&sums)
 }
 
-/// The active inputs' indices in increasing order, from a bit mask of 32 inputs at a
-/// time: an inactive input costs no loop turn.
-pub(crate) struct ActiveInputs<'a, const I: usize> {
+/// The active inputs' indices of binary inputs in increasing order, from a bit mask of
+/// 32 inputs at a time: an inactive input costs no loop turn. What
+/// [`Inputs::active`](crate::Inputs::active) walks for `[bool; I]`.
+#[derive(Clone, Debug)]
+pub struct ActiveInputs<'a, const I: usize> {
     inputs: &'a [bool; I],
     /// The index of bit 0 of `mask`.
     base: usize,
@@ -249,8 +254,9 @@ pub(crate) struct ActiveInputs<'a, const I: usize> {
 }
 
 impl<'a, const I: usize> ActiveInputs<'a, I> {
+    /// The active inputs of `inputs`.
     #[inline(always)]
-    pub(crate) fn new(inputs: &'a [bool; I]) -> Self {
+    pub fn new(inputs: &'a [bool; I]) -> Self {
         ActiveInputs {
             inputs,
             base: 0,
@@ -259,11 +265,12 @@ impl<'a, const I: usize> ActiveInputs<'a, I> {
     }
 }
 
+/// Yields `(i, 1.0)`: x_i = 1 for every active binary input.
 impl<const I: usize> Iterator for ActiveInputs<'_, I> {
-    type Item = usize;
+    type Item = (usize, f32);
 
     #[inline(always)]
-    fn next(&mut self) -> Option<usize> {
+    fn next(&mut self) -> Option<(usize, f32)> {
         while self.mask == 0 {
             self.base += 32;
             if self.base >= I {
@@ -273,7 +280,8 @@ impl<const I: usize> Iterator for ActiveInputs<'_, I> {
         }
         let i = self.base + self.mask.trailing_zeros() as usize;
         self.mask &= self.mask - 1;
-        (i < I).then_some(i) // always: the bound lets the caller index without checks
+        // Always: the bound lets the caller index without checks.
+        (i < I).then_some((i, 1.0))
     }
 }
 

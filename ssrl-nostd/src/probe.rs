@@ -8,7 +8,8 @@
 //! ```
 //! use ssrl_nostd::rand_core::SeedableRng;
 //! use ssrl_nostd::probe::{Probe, Probed};
-//! use ssrl_nostd::{Config, Controller, DefaultRng, PaperLearner};
+//! use ssrl_nostd::{Config, Controller, DefaultRng};
+//! use ssrl_nostd::paper::PaperLearner;
 //!
 //! #[derive(Default)]
 //! struct Count { steps: u32, updates: u32 }
@@ -29,7 +30,7 @@
 
 use rand_core::Rng;
 
-use crate::{Controller, Error, StepObserver, TrialReport};
+use crate::{Controller, Error, Inputs, StepObserver, TrialReport};
 
 /// Sees a controller's work from inside the control loop. Every method does nothing
 /// by default; `()` is the probe that sees nothing.
@@ -71,9 +72,9 @@ impl<const I: usize, const O: usize, C: Controller<I, O>, P: Probe> Controller<I
     }
 
     #[inline(always)]
-    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {

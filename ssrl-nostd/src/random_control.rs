@@ -4,7 +4,9 @@ use rand_core::Rng;
 
 use crate::controller::check_reward;
 use crate::network::forward;
-use crate::{Config, Controller, Error, StepObserver, StepRecord, Synapses, TrialReport, gaussian};
+use crate::{
+    Config, Controller, Error, Inputs, StepObserver, StepRecord, Synapses, TrialReport, gaussian,
+};
 
 /// Draws μ ~ U[`mu_init_min`, `mu_init_max`) and σ ~ U[`sigma_min`, `sigma_max`) anew at
 /// the start of *every* trial, then draws its weights each step exactly as the
@@ -13,7 +15,8 @@ use crate::{Config, Controller, Error, StepObserver, StepRecord, Synapses, Trial
 ///
 /// ```
 /// use ssrl_nostd::rand_core::SeedableRng;
-/// use ssrl_nostd::{Config, Controller, DefaultRng, PaperRandomControl};
+/// use ssrl_nostd::{Config, Controller, DefaultRng};
+/// use ssrl_nostd::paper::PaperRandomControl;
 ///
 /// let mut rng = DefaultRng::seed_from_u64(3);
 /// let mut control = PaperRandomControl::new(Config::PAPER)?;
@@ -69,9 +72,9 @@ impl<const I: usize, const O: usize> Controller<I, O> for RandomControl<I, O> {
         }
     }
 
-    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {
@@ -82,7 +85,7 @@ impl<const I: usize, const O: usize> Controller<I, O> for RandomControl<I, O> {
                 column[i] = w;
             }
         });
-        observer.observe(&StepRecord::new(inputs, &drawn, &outputs));
+        observer.observe(&StepRecord::new(&inputs.values(), &drawn, &outputs));
         outputs
     }
 

@@ -47,12 +47,10 @@ use rand_core::SeedableRng;
 
 use crate::drive::WheelSpeeds;
 use crate::hal::{Actuator, Arena, ControlClock, Sensor};
+use crate::paper::vision::{CAMERA_PIXELS, COLOURS, CameraLine, LightColour, Pixel};
+use crate::paper::{PaperLearner, PaperTask};
 use crate::probe::{Probe, Probed};
-use crate::vision::{CAMERA_PIXELS, COLOURS, CameraLine, LightColour, Pixel};
-use crate::{
-    Config, DefaultRng, Error, PaperLearner, PaperTask, RunError, TrialLimits, TrialOutcome,
-    run_trial,
-};
+use crate::{Config, DefaultRng, Error, RunError, TrialLimits, TrialOutcome, run_trial};
 
 /// The seed of the self-test both the host and the firmware run.
 pub const SELF_TEST_SEED: u64 = 0x55A1_2026;
@@ -214,6 +212,7 @@ impl ControlClock for ScriptedWorld {
 
 impl Arena for ScriptedWorld {
     type Event = LightColour;
+    type Value = f32;
     type Error = Infallible;
     /// Back to the start pose; the period count runs on.
     fn begin_trial(&mut self) -> Result<(), Infallible> {
@@ -376,16 +375,11 @@ pub fn run<P: Probe>(
         mu_finite: false,
         digest: 0,
     };
+    let mut task = PaperTask::PAPER;
     for _ in 0..trials {
         let mut probed = Probed::new(&mut *learner, &mut *probe);
-        let outcome: TrialOutcome<LightColour> = run_trial(
-            &PaperTask::PAPER,
-            &TrialLimits::PAPER,
-            &mut probed,
-            world,
-            rng,
-            &mut (),
-        )?;
+        let outcome: TrialOutcome<LightColour, f32> =
+            run_trial(&mut task, &TrialLimits::PAPER, &mut probed, world, rng)?;
         figures.trials += 1;
         figures.updates += u32::from(outcome.expected_reward.is_some());
         match outcome.reached {

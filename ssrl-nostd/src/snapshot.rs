@@ -29,7 +29,8 @@
 //! ```
 //! use ssrl_nostd::rand_core::SeedableRng;
 //! use ssrl_nostd::snapshot::{Lifetime, SnapshotError};
-//! use ssrl_nostd::{Config, DefaultRng, PaperLearner};
+//! use ssrl_nostd::{Config, DefaultRng};
+//! use ssrl_nostd::paper::PaperLearner;
 //!
 //! let mut rng = DefaultRng::seed_from_u64(5);
 //! let learner = PaperLearner::new(Config::PAPER, &mut rng)?;
@@ -85,6 +86,7 @@ pub const fn max_len<const I: usize, const O: usize, const W: usize>() -> usize 
 /// Why a snapshot was refused. Nothing was changed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum SnapshotError {
     /// The output buffer is shorter than the snapshot.
     BufferTooSmall,

@@ -4,9 +4,10 @@ mod common;
 
 use common::fingerprint;
 use rand_core::SeedableRng;
+use ssrl_nostd::paper::{PaperLearner, PaperRandomControl};
 use ssrl_nostd::{
-    Config, ConfigField, Controller, DefaultRng, Error, Learner, MAX_ABS_REWARD, PaperLearner,
-    PaperRandomControl, Synapses, TrialLimits,
+    Config, ConfigField, Controller, DefaultRng, Error, Learner, MAX_ABS_REWARD, Synapses,
+    TrialLimits,
 };
 
 /// A learner in the middle of a lifetime: rewards in its window, traces under way.
@@ -261,18 +262,13 @@ fn invalid_synapses_are_refused() {
 #[test]
 fn invalid_trial_limits_are_named() {
     assert_eq!(
-        TrialLimits::new(0, -0.25),
+        TrialLimits::new(0),
         Err(Error::InvalidConfig(ConfigField::MaxSteps))
     );
-    for penalty in [f32::NAN, f32::NEG_INFINITY, -2.0 * MAX_ABS_REWARD] {
-        assert_eq!(
-            TrialLimits::new(1000, penalty),
-            Err(Error::InvalidConfig(ConfigField::TimeoutPenalty))
-        );
-    }
-    assert_eq!(TrialLimits::new(1000, -0.25), Ok(TrialLimits::PAPER));
+    assert_eq!(TrialLimits::new(1000), Ok(TrialLimits::PAPER));
+    assert_eq!(TrialLimits::new(1).map(|l| l.max_steps()), Ok(1));
     assert_eq!(
-        TrialLimits::new(1, MAX_ABS_REWARD).map(|l| l.max_steps()),
-        Ok(1)
+        TrialLimits::new(u32::MAX).map(|l| l.max_steps()),
+        Ok(u32::MAX)
     );
 }

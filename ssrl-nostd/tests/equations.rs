@@ -260,7 +260,7 @@ fn tables_one_and_two_all_eight_rows() {
 #[test]
 fn new_draws_mu_uniformly_and_sets_sigma_init() {
     let mut rng = DefaultRng::seed_from_u64(99);
-    let learner = ssrl_nostd::PaperLearner::new(Config::PAPER, &mut rng).unwrap();
+    let learner = ssrl_nostd::paper::PaperLearner::new(Config::PAPER, &mut rng).unwrap();
     assert!(learner.mu().iter().all(|m| (0.0..1.0).contains(m)));
     assert!(learner.sigma().iter().all(|&s| s == 0.9));
     let mean = learner.mu().iter().sum::<f32>() / 38.0;
@@ -272,7 +272,8 @@ fn new_draws_mu_uniformly_and_sets_sigma_init() {
     assert_eq!(learner.window().len(), 800);
     // Same seed, same learner.
     let again =
-        ssrl_nostd::PaperLearner::new(Config::PAPER, &mut DefaultRng::seed_from_u64(99)).unwrap();
+        ssrl_nostd::paper::PaperLearner::new(Config::PAPER, &mut DefaultRng::seed_from_u64(99))
+            .unwrap();
     assert_eq!(fingerprint(&learner), fingerprint(&again));
 }
 
@@ -310,7 +311,7 @@ fn eq1_sampled_weights_follow_each_synapse_distribution() {
 #[test]
 fn restart_in_place_equals_a_new_learner() {
     let mut rng = DefaultRng::seed_from_u64(4);
-    let mut used = ssrl_nostd::PaperLearner::new(Config::PAPER, &mut rng).unwrap();
+    let mut used = ssrl_nostd::paper::PaperLearner::new(Config::PAPER, &mut rng).unwrap();
     let mut inputs = [false; 19];
     inputs[18] = true;
     for _ in 0..10 {
@@ -321,10 +322,11 @@ fn restart_in_place_equals_a_new_learner() {
     used.restart(Config::PAPER, &mut DefaultRng::seed_from_u64(77))
         .unwrap();
     let fresh =
-        ssrl_nostd::PaperLearner::new(Config::PAPER, &mut DefaultRng::seed_from_u64(77)).unwrap();
+        ssrl_nostd::paper::PaperLearner::new(Config::PAPER, &mut DefaultRng::seed_from_u64(77))
+            .unwrap();
     assert_eq!(fingerprint(&used), fingerprint(&fresh));
     // The blank learner is the paper's configuration with μ = 0 and σ = σ₀.
-    let blank = ssrl_nostd::PaperLearner::blank();
+    let blank = ssrl_nostd::paper::PaperLearner::blank();
     assert!(blank.mu().iter().all(|&m| m == 0.0) && blank.sigma().iter().all(|&s| s == 0.9));
     assert_eq!((blank.trials(), blank.expected_reward()), (0, 0.0));
 }

@@ -1,7 +1,8 @@
 //! The learner's RAM is a deterministic figure, so it is asserted: the paper's
 //! 19 × 2 × 800 learner must fit the original e-puck's budget of 4 KiB.
 
-use ssrl_nostd::{DefaultRng, PaperLearner, PaperRandomControl};
+use ssrl_nostd::DefaultRng;
+use ssrl_nostd::paper::{PaperLearner, PaperRandomControl};
 
 #[test]
 fn the_paper_learner_fits_in_4_kib() {

@@ -5,13 +5,11 @@ mod common;
 
 use common::fingerprint;
 use proptest::prelude::*;
+use ssrl_nostd::paper::{PaperLearner, PaperTask};
 use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::self_test::{ScriptedWorld, digest};
 use ssrl_nostd::snapshot::{FORMAT_VERSION, Lifetime, MAGIC, SnapshotError, max_len};
-use ssrl_nostd::{
-    Config, ConfigField, DefaultRng, Learner, PaperLearner, PaperTask, Synapses, TrialLimits,
-    run_trial,
-};
+use ssrl_nostd::{Config, ConfigField, DefaultRng, Learner, Synapses, TrialLimits, run_trial};
 
 type Paper = Lifetime<19, 2, 800>;
 
@@ -31,12 +29,11 @@ fn blank() -> Paper {
 /// One trial in the scripted world: its reward's bits and its steps.
 fn trial(lifetime: &mut Paper, world: &mut ScriptedWorld) -> (u32, u32) {
     let outcome = run_trial(
-        &PaperTask::PAPER,
+        &mut PaperTask::default(),
         &TrialLimits::PAPER,
         &mut lifetime.learner,
         world,
         &mut lifetime.rng,
-        &mut (),
     )
     .expect("the scripted world never fails");
     (outcome.reward.to_bits(), outcome.steps)

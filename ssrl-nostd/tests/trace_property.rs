@@ -5,7 +5,7 @@ mod common;
 use common::Recorder;
 use proptest::prelude::*;
 use rand_core::SeedableRng;
-use ssrl_nostd::{Config, DefaultRng, Learner, Synapses};
+use ssrl_nostd::{Config, DefaultRng, Learner, RealInputs, Synapses};
 
 type L = Learner<4, 2, 8>;
 
@@ -34,10 +34,10 @@ proptest! {
             let (m, s) = (f64::from(mu.as_slice()[k]), f64::from(sigma.as_slice()[k]));
             let (mut sum_mu, mut sum_sigma) = (0.0f64, 0.0f64);
             for (step, (x, w, _)) in rec.steps.iter().enumerate() {
-                if x[i] {
-                    let dev = f64::from(w.as_slice()[k]) - m;
-                    sum_mu += dev * f64::from(discount_mu).powi((t - 1 - step) as i32);
-                    sum_sigma += (dev.abs() - s) * f64::from(discount_sigma).powi((t - 1 - step) as i32);
+                if x[i] != 0.0 {
+                    let (x, dev) = (f64::from(x[i]), f64::from(w.as_slice()[k]) - m);
+                    sum_mu += x * dev * f64::from(discount_mu).powi((t - 1 - step) as i32);
+                    sum_sigma += x * (dev.abs() - s) * f64::from(discount_sigma).powi((t - 1 - step) as i32);
                 }
             }
             let got_mu = f64::from(learner.trace_mu().as_slice()[k]);
@@ -70,16 +70,16 @@ impl<const I: usize, const O: usize> Plain<I, O> {
         config: &Config,
         mu: &Synapses<I, O>,
         sigma: &Synapses<I, O>,
-        x: &[bool; I],
+        x: &[f32; I],
         w: &Synapses<I, O>,
     ) {
         for j in 0..O {
             for i in 0..I {
                 let (tm, ts) = (&mut self.trace_mu[(i, j)], &mut self.trace_sigma[(i, j)]);
-                if x[i] {
+                if x[i] != 0.0 {
                     let deviation = w[(i, j)] - mu[(i, j)];
-                    *tm = config.discount_mu * *tm + deviation;
-                    *ts = config.discount_sigma * *ts + (deviation.abs() - sigma[(i, j)]);
+                    *tm = config.discount_mu * *tm + x[i] * deviation;
+                    *ts = config.discount_sigma * *ts + x[i] * (deviation.abs() - sigma[(i, j)]);
                 } else {
                     *tm *= config.discount_mu;
                     *ts *= config.discount_sigma;
@@ -93,10 +93,30 @@ fn bits<const I: usize, const O: usize>(s: &Synapses<I, O>) -> Vec<u32> {
     s.iter().map(|v| v.to_bits()).collect()
 }
 
+/// How the inputs of [`lazy_equals_plain`] are given.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    /// `[bool; I]`: the binary fast path.
+    Binary,
+    /// [`RealInputs`]: an active input takes a value in [−1, 1] (never 0).
+    Real,
+}
+
 /// Runs `steps` steps with inputs from `activity` (input i on with probability
 /// activity[i] / 256) and checks the learner's traces against [`Plain`] bit for bit
 /// after every step, then the end-of-trial update against the plain formula.
 fn lazy_equals_plain(
+    config: Config,
+    seed: u64,
+    steps: usize,
+    activity: [u8; 5],
+    check_every: usize,
+) {
+    lazy_equals_plain_with(Kind::Binary, config, seed, steps, activity, check_every)
+}
+
+fn lazy_equals_plain_with(
+    kind: Kind,
     config: Config,
     seed: u64,
     steps: usize,
@@ -111,11 +131,22 @@ fn lazy_equals_plain(
     let mut rng = DefaultRng::seed_from_u64(seed);
     let mut inputs_rng = DefaultRng::seed_from_u64(seed ^ 0xa5a5);
     for t in 0..steps {
-        let x: [bool; 5] = core::array::from_fn(|i| {
-            (rand_core::Rng::next_u32(&mut inputs_rng) & 0xff) < u32::from(activity[i])
+        let x: [f32; 5] = core::array::from_fn(|i| {
+            let draw = rand_core::Rng::next_u32(&mut inputs_rng);
+            let on = (draw & 0xff) < u32::from(activity[i]);
+            match (on, kind) {
+                (false, _) => 0.0,
+                (true, Kind::Binary) => 1.0,
+                // A value in [−1, 1] \ {0}: 2·(k + 1)/2^16 − 1 − 2^-16, k < 2^16.
+                (true, Kind::Real) => ((draw >> 16) as f32 * 2.0 + 1.0) / 65_536.0 - 1.0,
+            }
         });
         let mut rec = Recorder::default();
-        learner.step(&x, &mut rng, &mut rec);
+        match kind {
+            Kind::Binary => learner.step(&x.map(|x| x != 0.0), &mut rng, &mut rec),
+            Kind::Real => learner.step(&RealInputs::new(x).unwrap(), &mut rng, &mut rec),
+        };
+        assert_eq!(rec.steps[0].0, x, "the observer sees the inputs");
         plain.step(&config, &mu, &sigma, &x, &rec.steps[0].1);
         if t % check_every == 0 || t + 1 == steps {
             assert_eq!(
@@ -164,6 +195,23 @@ proptest! {
     ) {
         let config = Config { discount_mu: discounts.0, discount_sigma: discounts.1, ..Config::PAPER };
         lazy_equals_plain(config, seed, steps, activity, 7);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 120, rng_seed: proptest::test_runner::RngSeed::Fixed(0x7ea1), ..ProptestConfig::default() })]
+
+    /// Real-valued inputs: the same lazy decay, with e(t) = x·(w − μ) and
+    /// x·(|w − μ| − σ), gives the bits of the plain per-step update too.
+    #[test]
+    fn real_valued_traces_are_bit_identical_to_the_plain_update(
+        seed in any::<u64>(),
+        discounts in prop::sample::select(vec![(0.5f32, 0.5f32), (0.25, 0.25), (0.9, 0.7), (0.99, 0.99)]),
+        steps in 1usize..1_500,
+        activity in prop::array::uniform5(prop::sample::select(vec![0u8, 3, 128, 255])),
+    ) {
+        let config = Config { discount_mu: discounts.0, discount_sigma: discounts.1, ..Config::PAPER };
+        lazy_equals_plain_with(Kind::Real, config, seed, steps, activity, 7);
     }
 }
 

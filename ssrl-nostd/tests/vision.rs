@@ -1,11 +1,12 @@
 //! Camera preprocessing: thresholds, region order, the reached predicate, wheel scaling.
 
 use ssrl_nostd::drive::WheelSpeeds;
-use ssrl_nostd::vision::{
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::paper::vision::{
     BIAS_INPUT, CAMERA_PIXELS, CameraLine, LightColour, Pixel, REGIONS, encode, input_index,
     reached_light, region_pixels,
 };
-use ssrl_nostd::{ConfigField, Error, PaperTask, Task};
+use ssrl_nostd::{ConfigField, Error, Task};
 
 fn blank() -> CameraLine {
     [Pixel::Background; CAMERA_PIXELS]
@@ -90,7 +91,7 @@ fn rgb_classification() {
 
 #[test]
 fn the_paper_task_scales_activations_linearly_to_wheel_speeds() {
-    let task = PaperTask::PAPER;
+    let mut task = PaperTask::PAPER;
     assert_eq!(task.command(&[0.0, 0.0]), WheelSpeeds::STOP);
     assert_eq!(
         task.command(&[-1.0, 0.2]),
@@ -108,7 +109,7 @@ fn the_paper_task_scales_activations_linearly_to_wheel_speeds() {
         }
     );
     // Another robot's full speed is one constructor away; nonsense is refused.
-    let slow = PaperTask::with_wheel_scale(5.0).unwrap();
+    let mut slow = PaperTask::new(5.0, -0.25).unwrap();
     assert_eq!(
         slow.command(&[1.0, -1.0]),
         WheelSpeeds {
@@ -118,19 +119,31 @@ fn the_paper_task_scales_activations_linearly_to_wheel_speeds() {
     );
     for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
         assert_eq!(
-            PaperTask::with_wheel_scale(bad),
+            PaperTask::new(bad, -0.25),
             Err(Error::InvalidConfig(ConfigField::WheelScale))
         );
     }
+    // The timeout penalty is the task's too, and a reward like any other.
+    for bad in [f32::NAN, f32::NEG_INFINITY, -1.0e7] {
+        assert_eq!(
+            PaperTask::new(15.0, bad),
+            Err(Error::InvalidConfig(ConfigField::TimeoutPenalty))
+        );
+    }
+    assert_eq!(
+        PaperTask::new(15.0, -1.0e6).unwrap().timeout_penalty(),
+        -1.0e6
+    );
 }
 
 #[test]
 fn the_paper_task_encodes_and_ends_as_vision_says() {
-    let task = PaperTask::PAPER;
+    let mut task = PaperTask::PAPER;
     let mut line = [Pixel::Background; CAMERA_PIXELS];
-    assert_eq!(task.terminal(&line, &task.encode(&line)), None);
+    let inputs = task.encode(&line).unwrap();
+    assert_eq!(task.terminal(&line, &inputs), None);
     line.fill(Pixel::BLUE);
-    let inputs = task.encode(&line);
+    let inputs = task.encode(&line).unwrap();
     assert_eq!(inputs, encode(&line));
     assert_eq!(task.terminal(&line, &inputs), Some(LightColour::Blue));
 }

@@ -7,8 +7,8 @@ pub mod qemu;
 use rand_core::Rng;
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
-use ssrl_nostd::{Controller, Error, StepObserver, TrialReport};
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
+use ssrl_nostd::{Controller, Error, Inputs, StepObserver, TrialReport};
 
 /// A fault the scripted robot can inject, at a given period of the trial.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,6 +115,7 @@ impl ControlClock for ScriptedRobot {
 
 impl Arena for ScriptedRobot {
     type Event = LightColour;
+    type Value = f32;
     type Error = Injected;
     fn begin_trial(&mut self) -> Result<(), Injected> {
         if self.fault == Some(Fault::BeginTrial) {
@@ -164,9 +165,9 @@ impl<const I: usize, const O: usize, C: Controller<I, O>> Controller<I, O> for C
         self.begins += 1;
         self.inner.begin_trial(rng);
     }
-    fn step<R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
         &mut self,
-        inputs: &[bool; I],
+        inputs: &X,
         rng: &mut R,
         observer: &mut Obs,
     ) -> [f32; O] {

@@ -2,10 +2,11 @@
 //! penalty, one update per trial, and HAL faults that leave the learner untouched.
 
 use rand_core::SeedableRng;
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::vision::LightColour;
+use ssrl_nostd::paper::{PaperLearner, PaperRandomControl, PaperTask};
 use ssrl_nostd::{
-    Config, Controller, DefaultRng, Error, LoopError, PaperLearner, PaperRandomControl, PaperTask,
-    RunError, StepObserver, TrialLimits, TrialOutcome, run_trial,
+    Config, Controller, DefaultRng, Error, LoopError, RunError, StepObserver, TrialLimits,
+    TrialOutcome, run_trial_observed,
 };
 use ssrl_tests::{Counting, Fault, Injected, ScriptedRobot};
 
@@ -15,9 +16,9 @@ fn paper_trial<C: Controller<19, 2>, Obs: StepObserver<19, 2>>(
     robot: &mut ScriptedRobot,
     rng: &mut DefaultRng,
     observer: &mut Obs,
-) -> Result<TrialOutcome<LightColour>, RunError<ScriptedRobot>> {
-    run_trial(
-        &PaperTask::PAPER,
+) -> Result<TrialOutcome<LightColour, f32>, RunError<ScriptedRobot>> {
+    run_trial_observed(
+        &mut PaperTask::default(),
         &TrialLimits::PAPER,
         controller,
         robot,

@@ -190,16 +190,9 @@ fn the_firmware_in_the_loop_computes_the_host_only_bits() {
                 life.begun.window,
                 "the firmware's reward window is the host-only learner's"
             );
+            let mut task = spec.task;
             for _ in 0..trials {
-                run_trial(
-                    &spec.task,
-                    &spec.limits,
-                    &mut learner,
-                    &mut world,
-                    &mut rng,
-                    &mut (),
-                )
-                .unwrap();
+                run_trial(&mut task, &spec.limits, &mut learner, &mut world, &mut rng).unwrap();
             }
             assert_eq!(
                 life.status.digest,

@@ -6,7 +6,7 @@
 //!    output pixel in the [`LINE_BAND`](super::po8030::CaptureConfig::LINE_BAND)
 //!    capture, which averages the sensor noise down by 4–5×.
 //! 2. **Orientation.** Output pixel 0 is on the robot's *right*
-//!    ([`ssrl_nostd::vision`]). An upright, unmirrored image has column 0 on the
+//!    ([`ssrl_nostd::paper::vision`]). An upright, unmirrored image has column 0 on the
 //!    robot's left (the e-puck2 firmware sets no mirroring for the PO8030), so the
 //!    default [`Orientation::Column0Left`] reverses the bins.
 //! 3. **White balance** (optional): per-channel gains measured once on the arena's
@@ -44,7 +44,7 @@
 //!
 //! ```
 //! use epuck2::camera::line::{Band, LineReducer, rgb565};
-//! use ssrl_nostd::vision::{Pixel, CAMERA_PIXELS};
+//! use ssrl_nostd::paper::vision::{Pixel, CAMERA_PIXELS};
 //!
 //! // A 160 × 1 band, grey, with a red light in columns 0–39 (the robot's far left).
 //! let mut bytes = [0u8; 320];
@@ -61,7 +61,7 @@
 //! # Ok::<(), epuck2::camera::line::BandError>(())
 //! ```
 
-use ssrl_nostd::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
+use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 
 /// An 8-bit-per-channel colour.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -236,7 +236,7 @@ impl Classifier {
     ///
     /// ```
     /// use epuck2::camera::line::{Classifier, Rgb8};
-    /// use ssrl_nostd::vision::Pixel;
+    /// use ssrl_nostd::paper::vision::Pixel;
     /// let c = Classifier::DEFAULT;
     /// assert_eq!(c.classify(Rgb8 { r: 100, g: 30, b: 25 }), Pixel::RED);   // dim red
     /// assert_eq!(c.classify(Rgb8 { r: 160, g: 128, b: 128 }), Pixel::Background); // +25 % red cast

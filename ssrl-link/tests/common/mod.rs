@@ -3,7 +3,7 @@
 
 use ssrl_link::frame::{self, REPLY_MAX_FRAME};
 use ssrl_link::*;
-use ssrl_nostd::vision::LightColour;
+use ssrl_nostd::paper::vision::LightColour;
 
 /// Every request variant, with field values from small to extreme.
 pub fn requests() -> Vec<Request> {

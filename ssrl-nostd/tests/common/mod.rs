@@ -26,7 +26,7 @@ pub fn fingerprint<const I: usize, const O: usize, const W: usize>(
 /// was not drawn, so a test that used one would fail) and activations.
 #[derive(Default)]
 pub struct Recorder<const I: usize, const O: usize> {
-    pub steps: Vec<([bool; I], Synapses<I, O>, [f32; O])>,
+    pub steps: Vec<([f32; I], Synapses<I, O>, [f32; O])>,
 }
 
 impl<const I: usize, const O: usize> StepObserver<I, O> for Recorder<I, O> {
@@ -34,7 +34,7 @@ impl<const I: usize, const O: usize> StepObserver<I, O> for Recorder<I, O> {
         let weights = Synapses::from_fn(|i, j| record.weight(i, j).unwrap_or(f32::NAN));
         for (i, &x) in record.inputs.iter().enumerate() {
             for j in 0..O {
-                assert_eq!(record.weight(i, j).is_some(), x, "drawn iff active");
+                assert_eq!(record.weight(i, j).is_some(), x != 0.0, "drawn iff active");
             }
         }
         self.steps

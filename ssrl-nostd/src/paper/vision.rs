@@ -7,7 +7,7 @@
 //! show that colour; input 18 is the bias, always 1.
 //!
 //! ```
-//! use ssrl_nostd::vision::{self, LightColour, Pixel, CAMERA_PIXELS};
+//! use ssrl_nostd::paper::vision::{self, LightColour, Pixel, CAMERA_PIXELS};
 //!
 //! let mut line = [Pixel::Background; CAMERA_PIXELS];
 //! line[50..55].fill(Pixel::RED); // 5 of the far-left region's 10 pixels
@@ -77,7 +77,7 @@ impl Pixel {
     /// or lights differ classifies pixels itself and fills a line of [`Pixel`]s.
     ///
     /// ```
-    /// use ssrl_nostd::vision::{LightColour, Pixel};
+    /// use ssrl_nostd::paper::vision::{LightColour, Pixel};
     /// assert_eq!(Pixel::from_rgb(220, 40, 30), Pixel::Light(LightColour::Red));
     /// assert_eq!(Pixel::from_rgb(128, 128, 128), Pixel::Background);
     /// ```
