@@ -377,7 +377,8 @@ fn board_run(learner: &mut PaperLearner, rng: &mut ssrl_nostd::DefaultRng) -> bo
 /// over [`PROFILE_ROUNDS`] calls on the trained learner (the last use of it: the steps
 /// change its traces), with copies of its generator; then the forward pass and the
 /// whole step for k = 1, 2, 3, 4, 6, 10 and 19 active inputs (the bias and k − 1 camera
-/// regions), from which the report fits the cost per active input.
+/// regions), binary and real-valued, from which the report fits the cost per active
+/// input.
 #[inline(never)]
 fn profile(
     learner: &mut PaperLearner,
@@ -471,7 +472,26 @@ fn profile(
         let step = time(&mut || {
             black_box(learner.step(black_box(&inputs), &mut rng4, &mut ()));
         });
-        say!("profile_active k={} forward={} step={}", k, forward, step);
+        // The same active inputs real-valued (x = 0.75): the same draws, x·w in the sums
+        // and x·e in the traces. Only in the `real-inputs` build (Cargo.toml).
+        #[cfg(feature = "real-inputs")]
+        let real_step = {
+            let real = ssrl_nostd::RealInputs::new(inputs.map(|x| if x { 0.75 } else { 0.0 }))
+                .unwrap_or_else(|_| unreachable!("0.75 and 0 are inputs"));
+            let mut rng7 = rng.clone();
+            time(&mut || {
+                black_box(learner.step(black_box(&real), &mut rng7, &mut ()));
+            })
+        };
+        #[cfg(not(feature = "real-inputs"))]
+        let real_step = 0;
+        say!(
+            "profile_active k={} forward={} step={} real_step={}",
+            k,
+            forward,
+            step,
+            real_step
+        );
     }
     // The worst end-of-trial update: the 800-slot window full and every synapse's
     // traces nonzero (all 19 inputs active in the step before). The steps are not timed.

@@ -2,12 +2,14 @@
 
 mod common;
 
+use std::convert::Infallible;
+
 use common::fingerprint;
 use rand_core::SeedableRng;
 use ssrl_nostd::paper::{PaperLearner, PaperRandomControl};
 use ssrl_nostd::{
-    Config, ConfigField, Controller, DefaultRng, Error, Learner, MAX_ABS_REWARD, Synapses,
-    TrialLimits,
+    Config, ConfigField, Controller, DefaultRng, Error, Learner, LoopError, MAX_ABS_REWARD,
+    RealInputs, Synapses, Task, TrialEnd, TrialLimits, hal, run_trial,
 };
 
 /// A learner in the middle of a lifetime: rewards in its window, traces under way.
@@ -271,4 +273,175 @@ fn invalid_trial_limits_are_named() {
         TrialLimits::new(u32::MAX).map(|l| l.max_steps()),
         Ok(u32::MAX)
     );
+}
+
+#[test]
+fn real_inputs_out_of_range_are_refused_naming_the_input() {
+    let just_outside = [
+        f32::NAN,
+        -f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        1.0 + f32::EPSILON,
+        -1.0 - f32::EPSILON,
+        f32::MAX,
+    ];
+    for bad in just_outside {
+        for index in 0..4 {
+            let mut x = [0.5f32, -0.25, 0.0, 1.0];
+            x[index] = bad;
+            assert_eq!(
+                RealInputs::new(x),
+                Err(Error::InputOutOfRange { index }),
+                "{bad} at {index}"
+            );
+        }
+    }
+    // The first offender is named when there are several.
+    assert_eq!(
+        RealInputs::new([0.0, f32::NAN, 2.0]),
+        Err(Error::InputOutOfRange { index: 1 })
+    );
+    // The bounds themselves, zeros of both signs and subnormals are inputs.
+    let edge = [1.0, -1.0, 0.0, -0.0, f32::MIN_POSITIVE / 2.0];
+    assert_eq!(RealInputs::new(edge).map(|x| *x.get()), Ok(edge));
+    assert!(
+        Error::InputOutOfRange { index: 3 }
+            .to_string()
+            .contains("input 3")
+    );
+}
+
+/// A robot whose proximity sensor reads `readings[t]` at step t; it counts its stops.
+struct Proximity {
+    readings: Vec<f32>,
+    t: usize,
+    stops: u32,
+}
+
+impl hal::Sensor for Proximity {
+    type Observation = f32;
+    type Error = Infallible;
+    fn sense(&mut self) -> Result<f32, Infallible> {
+        Ok(self.readings[self.t.min(self.readings.len() - 1)])
+    }
+}
+impl hal::Actuator for Proximity {
+    type Command = [f32; 2];
+    type Error = Infallible;
+    fn actuate(&mut self, _: [f32; 2]) -> Result<(), Infallible> {
+        Ok(())
+    }
+    fn stop(&mut self) -> Result<(), Infallible> {
+        self.stops += 1;
+        Ok(())
+    }
+}
+impl hal::ControlClock for Proximity {
+    type Error = Infallible;
+    fn wait_for_tick(&mut self) -> Result<(), Infallible> {
+        self.t += 1;
+        Ok(())
+    }
+}
+impl hal::Arena for Proximity {
+    type Event = ();
+    type Value = ();
+    type Error = Infallible;
+    fn begin_trial(&mut self) -> Result<(), Infallible> {
+        self.t = 0;
+        Ok(())
+    }
+    fn raw_value(&mut self, _: ()) -> Result<(), Infallible> {
+        Ok(())
+    }
+}
+
+/// One reading in [0, 1] and a bias; never ends early; rewarded by how clear it stayed.
+struct Clearance {
+    sum: f32,
+}
+
+impl Task<2, 2> for Clearance {
+    type Observation = f32;
+    type Inputs = RealInputs<2>;
+    type Event = ();
+    type Value = ();
+    type Command = [f32; 2];
+    fn begin_trial(&mut self) {
+        self.sum = 0.0;
+    }
+    fn encode(&mut self, reading: &f32) -> Result<RealInputs<2>, Error> {
+        self.sum += 1.0 - reading;
+        RealInputs::new([*reading, 1.0])
+    }
+    fn terminal(&mut self, _: &f32, _: &RealInputs<2>) -> Option<()> {
+        None
+    }
+    fn command(&mut self, activations: &[f32; 2]) -> [f32; 2] {
+        *activations
+    }
+    fn reward(&mut self, end: &TrialEnd<(), ()>) -> f32 {
+        self.sum / (end.steps + 1) as f32
+    }
+}
+
+#[test]
+fn a_sensor_reading_out_of_range_stops_the_trial_and_changes_no_learner_bit() {
+    let limits = TrialLimits::new(20).unwrap();
+    for bad in [f32::NAN, f32::INFINITY, 1.5, -3.0] {
+        for at in [0usize, 1, 7, 19] {
+            let mut rng = DefaultRng::seed_from_u64(11);
+            let mut learner = Learner::<2, 2, 8>::new(Config::PAPER, &mut rng).unwrap();
+            let mut robot = Proximity {
+                readings: vec![0.25; 20],
+                t: 0,
+                stops: 0,
+            };
+            let mut task = Clearance { sum: 0.0 };
+            // A good trial first, so the window and μ hold something.
+            run_trial(&mut task, &limits, &mut learner, &mut robot, &mut rng).unwrap();
+            let before = fingerprint(&learner);
+            robot.readings[at] = bad;
+            let refused = run_trial(&mut task, &limits, &mut learner, &mut robot, &mut rng);
+            assert!(
+                matches!(
+                    refused,
+                    Err(LoopError::Task(Error::InputOutOfRange { index: 0 }))
+                ),
+                "{bad} at step {at}: {refused:?}"
+            );
+            assert_eq!(
+                robot.stops, 2,
+                "the actuators are stopped on the refusal too"
+            );
+            // The learner's μ, σ, window and trial count are those of before; the
+            // traces of the abandoned steps are discarded by the next trial's start.
+            learner.begin_trial(&mut rng);
+            assert_eq!(fingerprint(&learner), before, "{bad} at step {at}");
+        }
+    }
+}
+
+#[test]
+fn a_loop_error_says_which_part_failed() {
+    type E = LoopError<u8, u8, u8, u8>;
+    let cases: [(E, &str); 6] = [
+        (LoopError::Sensor(1), "the sensor failed: 1"),
+        (LoopError::Actuator(2), "the actuators failed: 2"),
+        (LoopError::Clock(3), "the control clock failed: 3"),
+        (LoopError::Arena(4), "the arena failed: 4"),
+        (
+            LoopError::Task(Error::InputOutOfRange { index: 5 }),
+            "the task refused an observation: input 5 is not a finite number within [-1, 1]",
+        ),
+        (
+            LoopError::Controller(Error::NonFiniteReward),
+            "the controller refused the reward: reward is not a finite number",
+        ),
+    ];
+    for (error, text) in cases {
+        assert_eq!(error.to_string(), text);
+        let _: &dyn std::error::Error = &error;
+    }
 }

@@ -427,7 +427,24 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
     );
     if std::env::var("SSRL_WRITE_BUDGETS").is_ok_and(|v| v == "1") {
         let elf_bytes = std::fs::read(&elf).expect("read the ELF");
-        write_report(&out, &elf_bytes, flash, static_ram, host.digest == digest);
+        // The real-valued step's cost, from a build that carries it (Cargo.toml's
+        // `real-inputs`): its own binary step beside it, so the two compare in one build.
+        let real_elf = build_firmware("real-inputs", &["--features", "real-inputs"]);
+        let (real_code, real_out) = run_qemu(&real_elf);
+        assert_eq!(
+            real_code,
+            Some(0),
+            "the real-inputs build failed:\n{real_out}"
+        );
+        let extra_flash = flash_and_ram(&real_elf).0.saturating_sub(flash);
+        write_report(
+            &out,
+            (&real_out, extra_flash),
+            &elf_bytes,
+            flash,
+            static_ram,
+            host.digest == digest,
+        );
     }
     for (name, measured, bound) in figures {
         assert!(
@@ -807,38 +824,63 @@ fn profile(out: &str, prefix: &str, key: &str) -> u64 {
     num(&values(out, prefix), key)
 }
 
+/// One profiled input count: (k, forward pass, binary step, real-valued step).
+type Profiled = (u64, u64, u64, u64);
+
+/// The least-squares line a + b·k through `y` of each profiled k: (a, b).
+fn least_squares(sweep: &[Profiled], y: &dyn Fn(&Profiled) -> u64) -> (f64, f64) {
+    let n = sweep.len() as f64;
+    let (sx, sy) = sweep
+        .iter()
+        .fold((0.0, 0.0), |(a, b), r| (a + r.0 as f64, b + y(r) as f64));
+    let (sxx, sxy) = sweep.iter().fold((0.0, 0.0), |(a, b), r| {
+        (a + (r.0 * r.0) as f64, b + (r.0 * y(r)) as f64)
+    });
+    let slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+    ((sy - slope * sx) / n, slope)
+}
+
 /// The step's cost per phase, and per active input from a least-squares fit over the
-/// profiled input counts.
-fn step_profile(out: &str) -> String {
+/// profiled input counts. `real` is the output of the `real-inputs` build and the flash it adds.
+fn step_profile(out: &str, (real_out, extra_flash): (&str, u64)) -> String {
     let p = |key: &str| profile(out, "profile ", key);
-    // (k, forward, step) for each profiled number of active inputs.
-    let sweep: Vec<(u64, u64, u64)> = out
-        .lines()
-        .filter(|l| l.starts_with("profile_active "))
-        .map(|l| {
-            let v = values(l, "profile_active ");
-            (num(&v, "k"), num(&v, "forward"), num(&v, "step"))
+    let active = |out: &str| -> Vec<BTreeMap<String, String>> {
+        out.lines()
+            .filter(|l| l.starts_with("profile_active "))
+            .map(|l| values(l, "profile_active "))
+            .collect()
+    };
+    // (k, forward, step, real-valued step) for each profiled number of active inputs:
+    // the budgeted build's, and the real-inputs build's real-valued step.
+    let real = active(real_out);
+    let sweep: Vec<Profiled> = active(out)
+        .iter()
+        .zip(&real)
+        .map(|(v, r)| {
+            assert_eq!(num(v, "k"), num(r, "k"), "both builds profile the same k");
+            (
+                num(v, "k"),
+                num(v, "forward"),
+                num(v, "step"),
+                num(r, "real_step"),
+            )
         })
         .collect();
     assert!(
         sweep.len() >= 2,
         "the firmware printed no profile_active sweep"
     );
-    let fit = |y: &dyn Fn(&(u64, u64, u64)) -> u64| {
-        let n = sweep.len() as f64;
-        let (sx, sy) = sweep
-            .iter()
-            .fold((0.0, 0.0), |(a, b), r| (a + r.0 as f64, b + y(r) as f64));
-        let (sxx, sxy) = sweep.iter().fold((0.0, 0.0), |(a, b), r| {
-            (a + (r.0 * r.0) as f64, b + (r.0 * y(r)) as f64)
-        });
-        let slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-        ((sy - slope * sx) / n, slope)
-    };
+    let fit = |y: &dyn Fn(&Profiled) -> u64| least_squares(&sweep, y);
     let (step_a, step_b) = fit(&|r| r.2);
     let (fwd_a, fwd_b) = fit(&|r| r.1);
+    let (real_a, real_b) = fit(&|r| r.3);
+    // The real-inputs build's own binary step, to compare the two paths in one build.
+    let (_, same_build_b) = least_squares(&sweep, &|r| {
+        let at = real.iter().find(|v| num(v, "k") == r.0);
+        num(at.expect("profiled in both builds"), "step")
+    });
     let at = |k: u64| sweep.iter().find(|r| r.0 == k).copied();
-    let (_, fwd3, step3) = at(3).expect("a profile for k = 3");
+    let (_, fwd3, step3, _) = at(3).expect("a profile for k = 3");
     let normal = p("normal");
     let tanh = p("tanh");
     let mut r = String::new();
@@ -884,13 +926,24 @@ fn step_profile(out: &str) -> String {
         "| r̄: `RewardWindow::mean`, O(1) (part of every end-of-trial update) | {} |\n\n",
         p("window_mean")
     );
-    r += "| active inputs k | forward pass (Eq. 1, 2) | whole step (and traces) |\n|---:|---:|---:|\n";
-    for (k, fwd, step) in &sweep {
-        r += &format!("| {k} | {fwd} | {step} |\n");
+    r += "| active inputs k | forward pass (Eq. 1, 2) | whole step (and traces) | whole step, real-valued inputs (`RealInputs`, x = 0.75) |\n|---:|---:|---:|---:|\n";
+    for (k, fwd, step, real) in &sweep {
+        r += &format!("| {k} | {fwd} | {step} | {real} |\n");
     }
     r += &format!(
-        "\nLeast squares over k: forward ≈ {fwd_a:.0} + {fwd_b:.0}·k, step ≈ {step_a:.0} + {step_b:.0}·k instructions.\n"
+        "\nLeast squares over k: forward ≈ {fwd_a:.0} + {fwd_b:.0}·k, step ≈ {step_a:.0} + {step_b:.0}·k instructions;\n"
     );
+    r += &format!(
+        "real-valued step ≈ {real_a:.0} + {real_b:.0}·k, timed in a build that carries both paths (`--features real-inputs`:\n"
+    );
+    r += &format!(
+        "a second copy of the step, {extra_flash} B more flash, which a binary-input firmware does not pay); its binary step there is ≈ … + {same_build_b:.0}·k,\n"
+    );
+    r += &format!(
+        "so a real-valued input costs {:.0} instructions more per active input than a binary one\n",
+        real_b - same_build_b
+    );
+    r += "(the multiplications by x_i in the sums and the traces, and the walk over the inputs' values instead of a bit mask).\n";
     r += "Each part is inlined differently when timed alone, so the parts add up to the step only roughly;\n";
     r += "the per-step figures in the first table, timed inside the real control loop, are the authoritative ones.\n";
     r += "\nThe floor for this algorithm, counted by hand from the instructions each phase needs on ARMv7E-M\n";
@@ -903,7 +956,14 @@ fn step_profile(out: &str) -> String {
 }
 
 /// Writes firmware-example/BUDGETS.md from one run.
-fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match: bool) {
+fn write_report(
+    out: &str,
+    real: (&str, u64),
+    elf: &[u8],
+    flash: u64,
+    static_ram: u64,
+    digest_match: bool,
+) {
     let sections = &section_sizes(elf);
     let learner_flash = flash_bytes_of(elf, &LEARNER_CRATES);
     let rtt = section_sizes(
@@ -1027,7 +1087,7 @@ fn write_report(out: &str, elf: &[u8], flash: u64, static_ram: u64, digest_match
             .cloned()
             .unwrap_or_default()
     );
-    r += &step_profile(out);
+    r += &step_profile(out, real);
     r += &persistence_report(flash, static_ram);
     r += &board_report(
         elf,
