@@ -445,3 +445,29 @@ fn a_loop_error_says_which_part_failed() {
         let _: &dyn std::error::Error = &error;
     }
 }
+
+/// `&mut` of a task, a controller and each part of a robot is one too: a loop over
+/// borrowed parts runs the same trial, bit for bit, as over owned ones.
+#[test]
+fn borrowed_parts_run_the_same_trial() {
+    let limits = TrialLimits::new(20).unwrap();
+    let robot = || Proximity {
+        readings: (0..20).map(|t| t as f32 / 20.0).collect(),
+        t: 0,
+        stops: 0,
+    };
+    let mut rng = DefaultRng::seed_from_u64(3);
+    let mut owned = Learner::<2, 2, 8>::new(Config::PAPER, &mut rng).unwrap();
+    let mut borrowed = owned.clone();
+    let mut rng_b = rng.clone();
+    let (mut task, mut task_b) = (Clearance { sum: 0.0 }, Clearance { sum: 0.0 });
+    let (mut bot, mut bot_b) = (robot(), robot());
+    let a = run_trial(&mut task, &limits, &mut owned, &mut bot, &mut rng).unwrap();
+    // The task is a `&mut Clearance`, the controller a `&mut Learner`, the robot a
+    // `&mut Proximity`: each through its blanket impl.
+    let (mut t, mut c) = (&mut task_b, &mut borrowed);
+    let b = run_trial(&mut t, &limits, &mut c, &mut &mut bot_b, &mut rng_b).unwrap();
+    assert_eq!(a.reward.to_bits(), b.reward.to_bits());
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(fingerprint(&owned), fingerprint(&borrowed));
+}

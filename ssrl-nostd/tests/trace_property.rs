@@ -236,3 +236,34 @@ fn a_long_trial_and_a_careful_update_stay_bit_identical() {
     };
     lazy_equals_plain(wide, 10, 500, [255, 40, 3, 128, 1], 13);
 }
+
+/// The promise of `inputs`' docs: real inputs of 0 and 1 give the binary path's bits —
+/// the same activations, traces and updates, step after step, trial after trial.
+#[test]
+fn real_inputs_of_zero_and_one_give_the_binary_bits() {
+    type L19 = Learner<19, 2, 16>;
+    for seed in 0..8 {
+        let mut rng_b = DefaultRng::seed_from_u64(seed);
+        let mut rng_r = rng_b.clone();
+        let mut binary = L19::new(Config::PAPER, &mut rng_b).unwrap();
+        let mut real = L19::new(Config::PAPER, &mut rng_r).unwrap();
+        let mut inputs_rng = DefaultRng::seed_from_u64(seed ^ 0x5eed);
+        for trial in 0..20 {
+            for _ in 0..50 {
+                let x: [bool; 19] = core::array::from_fn(|i| {
+                    i == 18 || rand_core::Rng::next_u32(&mut inputs_rng) % 5 == 0
+                });
+                let as_real = RealInputs::new(x.map(f32::from)).unwrap();
+                let a = binary.step(&x, &mut rng_b, &mut ());
+                let b = real.step(&as_real, &mut rng_r, &mut ());
+                assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits), "seed {seed}");
+            }
+            assert_eq!(bits(&binary.trace_mu()), bits(&real.trace_mu()));
+            assert_eq!(bits(&binary.trace_sigma()), bits(&real.trace_sigma()));
+            let reward = 0.05 * trial as f32 - 0.3;
+            assert_eq!(binary.end_trial(reward), real.end_trial(reward));
+            assert_eq!(bits(binary.mu()), bits(real.mu()), "seed {seed}");
+            assert_eq!(bits(binary.sigma()), bits(real.sigma()), "seed {seed}");
+        }
+    }
+}
