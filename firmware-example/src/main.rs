@@ -33,7 +33,7 @@ use cortex_m_rt::entry;
 use ssrl_nostd::hal::Robot;
 use ssrl_nostd::paper::{PaperLearner, PaperTask};
 use ssrl_nostd::self_test::{self, Figures, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
-use ssrl_nostd::{TrialLimits, run_trial};
+use ssrl_nostd::{DefaultRng, TrialLimits, TrialRng, run_trial};
 
 #[cfg(all(feature = "qemu", feature = "rtt"))]
 compile_error!("choose one of the features `qemu` (default) and `rtt`");
@@ -123,11 +123,11 @@ fn persist_run(buffers: persist::Buffers) -> bool {
     };
     measure::start(&mut core);
     say!("ssrl-firmware persistence run");
-    let Some((learner, rng)) = init_learner() else {
+    let Some(learner) = init_learner() else {
         say!("error=learner init");
         return false;
     };
-    let ok = persist::run(buffers, learner, rng);
+    let ok = persist::run(buffers, learner, SELF_TEST_SEED);
     say!("result={}", if ok { "pass" } else { "fail" });
     ok
 }
@@ -158,7 +158,7 @@ fn finish(ok: bool) -> ! {
 /// a function of its own so that the construction's temporaries leave the stack
 /// before the control loop runs.
 #[inline(never)]
-fn init_learner() -> Option<(&'static mut PaperLearner, ssrl_nostd::DefaultRng)> {
+fn init_learner() -> Option<&'static mut PaperLearner> {
     let slot = cortex_m::singleton!(: MaybeUninit<PaperLearner> = MaybeUninit::uninit())?;
     self_test::init_in(slot, SELF_TEST_SEED).ok()
 }
@@ -184,7 +184,7 @@ fn self_test() -> bool {
         calibration
     );
 
-    let Some((learner, mut rng)) = init_learner() else {
+    let Some(learner) = init_learner() else {
         say!("error=learner init");
         return false;
     };
@@ -192,8 +192,13 @@ fn self_test() -> bool {
     // 1. The scripted run, timed; the host runs the same call.
     let mut world = ScriptedWorld::new();
     let mut probe = measure::CostProbe::default();
-    let figures = match self_test::run(learner, &mut rng, &mut world, SELF_TEST_TRIALS, &mut probe)
-    {
+    let figures = match self_test::run(
+        learner,
+        SELF_TEST_SEED,
+        &mut world,
+        SELF_TEST_TRIALS,
+        &mut probe,
+    ) {
         Ok(figures) => figures,
         Err(_) => {
             say!("error=scripted run failed");
@@ -221,14 +226,16 @@ fn self_test() -> bool {
     };
     let mean = |s: &measure::Stats| s.sum / u64::from(s.count.max(1));
     // 2. The board run: the embedded-hal robot on simulated peripherals.
-    let board_ok = board_run(learner, &mut rng);
-    // 3. Where a step's instructions go (the learner's last use: it changes it).
+    let board_ok = board_run(learner, SELF_TEST_SEED);
+    // 3. Where a step's instructions go (the learner's last use: it changes it), on the
+    // next trial's stream.
+    let rng = DefaultRng::for_trial(SELF_TEST_SEED, learner.trials());
     profile(learner, &rng, to_instructions);
     // The deepest the stack went over the whole run, start-up included.
     let stack_total = measure::stack::top() - measure::stack::lowest_used();
 
     say!("budget learner_bytes={}", size_of::<PaperLearner>());
-    say!("budget rng_bytes={}", size_of::<ssrl_nostd::DefaultRng>());
+    say!("budget rng_bytes={}", size_of::<DefaultRng>());
     say!("budget world_bytes={}", size_of::<ScriptedWorld>());
     say!("budget stack_loop_bytes={}", stack_loop);
     say!("budget stack_total_bytes={}", stack_total);
@@ -318,7 +325,7 @@ const TOP_SPEED: f32 = self_test::MAX_WHEEL;
 /// peripherals. Checks one update per trial, one control period per step, no refused
 /// duty cycle, μ finite and σ in bounds.
 #[inline(never)]
-fn board_run(learner: &mut PaperLearner, rng: &mut ssrl_nostd::DefaultRng) -> bool {
+fn board_run(learner: &mut PaperLearner, seed: u64) -> bool {
     let bus = sim::SimBus::new(TOP_SPEED);
     let motor = |wheel| board::Motor {
         pwm: sim::SimPwm { bus: &bus, wheel },
@@ -337,7 +344,14 @@ fn board_run(learner: &mut PaperLearner, rng: &mut ssrl_nostd::DefaultRng) -> bo
     let (mut updates, mut reached, mut steps) = (0u32, 0u32, 0u32);
     let mut task = PaperTask::PAPER;
     for _ in 0..BOARD_TRIALS {
-        match run_trial(&mut task, &TrialLimits::PAPER, learner, &mut robot, rng) {
+        let mut rng = DefaultRng::for_trial(seed, learner.trials());
+        match run_trial(
+            &mut task,
+            &TrialLimits::PAPER,
+            learner,
+            &mut robot,
+            &mut rng,
+        ) {
             Ok(outcome) => {
                 updates += u32::from(outcome.expected_reward.is_some());
                 reached += u32::from(outcome.reached.is_some());
@@ -380,11 +394,7 @@ fn board_run(learner: &mut PaperLearner, rng: &mut ssrl_nostd::DefaultRng) -> bo
 /// regions), binary and real-valued, from which the report fits the cost per active
 /// input.
 #[inline(never)]
-fn profile(
-    learner: &mut PaperLearner,
-    rng: &ssrl_nostd::DefaultRng,
-    to_instructions: impl Fn(u64) -> u64,
-) {
+fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: impl Fn(u64) -> u64) {
     use core::hint::black_box;
     use rand_core::Rng;
     use ssrl_nostd::paper::vision;

@@ -23,10 +23,9 @@ use core::ops::Range;
 
 use embedded_storage::nor_flash::NorFlash;
 use ssrl_nostd::paper::PaperLearner;
-use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, ScriptedWorld};
 use ssrl_nostd::snapshot::{self, SnapshotError};
-use ssrl_nostd::{Config, DefaultRng};
+use ssrl_nostd::{Config, DefaultRng, TrialRng};
 use ssrl_store::{BlockingAsync, SnapshotStore, scratch_len};
 
 use crate::measure;
@@ -128,32 +127,34 @@ impl Costs {
 fn boot<F: NorFlash>(
     store: &mut Store<'_, F>,
     learner: &mut PaperLearner,
-    rng: &mut DefaultRng,
+    seed: &mut u64,
     costs: &Costs,
 ) -> Boot {
     let begin = measure::now();
     let loaded = store.load_in_place();
     let found = measure::now();
     match loaded {
-        Ok(Some(bytes)) => match snapshot::restore(learner, rng, bytes) {
-            Ok(()) => {
-                let restored = measure::now();
-                say!(
-                    "boot=flash trials={} bytes={} store_load_instructions={} restore_instructions={}",
-                    learner.trials(),
-                    bytes.len(),
-                    costs.of(measure::elapsed(begin, found)),
-                    costs.of(measure::elapsed(found, restored))
-                );
-                return Boot::Flash;
+        Ok(Some(bytes)) => {
+            match snapshot::restore::<19, 2, 800, DefaultRng>(learner, seed, bytes) {
+                Ok(()) => {
+                    let restored = measure::now();
+                    say!(
+                        "boot=flash trials={} bytes={} store_load_instructions={} restore_instructions={}",
+                        learner.trials(),
+                        bytes.len(),
+                        costs.of(measure::elapsed(begin, found)),
+                        costs.of(measure::elapsed(found, restored))
+                    );
+                    return Boot::Flash;
+                }
+                Err(e) => say!("boot_refused=flash reason={}", name(e)),
             }
-            Err(e) => say!("boot_refused=flash reason={}", name(e)),
-        },
+        }
         Ok(None) => say!("boot_store=empty"),
         Err(_) => say!("boot_refused=flash reason=store_error"),
     }
     if let Some(bytes) = BAKED {
-        match snapshot::restore(learner, rng, bytes) {
+        match snapshot::restore::<19, 2, 800, DefaultRng>(learner, seed, bytes) {
             Ok(()) => {
                 say!(
                     "boot=baked trials={} bytes={}",
@@ -165,8 +166,14 @@ fn boot<F: NorFlash>(
             Err(e) => say!("boot_refused=baked reason={}", name(e)),
         }
     }
-    *rng = DefaultRng::seed_from_u64(SELF_TEST_SEED);
-    if learner.restart(Config::PAPER, rng).is_err() {
+    *seed = SELF_TEST_SEED;
+    if learner
+        .restart(
+            Config::PAPER,
+            &mut DefaultRng::lifetime_start(SELF_TEST_SEED),
+        )
+        .is_err()
+    {
         say!("error=paper config refused");
     }
     say!("boot=fresh seed={}", SELF_TEST_SEED);
@@ -177,11 +184,12 @@ fn boot<F: NorFlash>(
 fn save<F: NorFlash>(
     store: &mut Store<'_, F>,
     learner: &PaperLearner,
-    rng: &DefaultRng,
+    seed: u64,
     costs: &Costs,
 ) -> bool {
     let begin = measure::now();
-    let Ok(len) = snapshot::save(learner, rng, store.blob_buffer()) else {
+    let Ok(len) = snapshot::save::<19, 2, 800, DefaultRng>(learner, seed, store.blob_buffer())
+    else {
         say!("error=snapshot does not fit the store's buffer");
         return false;
     };
@@ -202,10 +210,10 @@ fn save<F: NorFlash>(
 /// The persistence run over the QEMU build's RAM-backed flash: two 8 KiB sectors in
 /// a `static`, byte programming (the F407's flash programs bytes too).
 #[cfg(feature = "qemu")]
-pub fn run(buffers: Buffers, learner: &'static mut PaperLearner, rng: DefaultRng) -> bool {
+pub fn run(buffers: Buffers, learner: &'static mut PaperLearner, seed: u64) -> bool {
     let region = 0..STAND_IN_LEN as u32;
     match ssrl_store::ram::RamFlash::<'_, 1, { 8 * 1024 }>::new_erased(&mut buffers.stand_in[..]) {
-        Ok(flash) => run_with(flash, region, buffers.scratch, learner, rng),
+        Ok(flash) => run_with(flash, region, buffers.scratch, learner, seed),
         Err(_) => {
             say!("error=ram flash");
             false
@@ -216,14 +224,14 @@ pub fn run(buffers: Buffers, learner: &'static mut PaperLearner, rng: DefaultRng
 /// The persistence run over the STM32F407's own flash, sectors 10 and 11, through
 /// stm32f4xx-hal's driver (hardware only: QEMU has no flash controller).
 #[cfg(feature = "rtt")]
-pub fn run(buffers: Buffers, learner: &'static mut PaperLearner, rng: DefaultRng) -> bool {
+pub fn run(buffers: Buffers, learner: &'static mut PaperLearner, seed: u64) -> bool {
     use ssrl_store::stm32f407::STORE_REGION;
     let Some(peripherals) = stm32f4xx_hal::pac::Peripherals::take() else {
         say!("error=device peripherals taken");
         return false;
     };
     let flash = ssrl_store::stm32f4::Stm32f4Flash::new(peripherals.FLASH, STORE_REGION);
-    run_with(flash, STORE_REGION, buffers.scratch, learner, rng)
+    run_with(flash, STORE_REGION, buffers.scratch, learner, seed)
 }
 
 /// The run over `flash`'s `region` (two sectors); true when every check holds.
@@ -232,7 +240,7 @@ fn run_with<F: NorFlash>(
     region: Range<u32>,
     scratch: &'static mut [u8; SCRATCH_LEN],
     learner: &'static mut PaperLearner,
-    mut rng: DefaultRng,
+    mut seed: u64,
 ) -> bool {
     let costs = Costs {
         calibration: measure::calibrate(),
@@ -248,27 +256,27 @@ fn run_with<F: NorFlash>(
         say!("error=store config");
         return false;
     };
-    let first = boot(&mut store, learner, &mut rng, &costs);
+    let first = boot(&mut store, learner, &mut seed, &costs);
     let start = learner.trials();
     let mut ok = first != Boot::Flash;
     let mut world = ScriptedWorld::new();
     let mut reset_done = false;
     for _ in 0..TRIALS {
-        if self_test::run(learner, &mut rng, &mut world, 1, &mut ()).is_err() {
+        if self_test::run(learner, seed, &mut world, 1, &mut ()).is_err() {
             say!("error=scripted run failed");
             return false;
         }
         if (learner.trials() - start) % SAVE_EVERY != 0 {
             continue;
         }
-        ok &= save(&mut store, learner, &rng, &costs);
+        ok &= save(&mut store, learner, seed, &costs);
         if !reset_done && learner.trials() - start >= TRIALS / 2 {
             // A simulated reset right after a save: the state in RAM is lost, the
             // flash keeps its bytes, and the boot must bring back what was saved.
             reset_done = true;
             let saved_at = learner.trials();
             *learner = PaperLearner::blank();
-            rng = DefaultRng::seed_from_u64(0);
+            seed = 0;
             let (flash, scratch) = store.into_parts();
             let Ok(reopened) =
                 SnapshotStore::new_blocking(flash.into_inner(), region.clone(), scratch)
@@ -277,7 +285,7 @@ fn run_with<F: NorFlash>(
                 return false;
             };
             store = reopened;
-            let again = boot(&mut store, learner, &mut rng, &costs);
+            let again = boot(&mut store, learner, &mut seed, &costs);
             ok &= again == Boot::Flash && learner.trials() == saved_at;
         }
     }
@@ -289,7 +297,7 @@ fn run_with<F: NorFlash>(
         self_test::digest(learner)
     );
     let digest_ok = learner.trials() == start + TRIALS;
-    ok &= full_window_costs(&mut store, learner, &mut rng, &costs);
+    ok &= full_window_costs(&mut store, learner, &mut seed, &costs);
     say!(
         "budget persist_store_bytes={} persist_scratch_bytes={}",
         core::mem::size_of::<Store<'_, F>>(),
@@ -303,7 +311,7 @@ fn run_with<F: NorFlash>(
 fn full_window_costs<F: NorFlash>(
     store: &mut Store<'_, F>,
     learner: &mut PaperLearner,
-    rng: &mut DefaultRng,
+    seed: &mut u64,
     costs: &Costs,
 ) -> bool {
     for _ in 0..learner.window().len() {
@@ -312,7 +320,8 @@ fn full_window_costs<F: NorFlash>(
         }
     }
     let begin = measure::now();
-    let Ok(len) = snapshot::save(learner, rng, store.blob_buffer()) else {
+    let Ok(len) = snapshot::save::<19, 2, 800, DefaultRng>(learner, *seed, store.blob_buffer())
+    else {
         return false;
     };
     let encoded = measure::now();
@@ -322,8 +331,11 @@ fn full_window_costs<F: NorFlash>(
     let loaded = measure::now();
     let restored = match store.load_in_place() {
         Ok(Some(bytes)) => {
+            // The restore and the next trial's generator, derived from the seed: all a
+            // lifetime needs to go on.
             let at = measure::now();
-            let ok = snapshot::restore(learner, rng, bytes).is_ok();
+            let ok = snapshot::restore::<19, 2, 800, DefaultRng>(learner, seed, bytes).is_ok();
+            core::hint::black_box(DefaultRng::for_trial(*seed, learner.trials()));
             (ok, measure::elapsed(at, measure::now()))
         }
         _ => (false, 0),

@@ -15,7 +15,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use ssrl_nostd::paper::PaperTask;
 use ssrl_nostd::paper::vision::{LightColour, PAPER_INPUTS, PAPER_OUTPUTS};
-use ssrl_nostd::{Config, Controller, DefaultRng, LoopError, TrialLimits, TrialOutcome, run_trial};
+use ssrl_nostd::{
+    Config, Controller, DefaultRng, LoopError, TrialLimits, TrialOutcome, TrialRng, run_trial,
+};
 
 use crate::SimError;
 use crate::conditions::{Build, Condition, HOST_WINDOW_CAPACITY};
@@ -246,8 +248,9 @@ pub fn run_lifetime(
 }
 
 /// One lifetime of a controller built by `build`: what every [`Condition`] made of a
-/// controller runs. The controller's generator is seeded from the condition's stream
-/// and draws the controller's initial state first, then its weight samples.
+/// controller runs. The condition's controller seed seeds the lifetime's streams
+/// ([`TrialRng`]): the controller's initial state is drawn from the start stream, trial
+/// t from the stream of trial t.
 pub fn run_controller_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     spec: &ExperimentSpec,
     condition: &dyn Condition,
@@ -271,18 +274,18 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
 ) -> Result<(LifetimeRun, C), SimError> {
     let seeds = spec.seeds(lifetime).condition(condition.seed_stream());
     let layout = spec.layout(lifetime);
-    let mut rng = DefaultRng::seed_from_u64(seeds.controller);
     let mut world = SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world));
     let context = Build {
         config: spec.config,
         window: spec.window,
         start: spec.learner_start,
     };
-    let mut controller = build(&context, &mut rng).map_err(SimError::Controller)?;
+    let mut start = DefaultRng::lifetime_start(seeds.controller);
+    let mut controller = build(&context, &mut start).map_err(SimError::Controller)?;
     let (trials, recorded) = run_trials(
         &mut controller,
         &mut world,
-        &mut rng,
+        seeds.controller,
         spec,
         record,
         progress,
@@ -297,23 +300,24 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     Ok((run, controller))
 }
 
-/// The lifetime loop, the same for any controller.
+/// The lifetime loop, the same for any controller: trial t draws from
+/// `DefaultRng::for_trial(seed, t)`.
 pub(crate) fn run_trials<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     controller: &mut C,
     world: &mut SimWorld,
-    rng: &mut DefaultRng,
+    seed: u64,
     spec: &ExperimentSpec,
     record: &[u32],
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Vec<TrialRecord>, Vec<RecordedTrial>), SimError> {
-    run_trials_until(controller, world, rng, spec, spec.trials, record, progress)
+    run_trials_until(controller, world, seed, spec, spec.trials, record, progress)
 }
 
 /// [`run_trials`] for trials `0..end` of the lifetime (`end` ≤ its trials).
 pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     controller: &mut C,
     world: &mut SimWorld,
-    rng: &mut DefaultRng,
+    seed: u64,
     spec: &ExperimentSpec,
     end: u32,
     record: &[u32],
@@ -327,11 +331,14 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
         crate::interrupt::check()?;
         let recording = record.contains(&trial);
         world.set_recording(recording);
+        let mut rng = DefaultRng::for_trial(seed, trial);
         let outcome: TrialOutcome<LightColour, f32> =
-            run_trial(&mut task, &spec.limits, controller, world, rng).map_err(|e| match e {
-                LoopError::Controller(e) => SimError::Controller(e),
-                other => SimError::Loop(other.to_string()),
-            })?;
+            run_trial(&mut task, &spec.limits, controller, world, &mut rng).map_err(
+                |e| match e {
+                    LoopError::Controller(e) => SimError::Controller(e),
+                    other => SimError::Loop(other.to_string()),
+                },
+            )?;
         let record = TrialRecord {
             reward: outcome.reward,
             reached: outcome.reached,

@@ -56,7 +56,7 @@ use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::paper::vision::{CameraLine, LightColour};
 use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
-use ssrl_nostd::{Config, DefaultRng, TrialLimits};
+use ssrl_nostd::{Config, DefaultRng, TrialLimits, TrialRng};
 
 use crate::conditions::{self, Condition};
 use crate::experiment::{ExperimentSpec, LifetimeRun, LifetimeSeeds, TrialRecord};
@@ -612,7 +612,7 @@ pub fn reward_window(spec: &ExperimentSpec) -> u32 {
 /// The digest of the controller the host-only run builds for this lifetime: what the
 /// firmware's [`LifetimeAck::digest`] must be.
 pub(crate) fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
-    let mut rng = DefaultRng::seed_from_u64(seed);
+    let mut rng = DefaultRng::lifetime_start(seed);
     match kind {
         ControllerKind::Learner => {
             let c = PaperLearner::with_window(Config::PAPER, window as usize, &mut rng).ok()?;

@@ -8,7 +8,6 @@ use sim_host::experiment::{ExperimentSpec, run_lifetime};
 use sim_host::snapshots::{export, summarise};
 use ssrl_nostd::DefaultRng;
 use ssrl_nostd::paper::PaperLearner;
-use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::snapshot::Lifetime;
 
 fn small() -> ExperimentSpec {
@@ -30,12 +29,13 @@ fn an_export_is_the_lifetime_s_learner_at_that_trial_and_the_firmware_can_take_i
     assert_eq!((s.sizes, s.trials), ((19, 2, 800), 150));
     assert_eq!(summarise(&at_0).unwrap().trials, 0);
     // The firmware's PaperLearner (window capacity 800) restores it.
-    let mut firmware = Lifetime {
-        learner: PaperLearner::blank(),
-        rng: DefaultRng::seed_from_u64(0),
-    };
+    let mut firmware = Lifetime::<19, 2, 800, DefaultRng>::new(PaperLearner::blank(), 0);
     firmware.restore(&at_150).unwrap();
     assert_eq!(firmware.learner.trials(), 150);
+    // With the lifetime's seed: trial 150 goes on with that lifetime's stream for it.
+    let controller_seed = spec.seeds(1).condition(0).controller;
+    assert_eq!(firmware.seed, controller_seed);
+    assert_eq!(s.generator, (*b"x128", controller_seed));
     assert!((firmware.learner.expected_reward() - s.expected_reward).abs() < 1e-6);
     // Out of range: refused.
     assert!(export(&spec, 3, 0).is_err());

@@ -86,8 +86,9 @@ use embedded_io::{Read, Write};
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::paper::vision::{CameraLine, LightColour};
 use ssrl_nostd::paper::{PaperLearner, PaperRandomControl, PaperTask};
-use ssrl_nostd::rand_core::SeedableRng;
-use ssrl_nostd::{Config, DefaultRng, LoopError, Synapses, Task, TrialEnd, TrialLimits, run_trial};
+use ssrl_nostd::{
+    Config, DefaultRng, LoopError, Synapses, Task, TrialEnd, TrialLimits, TrialRng, run_trial,
+};
 
 use crate::message::{
     ControllerKind, LifetimeAck, PROTOCOL_VERSION, Refusal, Reply, Request, Status, StepAction,
@@ -170,11 +171,13 @@ pub(crate) struct Record {
     pub(crate) healthy: bool,
 }
 
-/// A lifetime under way: which controller, its generator, its counts.
+/// A lifetime under way: which controller, the seed of its random streams (trial t
+/// draws from `DefaultRng::for_trial(seed, t)`: a trial asked for again draws the
+/// same numbers), its counts.
 #[derive(Clone, Debug)]
 pub(crate) struct Lifetime {
     pub(crate) kind: ControllerKind,
-    pub(crate) rng: DefaultRng,
+    pub(crate) seed: u64,
     pub(crate) record: Record,
 }
 
@@ -301,7 +304,7 @@ impl Brain {
     /// (then nothing changed).
     #[inline(never)]
     pub(crate) fn begin_lifetime(&mut self, kind: ControllerKind, seed: u64, window: u32) -> Reply {
-        let mut rng = DefaultRng::seed_from_u64(seed);
+        let mut rng = DefaultRng::lifetime_start(seed);
         let built = match kind {
             // Restarted in place, whatever the window's length.
             ControllerKind::Learner => match usize::try_from(window) {
@@ -320,7 +323,7 @@ impl Brain {
         let (digest, healthy) = self.state(kind);
         self.lifetime = Some(Lifetime {
             kind,
-            rng,
+            seed,
             record: Record {
                 trials: 0,
                 refused: 0,
@@ -398,7 +401,7 @@ impl Brain {
             max_steps: limits.max_steps(),
         };
         let mut task = PaperTask::PAPER;
-        let rng = &mut lifetime.rng;
+        let rng = &mut DefaultRng::for_trial(lifetime.seed, trial);
         let result = match (kind, &mut self.random) {
             (ControllerKind::Learner, _) => {
                 run_trial(&mut task, &limits, &mut self.learner, &mut seams, rng)

@@ -41,7 +41,7 @@ use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::paper::PaperTask;
 use ssrl_nostd::paper::vision::{CameraLine, LightColour};
-use ssrl_nostd::{LoopError, Task, TrialLimits, run_trial};
+use ssrl_nostd::{DefaultRng, LoopError, Task, TrialLimits, TrialRng, run_trial};
 
 use crate::brain::{Brain, Record, state_of, status_of, trial_end};
 use crate::message::{
@@ -294,7 +294,7 @@ impl Brain {
             record: &mut lifetime.record,
             kind,
         };
-        let rng = &mut lifetime.rng;
+        let rng = &mut DefaultRng::for_trial(lifetime.seed, trial);
         let result = match &mut self.random {
             Some(c) if kind == ControllerKind::RandomControl => {
                 run_trial(&mut task, &limits, c, &mut robot, rng)

@@ -17,9 +17,8 @@ use ssrl_link::stdio::FromStd;
 use ssrl_link::*;
 use ssrl_nostd::paper::vision::{CAMERA_PIXELS, LightColour, Pixel};
 use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
-use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::self_test::ScriptedWorld;
-use ssrl_nostd::{Config, DefaultRng, TrialLimits, TrialOutcome, run_trial};
+use ssrl_nostd::{Config, DefaultRng, TrialLimits, TrialOutcome, TrialRng, run_trial};
 
 type TestHost = Host<Faulty<UnixStream>>;
 
@@ -50,28 +49,35 @@ fn start(seed: u64, rates: FaultRates, config: HostConfig) -> (TestHost, JoinHan
     (host, robot)
 }
 
-/// The same lifetime without the link: the control loop on the scripted world.
+/// The same lifetime without the link: the control loop on the scripted world, trial
+/// t on the lifetime's stream for it.
 fn host_only(
     kind: ControllerKind,
     seed: u64,
     window: usize,
     trials: u32,
 ) -> (Vec<TrialOutcome<LightColour, f32>>, u64) {
-    let mut rng = DefaultRng::seed_from_u64(seed);
     let mut world = ScriptedWorld::new();
     let (mut task, limits) = (PaperTask::PAPER, TrialLimits::PAPER);
+    let mut start = DefaultRng::lifetime_start(seed);
     match kind {
         ControllerKind::Learner => {
-            let mut c = PaperLearner::with_window(Config::PAPER, window, &mut rng).unwrap();
+            let mut c = PaperLearner::with_window(Config::PAPER, window, &mut start).unwrap();
             let outcomes = (0..trials)
-                .map(|_| run_trial(&mut task, &limits, &mut c, &mut world, &mut rng).unwrap())
+                .map(|t| {
+                    let mut rng = DefaultRng::for_trial(seed, t);
+                    run_trial(&mut task, &limits, &mut c, &mut world, &mut rng).unwrap()
+                })
                 .collect();
             (outcomes, digest(c.mu(), c.sigma()))
         }
         ControllerKind::RandomControl => {
             let mut c = PaperRandomControl::new(Config::PAPER).unwrap();
             let outcomes = (0..trials)
-                .map(|_| run_trial(&mut task, &limits, &mut c, &mut world, &mut rng).unwrap())
+                .map(|t| {
+                    let mut rng = DefaultRng::for_trial(seed, t);
+                    run_trial(&mut task, &limits, &mut c, &mut world, &mut rng).unwrap()
+                })
                 .collect();
             (outcomes, digest(c.mu(), c.sigma()))
         }
@@ -118,18 +124,23 @@ fn stop(mut host: TestHost, robot: JoinHandle<Ended>) -> Ended {
 #[test]
 fn over_the_link_the_brain_learns_exactly_what_the_loop_learns_alone() {
     const TRIALS: u32 = 30;
+    // A seed whose 30 trials both reach lights and time out, for both controllers.
+    const SEED: u64 = 43;
     for kind in [ControllerKind::Learner, ControllerKind::RandomControl] {
-        let (reference, reference_digest) = host_only(kind, 42, 300, TRIALS);
+        let (reference, reference_digest) = host_only(kind, SEED, 300, TRIALS);
         assert!(reference.iter().any(|o| o.reached.is_some()));
         assert!(reference.iter().any(|o| o.reached.is_none()));
 
         let (mut host, robot) = start(1, FaultRates::NONE, HostConfig::default());
         host.hello().unwrap();
-        let ack = host.begin_lifetime(kind, 42, 300).unwrap();
+        let ack = host.begin_lifetime(kind, SEED, 300).unwrap();
         if kind == ControllerKind::Learner {
-            let built =
-                PaperLearner::with_window(Config::PAPER, 300, &mut DefaultRng::seed_from_u64(42))
-                    .unwrap();
+            let built = PaperLearner::with_window(
+                Config::PAPER,
+                300,
+                &mut DefaultRng::lifetime_start(SEED),
+            )
+            .unwrap();
             assert_eq!(ack.digest, digest(built.mu(), built.sigma()));
             assert_eq!(
                 ack.digest,

@@ -39,7 +39,7 @@
 //! | [`learner`] | Eq. 3–7 | [`Learner`]: traces, end-of-trial update |
 //! | [`window`] | §III-C | [`RewardWindow`], the sliding mean r̄ |
 //! | [`random_control`] | §III-C | [`RandomControl`], the no-learning condition |
-//! | [`rng`] | — | [`DefaultRng`]: xoshiro128++ that remembers where it is |
+//! | [`rng`] | — | [`TrialRng`]: a random stream per trial; [`DefaultRng`], xoshiro128++ |
 //! | [`controller`] | — | the [`Controller`] trait both implement |
 //! | [`hal`] | — | the robot: [`Sensor`](hal::Sensor), [`Actuator`](hal::Actuator), [`ControlClock`](hal::ControlClock), [`Arena`](hal::Arena) |
 //! | [`control`] | §III-A | [`Task`] (inputs, ending, reward), [`TrialLimits`] (t_m), [`run_trial`] |
@@ -137,7 +137,7 @@ pub use learner::{Learner, SigmaEligibility};
 pub use network::{StepObserver, StepRecord, Synapses};
 pub use rand_core;
 pub use random_control::RandomControl;
-pub use rng::DefaultRng;
+pub use rng::{DefaultRng, TrialRng};
 pub use window::RewardWindow;
 
 /// Copies a slice of inputs into the array a network takes, refusing a wrong length.

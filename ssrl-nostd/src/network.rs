@@ -243,7 +243,7 @@ pub fn forward<const I: usize, const O: usize, X: Inputs<I> + ?Sized, R: Rng + ?
 
 /// The active inputs' indices of binary inputs in increasing order, from a bit mask of
 /// 32 inputs at a time: an inactive input costs no loop turn. What
-/// [`Inputs::active`](crate::Inputs::active) walks for `[bool; I]`.
+/// [`Inputs::active`] walks for `[bool; I]`.
 #[derive(Clone, Debug)]
 pub struct ActiveInputs<'a, const I: usize> {
     inputs: &'a [bool; I],

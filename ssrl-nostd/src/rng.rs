@@ -1,53 +1,90 @@
-//! The default generator: rand_xoshiro's xoshiro128++, made resumable.
+//! Random streams: one per trial of a lifetime, so that resuming needs no position.
 //!
-//! A saved lifetime must continue with the very numbers it would have drawn, but
-//! `rand_xoshiro` shows its generators' state only through its `serde` feature,
-//! which pulls `serde`'s `std` (no use on a microcontroller). So [`DefaultRng`] keeps
-//! what it was seeded with and how many 32-bit words it has produced; `rand_xoshiro`'s
-//! own `jump_n` (a polynomial jump: a few thousand instructions, however far) puts a
-//! fresh generator at that point again. The numbers are xoshiro128++'s, bit for bit,
-//! the same as `Xoshiro128PlusPlus::seed_from_u64` gives.
+//! A lifetime is seeded once (a `u64`); its learner's initial μ draw from the
+//! lifetime's *start* stream, and trial t draws its weights from the stream of *trial
+//! t*, each a generator of its own derived from (seed, stream) in a few dozen
+//! instructions ([`TrialRng`]). A saved lifetime is then its learner and its seed: the
+//! next trial's generator is derived again, not replayed — a restore costs no jump
+//! however far the lifetime went, and a trial run again (after a fault, or a retried
+//! request) draws the very same numbers.
+//!
+//! [`DefaultRng`] is rand_xoshiro's xoshiro128++ (small — 16 bytes of state — fast on
+//! 32-bit cores, the same stream on every target). Its streams are seeded with the
+//! outputs of one SplitMix64 sequence started at the lifetime's seed, which is how
+//! xoshiro's authors recommend seeding it: stream s is seeded by that sequence's
+//! (s + 1)-th output, computed directly (SplitMix64's state after n steps is
+//! seed + n·γ) instead of by stepping.
 //!
 //! ```
-//! use ssrl_nostd::DefaultRng;
-//! use ssrl_nostd::rand_core::{Rng, SeedableRng};
+//! use ssrl_nostd::rand_core::Rng;
+//! use ssrl_nostd::{DefaultRng, TrialRng};
 //!
-//! let mut rng = DefaultRng::seed_from_u64(9);
-//! for _ in 0..1000 {
-//!     rng.next_u32();
-//! }
-//! let (seed, words) = rng.position();
-//! assert_eq!(words, 1000);
-//! let mut resumed = DefaultRng::at_position(seed, words);
-//! assert_eq!(resumed.next_u32(), rng.next_u32());
+//! let seed = 0x5eed;
+//! let mut trial_7 = DefaultRng::for_trial(seed, 7);
+//! let first = trial_7.next_u32();
+//! // Derived again — after a reboot, a restore, a retry — it draws the same numbers.
+//! assert_eq!(DefaultRng::for_trial(seed, 7).next_u32(), first);
+//! assert_ne!(DefaultRng::for_trial(seed, 8).next_u32(), first);
+//! assert_ne!(DefaultRng::lifetime_start(seed).next_u32(), first);
 //! ```
 
 use core::convert::Infallible;
 
 use rand_core::{Rng, SeedableRng, TryRng};
-use rand_xoshiro::{SplitMix64, Xoshiro128PlusPlus};
+use rand_xoshiro::Xoshiro128PlusPlus;
 
-/// The seeded generator used by default: xoshiro128++ (small — 16 bytes of state —
-/// fast on 32-bit cores, the same stream on every target), which also remembers its
-/// seed and position so that a snapshot can resume it exactly.
+/// A generator that derives an independent stream for each part of a lifetime: its
+/// start (the learner's initial draws) and each of its trials.
+///
+/// Implement it for another generator (a hardware TRNG cannot: its numbers do not
+/// repeat, so a lifetime driven by one cannot be resumed exactly — use it to choose
+/// the seed). [`IDENTITY`](Self::IDENTITY) names the generator and its derivation; a
+/// snapshot records it and refuses to continue with another.
+pub trait TrialRng: Rng + Sized {
+    /// Four bytes naming the generator and how it derives its streams.
+    const IDENTITY: [u8; 4];
+
+    /// Stream `stream` of the lifetime seeded by `seed`: stream 0 is the lifetime's
+    /// start, stream t + 1 is trial t.
+    fn stream(seed: u64, stream: u64) -> Self;
+
+    /// The stream the learner's initial state is drawn from.
+    fn lifetime_start(seed: u64) -> Self {
+        Self::stream(seed, 0)
+    }
+
+    /// The stream of trial `trial` (0-based) of the lifetime: every draw of that trial
+    /// (the random control's parameters, every step's weights).
+    fn for_trial(seed: u64, trial: u32) -> Self {
+        Self::stream(seed, u64::from(trial) + 1)
+    }
+}
+
+/// SplitMix64's increment γ (2⁶⁴/φ, odd).
+const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// The `n`-th output (1-based) of the SplitMix64 sequence started at `seed`.
+const fn splitmix64(seed: u64, n: u64) -> u64 {
+    let mut z = seed.wrapping_add(n.wrapping_mul(GAMMA));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The seeded generator used by default: xoshiro128++, its numbers bit for bit
+/// `Xoshiro128PlusPlus`'s, with streams per trial ([`TrialRng`]).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DefaultRng {
     inner: Xoshiro128PlusPlus,
-    seed: [u8; 16],
-    words: u64,
 }
 
-impl DefaultRng {
-    /// Where the generator is: its seed and the 32-bit words produced since.
-    pub fn position(&self) -> ([u8; 16], u64) {
-        (self.seed, self.words)
-    }
+impl TrialRng for DefaultRng {
+    /// "x128": xoshiro128++ seeded by `seed_from_u64` of SplitMix64 output s + 1.
+    const IDENTITY: [u8; 4] = *b"x128";
 
-    /// The generator seeded with `seed` that has produced `words` 32-bit words.
-    pub fn at_position(seed: [u8; 16], words: u64) -> DefaultRng {
-        let mut inner = Xoshiro128PlusPlus::from_seed(seed);
-        inner.jump_n(&[words, 0]);
-        DefaultRng { inner, seed, words }
+    #[inline]
+    fn stream(seed: u64, stream: u64) -> DefaultRng {
+        DefaultRng::seed_from_u64(splitmix64(seed, stream.wrapping_add(1)))
     }
 }
 
@@ -56,21 +93,16 @@ impl TryRng for DefaultRng {
 
     #[inline]
     fn try_next_u32(&mut self) -> Result<u32, Infallible> {
-        self.words = self.words.wrapping_add(1);
         Ok(self.inner.next_u32())
     }
 
-    /// Two words (xoshiro128++ makes a u64 of two u32).
     #[inline]
     fn try_next_u64(&mut self) -> Result<u64, Infallible> {
-        self.words = self.words.wrapping_add(2);
         Ok(self.inner.next_u64())
     }
 
-    /// One word per 4 bytes, the last one partly used.
     #[inline]
     fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
-        self.words = self.words.wrapping_add(dst.len().div_ceil(4) as u64);
         self.inner.fill_bytes(dst);
         Ok(())
     }
@@ -82,16 +114,13 @@ impl SeedableRng for DefaultRng {
     fn from_seed(seed: [u8; 16]) -> DefaultRng {
         DefaultRng {
             inner: Xoshiro128PlusPlus::from_seed(seed),
-            seed,
-            words: 0,
         }
     }
 
-    /// The seed SplitMix64 makes of `state`: what `Xoshiro128PlusPlus::seed_from_u64`
-    /// does, so the numbers are the same.
+    /// `Xoshiro128PlusPlus::seed_from_u64`: the same numbers.
     fn seed_from_u64(state: u64) -> DefaultRng {
-        let mut seed = [0u8; 16];
-        SplitMix64::seed_from_u64(state).fill_bytes(&mut seed);
-        DefaultRng::from_seed(seed)
+        DefaultRng {
+            inner: Xoshiro128PlusPlus::seed_from_u64(state),
+        }
     }
 }

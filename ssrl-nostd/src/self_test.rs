@@ -25,16 +25,16 @@
 //! ```
 //! use ssrl_nostd::self_test::{self, SELF_TEST_SEED, SELF_TEST_TRIALS};
 //!
-//! let (mut learner, mut rng) = self_test::init(SELF_TEST_SEED)?;
+//! let mut learner = self_test::init(SELF_TEST_SEED)?;
 //! let mut world = self_test::ScriptedWorld::new();
-//! let figures = self_test::run(&mut learner, &mut rng, &mut world, SELF_TEST_TRIALS, &mut ())
+//! let figures = self_test::run(&mut learner, SELF_TEST_SEED, &mut world, SELF_TEST_TRIALS, &mut ())
 //!     .expect("the scripted world never fails");
 //! assert_eq!(figures.updates, SELF_TEST_TRIALS);
 //! figures.check(learner.config())?; // μ finite, σ in bounds, reached and timed-out trials
 //! // Same seed, same world, same trials: the same bits.
-//! let (mut again, mut rng) = self_test::init(SELF_TEST_SEED)?;
+//! let mut again = self_test::init(SELF_TEST_SEED)?;
 //! let mut world = self_test::ScriptedWorld::new();
-//! let repeat = self_test::run(&mut again, &mut rng, &mut world, SELF_TEST_TRIALS, &mut ())
+//! let repeat = self_test::run(&mut again, SELF_TEST_SEED, &mut world, SELF_TEST_TRIALS, &mut ())
 //!     .expect("the scripted world never fails");
 //! assert_eq!(figures.digest, repeat.digest);
 //! # Ok::<(), Box<dyn core::error::Error>>(())
@@ -43,14 +43,12 @@
 use core::convert::Infallible;
 use core::mem::MaybeUninit;
 
-use rand_core::SeedableRng;
-
 use crate::drive::WheelSpeeds;
 use crate::hal::{Actuator, Arena, ControlClock, Sensor};
 use crate::paper::vision::{CAMERA_PIXELS, COLOURS, CameraLine, LightColour, Pixel};
 use crate::paper::{PaperLearner, PaperTask};
 use crate::probe::{Probe, Probed};
-use crate::{Config, DefaultRng, Error, RunError, TrialLimits, TrialOutcome, run_trial};
+use crate::{Config, DefaultRng, Error, RunError, TrialLimits, TrialOutcome, TrialRng, run_trial};
 
 /// The seed of the self-test both the host and the firmware run.
 pub const SELF_TEST_SEED: u64 = 0x55A1_2026;
@@ -227,12 +225,10 @@ impl Arena for ScriptedWorld {
     }
 }
 
-/// A learner and its generator for the self-test: `Config::PAPER`, μ drawn from
-/// `DefaultRng::seed_from_u64(seed)`, which then drives the trials.
-pub fn init(seed: u64) -> Result<(PaperLearner, DefaultRng), Error> {
-    let mut rng = DefaultRng::seed_from_u64(seed);
-    let learner = PaperLearner::new(Config::PAPER, &mut rng)?;
-    Ok((learner, rng))
+/// The self-test's learner of the lifetime seeded by `seed`: `Config::PAPER`, μ drawn
+/// from `DefaultRng::lifetime_start(seed)`.
+pub fn init(seed: u64) -> Result<PaperLearner, Error> {
+    PaperLearner::new(Config::PAPER, &mut DefaultRng::lifetime_start(seed))
 }
 
 /// [`init`] into caller-provided storage (a `static` on a microcontroller), so the
@@ -240,12 +236,11 @@ pub fn init(seed: u64) -> Result<(PaperLearner, DefaultRng), Error> {
 pub fn init_in(
     slot: &mut MaybeUninit<PaperLearner>,
     seed: u64,
-) -> Result<(&mut PaperLearner, DefaultRng), Error> {
-    let mut rng = DefaultRng::seed_from_u64(seed);
+) -> Result<&mut PaperLearner, Error> {
     // Written and started in place: the learner never passes through the stack.
     let learner = slot.write(PaperLearner::blank());
-    learner.restart(Config::PAPER, &mut rng)?;
-    Ok((learner, rng))
+    learner.restart(Config::PAPER, &mut DefaultRng::lifetime_start(seed))?;
+    Ok(learner)
 }
 
 /// FNV-1a (64-bit) over the bits of every μ, then every σ, column-major.
@@ -352,13 +347,15 @@ fn range(values: &[f32]) -> (f32, f32) {
 }
 
 /// Runs `trials` trials of `learner` in `world` through [`run_trial`] with the
-/// paper's task and [`TrialLimits::PAPER`], showing every step and update to `probe`
+/// paper's task and [`TrialLimits::PAPER`], showing every step and update to `probe`;
+/// trial t of the lifetime seeded by `seed` draws from `DefaultRng::for_trial(seed, t)`
+/// (t counted by the learner, so a restored lifetime goes on with its own streams).
 ///
 /// Started from [`init`] and [`ScriptedWorld::new`], the result is the same on every
 /// target, bit for bit.
 pub fn run<P: Probe>(
     learner: &mut PaperLearner,
-    rng: &mut DefaultRng,
+    seed: u64,
     world: &mut ScriptedWorld,
     trials: u32,
     probe: &mut P,
@@ -377,9 +374,10 @@ pub fn run<P: Probe>(
     };
     let mut task = PaperTask::PAPER;
     for _ in 0..trials {
+        let mut rng = DefaultRng::for_trial(seed, learner.trials());
         let mut probed = Probed::new(&mut *learner, &mut *probe);
         let outcome: TrialOutcome<LightColour, f32> =
-            run_trial(&mut task, &TrialLimits::PAPER, &mut probed, world, rng)?;
+            run_trial(&mut task, &TrialLimits::PAPER, &mut probed, world, &mut rng)?;
         figures.trials += 1;
         figures.updates += u32::from(outcome.expected_reward.is_some());
         match outcome.reached {

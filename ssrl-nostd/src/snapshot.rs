@@ -2,50 +2,51 @@
 //! a robot saves to flash before its battery dies, and what the simulator hands a
 //! robot to continue from.
 //!
-//! A [`Lifetime`] is a learner and its generator: everything a lifetime needs to go
-//! on exactly as if it had never stopped — the configuration, every μ and σ, the
-//! reward window's length and contents, the trial count and the generator's state.
-//! (The eligibility traces are not in it: a snapshot is taken between trials, when
-//! they are zero, and the next trial's `begin_trial` zeroes them anyway.)
+//! A [`Lifetime`] is a learner and the seed of its random streams: everything a
+//! lifetime needs to go on exactly as if it had never stopped — the configuration and
+//! the learner's options (the σ eligibility, the μ bound), every μ and σ, the reward
+//! window's kind, length and contents, the trial count, and the generator's identity
+//! and seed. Trial t draws from its own stream ([`TrialRng::for_trial`]), so the
+//! generator needs no position: a restore derives the next trial's generator in a few
+//! dozen instructions instead of replaying the words drawn. (The eligibility traces
+//! are not in it: a snapshot is taken between trials, when they are zero, and the
+//! next trial's `begin_trial` zeroes them anyway.)
 //!
 //! ```text
 //! snapshot = "SSRL" | format version: u16 LE | body length: u32 LE | body | CRC-32C: u32 LE
-//! body     = postcard(inputs: u16, outputs: u16, window length: u32, config,
-//!                     μ (I·O f32, column-major), σ (likewise), trials: u32,
-//!                     rewards (oldest first, min(trials, window length) of them),
-//!                     generator: its 16-byte seed and the u64 count of words it drew)
+//! body     = postcard(inputs: u16, outputs: u16, window kind: u8 (0: the sliding mean),
+//!                     window length: u32, config, σ eligibility: u8 (0: Eq. 7, 1: zero
+//!                     mean), μ bound: f32, μ (I·O f32, column-major), σ (likewise),
+//!                     trials: u32, rewards (oldest first, min(trials, window length)
+//!                     of them), generator: its 4-byte identity and the u64 lifetime seed)
 //! ```
 //!
 //! The CRC covers everything before it. [`Lifetime::restore`] refuses, with a typed
 //! [`SnapshotError`] and without touching the lifetime, anything but a snapshot this
-//! code would have written for this learner's shape: a wrong magic, an unknown
-//! version, a length that does not match, a bad CRC, sizes other than `I`, `O` or a
-//! window longer than `W`, a configuration out of range, a non-finite μ, a σ outside
-//! its bounds, a reward that is not finite or beyond ±[`MAX_ABS_REWARD`], or a window
-//! whose contents do not match the trial count. It decodes the body twice — once to
+//! code would have written for this learner's shape and generator: a wrong magic, a
+//! version other than [`FORMAT_VERSION`] (version 1, whose generator kept a position,
+//! is refused, not misread), a length that does not match, a bad CRC, sizes other than
+//! `I`, `O` or a window longer than `W`, a window kind this code does not know, a
+//! configuration or an option out of range, a non-finite μ, a σ outside its bounds, a
+//! reward that is not finite or beyond ±[`MAX_ABS_REWARD`], a window whose contents do
+//! not match the trial count, or another generator's identity. It decodes the body twice — once to
 //! check every field, once to write them — so a refusal changes nothing and the
 //! check needs no second learner-sized buffer (a firmware's stack could not hold one).
 //!
 //! ```
-//! use ssrl_nostd::rand_core::SeedableRng;
 //! use ssrl_nostd::snapshot::{Lifetime, SnapshotError};
 //! use ssrl_nostd::{Config, DefaultRng};
 //! use ssrl_nostd::paper::PaperLearner;
 //!
-//! let mut rng = DefaultRng::seed_from_u64(5);
-//! let learner = PaperLearner::new(Config::PAPER, &mut rng)?;
-//! let mut lifetime = Lifetime { learner, rng };
+//! let mut lifetime: Lifetime<19, 2, 800> = Lifetime::start(Config::PAPER, 5)?;
 //! lifetime.learner.end_trial(0.4)?;
 //!
 //! let mut bytes = [0u8; ssrl_nostd::snapshot::max_len::<19, 2, 800>()];
 //! let n = lifetime.save(&mut bytes).unwrap();
-//! let mut resumed = Lifetime {
-//!     learner: PaperLearner::blank(),
-//!     rng: DefaultRng::seed_from_u64(0),
-//! };
+//! let mut resumed = Lifetime::<19, 2, 800>::new(PaperLearner::blank(), 0);
 //! resumed.restore(&bytes[..n]).unwrap();
-//! assert_eq!(resumed.learner.trials(), 1);
-//! assert_eq!(resumed.rng, lifetime.rng);
+//! assert_eq!((resumed.learner.trials(), resumed.seed), (1, 5));
+//! assert_eq!(resumed.trial_rng(), lifetime.trial_rng()); // trial 1's stream, derived
 //!
 //! bytes[20] ^= 0x10; // one flipped bit
 //! assert_eq!(resumed.restore(&bytes[..n]), Err(SnapshotError::BadCrc));
@@ -53,24 +54,31 @@
 //! ```
 
 use core::fmt;
+use core::marker::PhantomData;
 
 use serde::de::{self, DeserializeSeed, SeqAccess, Visitor};
 use serde::ser::{SerializeSeq, SerializeTuple};
 use serde::{Deserializer, Serialize, Serializer};
 
+use crate::learner::SigmaEligibility;
 use crate::window::ExactSum;
-use crate::{Config, ConfigField, DefaultRng, Learner, MAX_ABS_REWARD, RewardWindow, Synapses};
+use crate::{
+    Config, ConfigField, DefaultRng, Learner, MAX_ABS_REWARD, RewardWindow, Synapses, TrialRng,
+};
 
 /// The first four bytes of every snapshot.
 pub const MAGIC: [u8; 4] = *b"SSRL";
 /// The format version this code writes and reads.
-pub const FORMAT_VERSION: u16 = 1;
+pub const FORMAT_VERSION: u16 = 2;
 /// Magic, version and body length.
 const HEADER: usize = 4 + 2 + 4;
 /// The CRC at the end.
 const TRAILER: usize = 4;
-/// The body's fields: sizes (3), config, μ, σ, trials, rewards, seed, words drawn.
-const FIELDS: usize = 10;
+/// The body's fields: inputs, outputs, window kind and length, config, σ eligibility,
+/// μ bound, μ, σ, trials, rewards, generator identity, lifetime seed.
+const FIELDS: usize = 13;
+/// The window kind of [`RewardWindow`]: the mean of the last n rewards.
+const SLIDING_MEAN: u8 = 0;
 
 /// CRC-32C (Castagnoli): the check `ssrl-link`'s frames use too.
 const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
@@ -78,9 +86,9 @@ const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
 /// The most bytes a snapshot of a `Learner<I, O, W>` can take: a buffer this long
 /// always holds one.
 pub const fn max_len<const I: usize, const O: usize, const W: usize>() -> usize {
-    // Varints: u16 ≤ 3 bytes, u32 ≤ 5, u64 ≤ 10; an f32 is 4; the config 9 f32; the
-    // generator's seed 16 bytes; the rewards' count a varint.
-    HEADER + 3 + 3 + 5 + 9 * 4 + 2 * I * O * 4 + 5 + 10 + W * 4 + 16 + 10 + TRAILER
+    // Varints: u16 ≤ 3 bytes, u32 ≤ 5, u64 ≤ 10; a u8 and an f32 are 1 and 4; the
+    // config 9 f32; the rewards' count a varint; the generator's identity 4 bytes.
+    HEADER + 3 + 3 + 1 + 5 + 9 * 4 + 1 + 4 + 2 * I * O * 4 + 5 + 10 + W * 4 + 4 + 10 + TRAILER
 }
 
 /// Why a snapshot was refused. Nothing was changed.
@@ -94,7 +102,8 @@ pub enum SnapshotError {
     Truncated,
     /// The bytes do not start with [`MAGIC`].
     BadMagic,
-    /// A format version this code does not read.
+    /// A format version this code does not read (version 1 kept the generator's
+    /// position; this code derives a stream per trial and cannot continue it exactly).
     UnknownVersion(u16),
     /// More bytes than the header says.
     TrailingBytes,
@@ -134,6 +143,19 @@ pub enum SnapshotError {
     InvalidReward,
     /// The window holds another number of rewards than the trial count implies.
     InconsistentWindow,
+    /// A reward window of a kind this code does not know.
+    WindowKind(u8),
+    /// A learner option out of range: an unknown σ eligibility, or a μ bound that is
+    /// not > 0.
+    InvalidOption,
+    /// A snapshot of a lifetime driven by another generator (or another derivation
+    /// of its streams): continuing it here would draw other numbers.
+    Generator {
+        /// This lifetime's generator ([`TrialRng::IDENTITY`]).
+        expected: [u8; 4],
+        /// The snapshot's.
+        found: [u8; 4],
+    },
 }
 
 impl fmt::Display for SnapshotError {
@@ -144,7 +166,10 @@ impl fmt::Display for SnapshotError {
             }
             SnapshotError::Truncated => f.write_str("the snapshot is truncated"),
             SnapshotError::BadMagic => f.write_str("not a snapshot (wrong magic)"),
-            SnapshotError::UnknownVersion(v) => write!(f, "unknown snapshot format version {v}"),
+            SnapshotError::UnknownVersion(v) => write!(
+                f,
+                "snapshot format version {v}: this code reads version {FORMAT_VERSION} only"
+            ),
             SnapshotError::TrailingBytes => f.write_str("bytes after the snapshot's end"),
             SnapshotError::BadCrc => f.write_str("the snapshot is damaged (CRC mismatch)"),
             SnapshotError::Malformed => f.write_str("the snapshot's body does not decode"),
@@ -178,19 +203,47 @@ impl fmt::Display for SnapshotError {
             SnapshotError::InconsistentWindow => {
                 f.write_str("the snapshot's window does not match its trial count")
             }
+            SnapshotError::WindowKind(kind) => {
+                write!(f, "a reward window of unknown kind {kind}")
+            }
+            SnapshotError::InvalidOption => {
+                f.write_str("a learner option in the snapshot is out of range")
+            }
+            SnapshotError::Generator { expected, found } => write!(
+                f,
+                "a lifetime of generator {:?}, this one is {:?}",
+                Tag(found),
+                Tag(expected)
+            ),
         }
     }
 }
 
 impl core::error::Error for SnapshotError {}
 
-/// A learner and its generator: a lifetime that can be saved and continued.
+/// A generator identity, as text where it is ASCII.
+struct Tag<'a>(&'a [u8; 4]);
+
+impl fmt::Debug for Tag<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match core::str::from_utf8(self.0) {
+            Ok(text) => write!(f, "{text:?}"),
+            Err(_) => write!(f, "{:?}", self.0),
+        }
+    }
+}
+
+/// A learner and the seed of its generator's streams: a lifetime that can be saved
+/// and continued. Trial t draws from `R::for_trial(seed, t)`; the next trial is
+/// [`trial_rng`](Self::trial_rng)'s.
 #[derive(Clone, Debug)]
-pub struct Lifetime<const I: usize, const O: usize, const W: usize> {
+pub struct Lifetime<const I: usize, const O: usize, const W: usize, R: TrialRng = DefaultRng> {
     /// The learner.
     pub learner: Learner<I, O, W>,
-    /// The generator that drives it (its initial draws, then every step's weights).
-    pub rng: DefaultRng,
+    /// The lifetime's seed: the learner's initial draws came from
+    /// `R::lifetime_start(seed)`, trial t's from `R::for_trial(seed, t)`.
+    pub seed: u64,
+    generator: PhantomData<R>,
 }
 
 /// What a snapshot says, without restoring it (for tools that list snapshots).
@@ -209,18 +262,41 @@ pub struct Summary {
     pub mu_range: (f32, f32),
     /// The smallest and largest σ.
     pub sigma_range: (f32, f32),
+    /// The generator's identity ([`TrialRng::IDENTITY`]) and the lifetime's seed.
+    pub generator: ([u8; 4], u64),
 }
 
-impl<const I: usize, const O: usize, const W: usize> Lifetime<I, O, W> {
+impl<const I: usize, const O: usize, const W: usize, R: TrialRng> Lifetime<I, O, W, R> {
+    /// A lifetime of `learner` whose streams derive from `seed`.
+    pub const fn new(learner: Learner<I, O, W>, seed: u64) -> Self {
+        Lifetime {
+            learner,
+            seed,
+            generator: PhantomData,
+        }
+    }
+
+    /// A new lifetime seeded by `seed`: the learner's μ drawn from
+    /// `R::lifetime_start(seed)`.
+    pub fn start(config: Config, seed: u64) -> Result<Self, crate::Error> {
+        let learner = Learner::new(config, &mut R::lifetime_start(seed))?;
+        Ok(Lifetime::new(learner, seed))
+    }
+
+    /// The generator of the next trial, trial [`trials`](Learner::trials)`()`.
+    pub fn trial_rng(&self) -> R {
+        R::for_trial(self.seed, self.learner.trials())
+    }
+
     /// Writes the lifetime's snapshot into `out`; returns its length.
     pub fn save(&self, out: &mut [u8]) -> Result<usize, SnapshotError> {
-        save(&self.learner, &self.rng, out)
+        save::<I, O, W, R>(&self.learner, self.seed, out)
     }
 
     /// Continues from the snapshot `bytes`: every field checked first, then all of
-    /// them written. On `Err` nothing changed.
+    /// them written. On `Err` nothing changed. O(I·O + W): no generator to replay.
     pub fn restore(&mut self, bytes: &[u8]) -> Result<(), SnapshotError> {
-        restore(&mut self.learner, &mut self.rng, bytes)
+        restore::<I, O, W, R>(&mut self.learner, &mut self.seed, bytes)
     }
 
     /// What the snapshot `bytes` holds, checked as [`restore`](Self::restore) checks
@@ -230,10 +306,11 @@ impl<const I: usize, const O: usize, const W: usize> Lifetime<I, O, W> {
     }
 }
 
-/// [`Lifetime::save`] for a learner and a generator kept apart (a firmware's statics).
-pub fn save<const I: usize, const O: usize, const W: usize>(
+/// [`Lifetime::save`] for a learner and a seed kept apart (a firmware's statics), of
+/// a lifetime driven by generator `R`.
+pub fn save<const I: usize, const O: usize, const W: usize, R: TrialRng>(
     learner: &Learner<I, O, W>,
-    rng: &DefaultRng,
+    seed: u64,
     out: &mut [u8],
 ) -> Result<usize, SnapshotError> {
     if out.len() < HEADER + TRAILER {
@@ -241,7 +318,11 @@ pub fn save<const I: usize, const O: usize, const W: usize>(
     }
     let (head, rest) = out.split_at_mut(HEADER);
     let body_room = rest.len() - TRAILER;
-    let body_len = postcard::to_slice(&BodyOut(learner, rng), &mut rest[..body_room])
+    let body = BodyOut {
+        learner,
+        generator: (R::IDENTITY, seed),
+    };
+    let body_len = postcard::to_slice(&body, &mut rest[..body_room])
         .map_err(|_| SnapshotError::BufferTooSmall)?
         .len();
     head[..4].copy_from_slice(&MAGIC);
@@ -253,19 +334,20 @@ pub fn save<const I: usize, const O: usize, const W: usize>(
     Ok(end + TRAILER)
 }
 
-/// [`Lifetime::restore`] for a learner and a generator kept apart.
-pub fn restore<const I: usize, const O: usize, const W: usize>(
+/// [`Lifetime::restore`] for a learner and a seed kept apart, of a lifetime driven
+/// by generator `R`.
+pub fn restore<const I: usize, const O: usize, const W: usize, R: TrialRng>(
     learner: &mut Learner<I, O, W>,
-    rng: &mut DefaultRng,
+    seed: &mut u64,
     bytes: &[u8],
 ) -> Result<(), SnapshotError> {
     let body = checked_body(bytes)?;
-    // Pass 1: check every field against this learner's shape and bounds.
+    // Pass 1: check every field against this learner's shape, bounds and generator.
     let mut check = Sink::<I, O, W>::Check;
-    decode(body, &mut check)?;
+    decode(body, &mut check, R::IDENTITY)?;
     // Pass 2: the same decoding, writing.
-    let mut write = Sink::Write(learner, rng);
-    decode(body, &mut write)
+    let mut write = Sink::Write(learner, seed);
+    decode(body, &mut write, R::IDENTITY)
 }
 
 /// [`Lifetime::summarise`] for a learner of shape `I`, `O`, `W`.
@@ -281,10 +363,11 @@ pub fn summarise<const I: usize, const O: usize, const W: usize>(
             expected_reward: 0.0,
             mu_range: (f32::INFINITY, f32::NEG_INFINITY),
             sigma_range: (f32::INFINITY, f32::NEG_INFINITY),
+            generator: ([0; 4], 0),
         },
         ExactSum::ZERO,
     );
-    decode(body, &mut summary)?;
+    decode(body, &mut summary, ANY_GENERATOR)?;
     match summary {
         Sink::Summarise(mut s, sum) => {
             // The window's own arithmetic: the exact sum, rounded once, over its length.
@@ -325,16 +408,22 @@ fn checked_body(bytes: &[u8]) -> Result<&[u8], SnapshotError> {
     Ok(&bytes[HEADER..end])
 }
 
-/// Decodes the whole body into `sink`; every byte must be used.
+/// What [`summarise`] accepts as a generator: any (it restores nothing).
+const ANY_GENERATOR: [u8; 4] = [0; 4];
+
+/// Decodes the whole body into `sink`, refusing a generator other than `generator`
+/// (unless [`ANY_GENERATOR`]); every byte must be used.
 fn decode<const I: usize, const O: usize, const W: usize>(
     body: &[u8],
     sink: &mut Sink<'_, I, O, W>,
+    generator: [u8; 4],
 ) -> Result<(), SnapshotError> {
     let mut error = None;
     let mut deserializer = postcard::Deserializer::from_bytes(body);
     let seed = BodyIn {
         sink,
         error: &mut error,
+        generator,
     };
     let decoded = seed.deserialize(&mut deserializer);
     if let Some(e) = error {
@@ -351,17 +440,18 @@ fn decode<const I: usize, const O: usize, const W: usize>(
 enum Sink<'a, const I: usize, const O: usize, const W: usize> {
     /// Nowhere: only checked.
     Check,
-    /// Into a learner and a generator.
-    Write(&'a mut Learner<I, O, W>, &'a mut DefaultRng),
+    /// Into a learner and its lifetime's seed.
+    Write(&'a mut Learner<I, O, W>, &'a mut u64),
     /// Into a summary, with the window's exact sum (the learner's own r̄, bit for bit).
     Summarise(Summary, ExactSum),
 }
 
 /// Serialises a lifetime's body.
-struct BodyOut<'a, const I: usize, const O: usize, const W: usize>(
-    &'a Learner<I, O, W>,
-    &'a DefaultRng,
-);
+struct BodyOut<'a, const I: usize, const O: usize, const W: usize> {
+    learner: &'a Learner<I, O, W>,
+    /// The generator's identity and the lifetime's seed.
+    generator: ([u8; 4], u64),
+}
 
 /// `I × O` values as a fixed-length tuple (no length prefix).
 struct Values<'a>(&'a [f32]);
@@ -392,19 +482,25 @@ impl<const W: usize> Serialize for Rewards<'_, W> {
 
 impl<const I: usize, const O: usize, const W: usize> Serialize for BodyOut<'_, I, O, W> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let learner = self.0;
+        let learner = self.learner;
+        let eligibility: u8 = match learner.sigma_eligibility() {
+            SigmaEligibility::Paper => 0,
+            SigmaEligibility::ZeroMean => 1,
+        };
         let mut body = serializer.serialize_tuple(FIELDS)?;
         body.serialize_element(&(I as u16))?;
         body.serialize_element(&(O as u16))?;
+        body.serialize_element(&SLIDING_MEAN)?;
         body.serialize_element(&(learner.window().len() as u32))?;
         body.serialize_element(learner.config())?;
+        body.serialize_element(&eligibility)?;
+        body.serialize_element(&learner.mu_limit())?;
         body.serialize_element(&Values(learner.mu().as_slice()))?;
         body.serialize_element(&Values(learner.sigma().as_slice()))?;
         body.serialize_element(&learner.trials())?;
         body.serialize_element(&Rewards(learner.window()))?;
-        let (seed, words) = self.1.position();
-        body.serialize_element(&seed)?;
-        body.serialize_element(&words)?;
+        body.serialize_element(&self.generator.0)?;
+        body.serialize_element(&self.generator.1)?;
         body.end()
     }
 }
@@ -413,6 +509,8 @@ impl<const I: usize, const O: usize, const W: usize> Serialize for BodyOut<'_, I
 struct BodyIn<'s, 'a, const I: usize, const O: usize, const W: usize> {
     sink: &'s mut Sink<'a, I, O, W>,
     error: &'s mut Option<SnapshotError>,
+    /// The generator the lifetime must have been driven by ([`ANY_GENERATOR`]: any).
+    generator: [u8; 4],
 }
 
 /// Stops decoding with `refusal` (recorded for the caller).
@@ -438,7 +536,11 @@ impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyI
     }
 
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        let BodyIn { sink, error } = self;
+        let BodyIn {
+            sink,
+            error,
+            generator,
+        } = self;
         let missing = || de::Error::custom("a field is missing");
         let inputs: u16 = seq.next_element()?.ok_or_else(missing)?;
         if usize::from(inputs) != I {
@@ -460,6 +562,10 @@ impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyI
                 },
             ));
         }
+        let kind: u8 = seq.next_element()?.ok_or_else(missing)?;
+        if kind != SLIDING_MEAN {
+            return Err(refuse(error, SnapshotError::WindowKind(kind)));
+        }
         let window: u32 = seq.next_element()?.ok_or_else(missing)?;
         if window == 0 || window as usize > W {
             return Err(refuse(
@@ -473,6 +579,16 @@ impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyI
         let config: Config = seq.next_element()?.ok_or_else(missing)?;
         if let Err(crate::Error::InvalidConfig(field)) = config.validate() {
             return Err(refuse(error, SnapshotError::InvalidConfig(field)));
+        }
+        let eligibility = match seq.next_element::<u8>()?.ok_or_else(missing)? {
+            0 => SigmaEligibility::Paper,
+            1 => SigmaEligibility::ZeroMean,
+            _ => return Err(refuse(error, SnapshotError::InvalidOption)),
+        };
+        let mu_limit: f32 = seq.next_element()?.ok_or_else(missing)?;
+        // `set_mu_limit`'s rule: > 0, ∞ for unbounded.
+        if mu_limit.is_nan() || mu_limit <= 0.0 {
+            return Err(refuse(error, SnapshotError::InvalidOption));
         }
         seq.next_element_seed(ValuesIn::<I, O, W> {
             sink: &mut *sink,
@@ -499,18 +615,31 @@ impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyI
             expected: expected_rewards,
         })?
         .ok_or_else(missing)?;
-        let seed: [u8; 16] = seq.next_element()?.ok_or_else(missing)?;
-        let words: u64 = seq.next_element()?.ok_or_else(missing)?;
+        let identity: [u8; 4] = seq.next_element()?.ok_or_else(missing)?;
+        if generator != ANY_GENERATOR && identity != generator {
+            return Err(refuse(
+                error,
+                SnapshotError::Generator {
+                    expected: generator,
+                    found: identity,
+                },
+            ));
+        }
+        let lifetime_seed: u64 = seq.next_element()?.ok_or_else(missing)?;
         match sink {
             Sink::Check => {}
-            Sink::Write(learner, rng) => {
+            Sink::Write(learner, seed) => {
                 learner.restore_counters(config, trials);
-                **rng = DefaultRng::at_position(seed, words);
+                learner.set_sigma_eligibility(eligibility);
+                // Checked above: > 0.
+                let _ = learner.set_mu_limit(mu_limit);
+                **seed = lifetime_seed;
             }
             Sink::Summarise(summary, _) => {
                 summary.sizes = (inputs, outputs, window);
                 summary.config = config;
                 summary.trials = trials;
+                summary.generator = (identity, lifetime_seed);
             }
         }
         Ok(())

@@ -12,7 +12,7 @@ fn the_paper_learner_fits_in_4_kib() {
     assert!(bytes >= 608 + 3200, "{bytes}: smaller than its own arrays?");
     assert!(bytes <= 4096, "{bytes} bytes > 4 KiB");
     assert!(size_of::<PaperRandomControl>() <= 512);
-    // xoshiro128++'s 16 bytes of state, plus its 16-byte seed and the count of words
-    // drawn, which make it resumable from a snapshot.
-    assert_eq!(size_of::<DefaultRng>(), 40);
+    // xoshiro128++'s 16 bytes of state and nothing else: a lifetime resumes from its
+    // seed (a stream per trial), not from a position.
+    assert_eq!(size_of::<DefaultRng>(), 16);
 }

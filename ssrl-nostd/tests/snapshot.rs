@@ -5,35 +5,34 @@ mod common;
 
 use common::fingerprint;
 use proptest::prelude::*;
+use ssrl_nostd::learner::SigmaEligibility;
 use ssrl_nostd::paper::{PaperLearner, PaperTask};
-use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::self_test::{ScriptedWorld, digest};
 use ssrl_nostd::snapshot::{FORMAT_VERSION, Lifetime, MAGIC, SnapshotError, max_len};
-use ssrl_nostd::{Config, ConfigField, DefaultRng, Learner, Synapses, TrialLimits, run_trial};
+use ssrl_nostd::{
+    Config, ConfigField, DefaultRng, Learner, Synapses, TrialLimits, TrialRng, run_trial,
+};
 
 type Paper = Lifetime<19, 2, 800>;
 
 fn fresh(seed: u64) -> Paper {
-    let mut rng = DefaultRng::seed_from_u64(seed);
-    let learner = PaperLearner::new(Config::PAPER, &mut rng).unwrap();
-    Paper { learner, rng }
+    Paper::start(Config::PAPER, seed).unwrap()
 }
 
 fn blank() -> Paper {
-    Paper {
-        learner: PaperLearner::blank(),
-        rng: DefaultRng::seed_from_u64(0),
-    }
+    Paper::new(PaperLearner::blank(), 0)
 }
 
-/// One trial in the scripted world: its reward's bits and its steps.
+/// One trial in the scripted world, on the lifetime's stream for it: its reward's bits
+/// and its steps.
 fn trial(lifetime: &mut Paper, world: &mut ScriptedWorld) -> (u32, u32) {
+    let mut rng = lifetime.trial_rng();
     let outcome = run_trial(
         &mut PaperTask::default(),
         &TrialLimits::PAPER,
         &mut lifetime.learner,
         world,
-        &mut lifetime.rng,
+        &mut rng,
     )
     .expect("the scripted world never fails");
     (outcome.reward.to_bits(), outcome.steps)
@@ -77,7 +76,7 @@ fn a_lifetime_cut_anywhere_and_continued_is_the_same_lifetime_bit_for_bit() {
             digest(&whole.learner),
             "cut at {cut}"
         );
-        assert_eq!(resumed.rng, whole.rng, "cut at {cut}");
+        assert_eq!(resumed.seed, whole.seed, "cut at {cut}");
         assert_eq!(fingerprint(&resumed.learner), fingerprint(&whole.learner));
     }
 }
@@ -97,7 +96,7 @@ fn a_real_snapshot() -> (Paper, Vec<u8>) {
 fn every_bit_flip_and_every_truncation_of_a_real_snapshot_is_refused() {
     let (_, bytes) = a_real_snapshot();
     let mut target = fresh(99);
-    let before = (fingerprint(&target.learner), target.rng.clone());
+    let before = (fingerprint(&target.learner), target.seed);
     let mut flips = 0;
     for i in 0..bytes.len() {
         for bit in 0..8 {
@@ -119,7 +118,7 @@ fn every_bit_flip_and_every_truncation_of_a_real_snapshot_is_refused() {
     let mut longer = bytes.clone();
     longer.push(0);
     assert_eq!(target.restore(&longer), Err(SnapshotError::TrailingBytes));
-    assert_eq!((fingerprint(&target.learner), target.rng.clone()), before);
+    assert_eq!((fingerprint(&target.learner), target.seed), before);
     assert_eq!(flips, 8 * bytes.len());
     // And the intact one is taken.
     target.restore(&bytes).unwrap();
@@ -137,9 +136,14 @@ fn forge(bytes: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
     forged
 }
 
-/// Where μ's first value starts in a paper snapshot's bytes: the header (10), the
-/// sizes (1 + 1 + 2 varint bytes for 19, 2, 800) and the config (9 × 4).
-const MU_AT: usize = 10 + 4 + 36;
+/// Where the fields start in a paper snapshot's bytes: the header (10); the inputs and
+/// outputs (1 + 1 varint bytes for 19, 2), the window kind (1) and length (2 varint
+/// bytes for 800); the config (9 × 4), the σ eligibility (1) and the μ bound (4).
+const KIND_AT: usize = 10 + 2;
+const CONFIG_AT: usize = KIND_AT + 1 + 2;
+const ELIGIBILITY_AT: usize = CONFIG_AT + 36;
+const MU_LIMIT_AT: usize = ELIGIBILITY_AT + 1;
+const MU_AT: usize = MU_LIMIT_AT + 4;
 const SIGMA_AT: usize = MU_AT + 38 * 4;
 /// The trial count's varint (1000 takes 2 bytes).
 const TRIALS_AT: usize = SIGMA_AT + 38 * 4;
@@ -191,8 +195,41 @@ fn intact_snapshots_that_say_something_invalid_are_refused_by_name() {
         ),
         // η_μ (the config's first field) negative.
         (
-            forge(&bytes, set_f32(14, -1.0)),
+            forge(&bytes, set_f32(CONFIG_AT, -1.0)),
             SnapshotError::InvalidConfig(ConfigField::EtaMu),
+        ),
+        // Version 1 (a generator with a position): refused, not misread.
+        (
+            forge(&bytes, |b| b[4..6].copy_from_slice(&1u16.to_le_bytes())),
+            SnapshotError::UnknownVersion(1),
+        ),
+        (
+            forge(&bytes, |b| b[KIND_AT] = 1),
+            SnapshotError::WindowKind(1),
+        ),
+        (
+            forge(&bytes, |b| b[ELIGIBILITY_AT] = 2),
+            SnapshotError::InvalidOption,
+        ),
+        (
+            forge(&bytes, set_f32(MU_LIMIT_AT, 0.0)),
+            SnapshotError::InvalidOption,
+        ),
+        (
+            forge(&bytes, set_f32(MU_LIMIT_AT, f32::NAN)),
+            SnapshotError::InvalidOption,
+        ),
+        // Another generator's lifetime: its identity sits before the seed (1 varint
+        // byte for seed 8) and the CRC.
+        (
+            forge(&bytes, |b| {
+                let at = b.len() - 1 - 4;
+                b[at..at + 4].copy_from_slice(b"pcg3");
+            }),
+            SnapshotError::Generator {
+                expected: DefaultRng::IDENTITY,
+                found: *b"pcg3",
+            },
         ),
         // Trials 1000 → 10 (a one-byte varint): 10 trials imply 10 rewards, the window
         // holds 800.
@@ -237,14 +274,20 @@ fn intact_snapshots_that_say_something_invalid_are_refused_by_name() {
 fn round_trip(state: &Lifetime<6, 2, 16>) -> Result<(), TestCaseError> {
     let mut bytes = vec![0u8; max_len::<6, 2, 16>()];
     let n = state.save(&mut bytes).unwrap();
-    let mut back = Lifetime::<6, 2, 16> {
-        learner: Learner::blank(),
-        rng: DefaultRng::seed_from_u64(1),
-    };
+    let mut back = Lifetime::<6, 2, 16>::new(Learner::blank(), 1);
     back.restore(&bytes[..n]).unwrap();
     prop_assert_eq!(fingerprint(&back.learner), fingerprint(&state.learner));
     prop_assert_eq!(back.learner.window().len(), state.learner.window().len());
-    prop_assert_eq!(&back.rng, &state.rng);
+    prop_assert_eq!(back.seed, state.seed);
+    prop_assert_eq!(
+        back.learner.sigma_eligibility(),
+        state.learner.sigma_eligibility()
+    );
+    prop_assert_eq!(
+        back.learner.mu_limit().to_bits(),
+        state.learner.mu_limit().to_bits()
+    );
+    prop_assert_eq!(back.trial_rng(), state.trial_rng());
     let mut again = vec![0u8; max_len::<6, 2, 16>()];
     let m = back.save(&mut again).unwrap();
     prop_assert_eq!(&again[..m], &bytes[..n]);
@@ -261,11 +304,7 @@ fn reward_offsets(body_and_header: &[u8]) -> Vec<usize> {
 
 #[test]
 fn snapshots_of_another_shape_are_refused() {
-    let mut rng = DefaultRng::seed_from_u64(4);
-    let small = Lifetime::<3, 2, 4> {
-        learner: Learner::new(Config::PAPER, &mut rng).unwrap(),
-        rng,
-    };
+    let small = Lifetime::<3, 2, 4>::start(Config::PAPER, 4).unwrap();
     let mut bytes = vec![0u8; max_len::<3, 2, 4>()];
     let n = small.save(&mut bytes).unwrap();
     let mut paper = fresh(1);
@@ -278,10 +317,7 @@ fn snapshots_of_another_shape_are_refused() {
     );
     // A window longer than the target can hold.
     let (_, big) = a_real_snapshot();
-    let mut short = Lifetime::<19, 2, 400> {
-        learner: Learner::blank(),
-        rng: DefaultRng::seed_from_u64(0),
-    };
+    let mut short = Lifetime::<19, 2, 400>::new(Learner::blank(), 0);
     assert_eq!(
         short.restore(&big),
         Err(SnapshotError::WindowLength {
@@ -290,19 +326,16 @@ fn snapshots_of_another_shape_are_refused() {
         })
     );
     // A shorter window fits a larger capacity, and continues the same.
-    let mut rng = DefaultRng::seed_from_u64(6);
-    let mut narrow = Lifetime::<19, 2, 800> {
-        learner: PaperLearner::with_window(Config::PAPER, 50, &mut rng).unwrap(),
-        rng,
-    };
+    let mut rng = DefaultRng::lifetime_start(6);
+    let mut narrow = Lifetime::<19, 2, 800>::new(
+        PaperLearner::with_window(Config::PAPER, 50, &mut rng).unwrap(),
+        6,
+    );
     for r in 0..70 {
         narrow.learner.end_trial(r as f32 / 100.0).unwrap();
     }
     let bytes = save(&narrow);
-    let mut roomy = Lifetime::<19, 2, 2000> {
-        learner: Learner::blank(),
-        rng: DefaultRng::seed_from_u64(0),
-    };
+    let mut roomy = Lifetime::<19, 2, 2000>::new(Learner::blank(), 0);
     roomy.restore(&bytes).unwrap();
     assert_eq!(roomy.learner.window().len(), 50);
     assert_eq!(
@@ -335,8 +368,8 @@ fn a_summary_reads_a_snapshot_without_restoring_it() {
     let (lifetime, bytes) = a_real_snapshot();
     let s = Paper::summarise(&bytes).unwrap();
     assert_eq!(
-        (s.sizes, s.trials, s.config),
-        ((19, 2, 800), 1000, Config::PAPER)
+        (s.sizes, s.trials, s.config, s.generator),
+        ((19, 2, 800), 1000, Config::PAPER, (*b"x128", 8))
     );
     let mu = lifetime.learner.mu().as_slice();
     let min = mu.iter().copied().fold(f32::INFINITY, f32::min);
@@ -366,7 +399,7 @@ proptest! {
             Synapses::from_fn(|i, j| sigmas[j * 6 + i]),
         )
         .unwrap();
-        let mut state = Lifetime { learner, rng: DefaultRng::seed_from_u64(seed) };
+        let mut state = Lifetime::new(learner, seed);
         for r in &rewards {
             // No step in between: the traces are zero, so μ and σ stay as drawn.
             state.learner.end_trial(*r).unwrap();
@@ -374,16 +407,22 @@ proptest! {
         round_trip(&state)?;
     }
 
-    /// Any window length, any generator state, any number of trials.
+    /// Any window length, any seed, any options, any number of trials.
     #[test]
-    fn any_window_and_generator_round_trips(
+    fn any_window_seed_and_options_round_trip(
         seed in any::<u64>(),
         window in 1usize..=16,
+        zero_mean in any::<bool>(),
+        mu_limit in prop::sample::select(vec![f32::INFINITY, 2.0, 1e-3, f32::MAX]),
         rewards in proptest::collection::vec(-1.0f32..1.0, 0..40),
     ) {
-        let mut rng = DefaultRng::seed_from_u64(seed);
-        let learner = Learner::<6, 2, 16>::with_window(Config::PAPER, window, &mut rng).unwrap();
-        let mut state = Lifetime { learner, rng };
+        let mut rng = DefaultRng::lifetime_start(seed);
+        let mut learner = Learner::<6, 2, 16>::with_window(Config::PAPER, window, &mut rng).unwrap();
+        if zero_mean {
+            learner.set_sigma_eligibility(SigmaEligibility::ZeroMean);
+        }
+        learner.set_mu_limit(mu_limit).unwrap();
+        let mut state = Lifetime::new(learner, seed);
         for r in &rewards {
             state.learner.end_trial(*r).unwrap();
         }
@@ -409,7 +448,7 @@ proptest! {
         framed.extend_from_slice(&body);
         let crc = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI).checksum(&framed);
         framed.extend_from_slice(&crc.to_le_bytes());
-        let mut target = Lifetime::<2, 1, 4> { learner: Learner::blank(), rng: DefaultRng::seed_from_u64(0) };
+        let mut target = Lifetime::<2, 1, 4>::new(Learner::blank(), 0);
         if target.restore(&framed).is_ok() {
             let mut again = vec![0u8; max_len::<2, 1, 4>()];
             let n = target.save(&mut again).unwrap();

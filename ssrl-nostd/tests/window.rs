@@ -270,7 +270,7 @@ fn restarting_with_another_window_length_is_building_anew() {
         assert_eq!(learner.mu(), built.mu());
         assert_eq!(learner.sigma(), built.sigma());
         assert_eq!(learner.trials(), 0);
-        assert_eq!(a.position(), b.position());
+        assert_eq!(a, b);
     }
     // Refused: nothing drawn, nothing changed.
     let before = learner.clone();
@@ -282,7 +282,7 @@ fn restarting_with_another_window_length_is_building_anew() {
                 .is_err()
         );
     }
-    assert_eq!(rng.position(), DefaultRng::seed_from_u64(3).position());
+    assert_eq!(rng, DefaultRng::seed_from_u64(3));
     assert_eq!(learner.window().len(), before.window().len());
     assert_eq!(learner.mu(), before.mu());
     assert_eq!(learner.trials(), before.trials());

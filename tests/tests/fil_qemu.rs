@@ -29,7 +29,7 @@ use sim_host::reproduce::{Outputs, run_staged};
 use ssrl_link::brain::digest;
 use ssrl_link::host::HostConfig;
 use ssrl_nostd::rand_core::SeedableRng;
-use ssrl_nostd::{DefaultRng, run_trial};
+use ssrl_nostd::{DefaultRng, TrialRng, run_trial};
 use ssrl_tests::qemu::ready;
 
 /// The master seed of both runs.
@@ -173,7 +173,6 @@ fn the_firmware_in_the_loop_computes_the_host_only_bits() {
         // host-only lifetime again, its learner kept.
         if condition.name() == conditions::LEARNER.name {
             let seeds = spec.seeds(0).condition(condition.seed_stream());
-            let mut rng = DefaultRng::seed_from_u64(seeds.controller);
             let mut world = SimWorld::new(
                 spec.world,
                 spec.layout(0),
@@ -184,14 +183,16 @@ fn the_firmware_in_the_loop_computes_the_host_only_bits() {
                 window: spec.window,
                 start: spec.learner_start,
             };
-            let mut learner = (conditions::LEARNER.build)(&build, &mut rng).unwrap();
+            let mut start = DefaultRng::lifetime_start(seeds.controller);
+            let mut learner = (conditions::LEARNER.build)(&build, &mut start).unwrap();
             assert_eq!(
                 learner.0.window().len() as u32,
                 life.begun.window,
                 "the firmware's reward window is the host-only learner's"
             );
             let mut task = spec.task;
-            for _ in 0..trials {
+            for t in 0..trials {
+                let mut rng = DefaultRng::for_trial(seeds.controller, t);
                 run_trial(&mut task, &spec.limits, &mut learner, &mut world, &mut rng).unwrap();
             }
             assert_eq!(

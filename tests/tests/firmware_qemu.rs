@@ -20,7 +20,9 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use object::{Object, ObjectSection, ObjectSymbol};
+use ssrl_nostd::paper::PaperTask;
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
+use ssrl_nostd::{DefaultRng, StepObserver, StepRecord, TrialLimits, TrialRng, run_trial_observed};
 use ssrl_tests::qemu::{clean_command, firmware_dir, ready};
 
 /// QEMU runs the self-test in about 2 s here; anything near this is a hang.
@@ -43,12 +45,22 @@ mod bound {
     pub const STACK_LOOP_BYTES: u64 = 1024;
     /// Stack of the whole firmware since reset, start-up, main and harness included.
     pub const STACK_TOTAL_BYTES: u64 = 2 * 1024;
-    /// Instructions of the longest control step and of the mean one.
+    /// Instructions of the longest control step and of the mean one. Both depend on
+    /// the self-test's lifetime (how many inputs are active a step), which changed with
+    /// the per-trial random streams: 416 at 2.37 active inputs a step before, 517 at
+    /// the new lifetime's mean (BUDGETS.md); the step's own cost is guarded apart from
+    /// the lifetime by [`STEP_INSTRUCTIONS_AT_3_ACTIVE`].
     pub const STEP_INSTRUCTIONS_MAX: u64 = 1700;
-    pub const STEP_INSTRUCTIONS_MEAN: u64 = 430;
+    pub const STEP_INSTRUCTIONS_MEAN: u64 = 540;
+    /// Instructions of one step with 3 active inputs, the same inputs every time (the
+    /// profile's k = 3): the binary path's cost whatever the lifetime (509 before
+    /// real-valued inputs and the per-trial streams, 507 after).
+    pub const STEP_INSTRUCTIONS_AT_3_ACTIVE: u64 = 525;
     /// Instructions of the longest end-of-trial update in the self-test, whose 200
-    /// trials fill a quarter of the window (the mean is O(1): the fill does not matter).
-    pub const UPDATE_INSTRUCTIONS_MAX: u64 = 2100;
+    /// trials fill a quarter of the window (the mean is O(1): the fill does not
+    /// matter), and whose idle inputs' traces are replayed: it depends on the lifetime
+    /// too (1904 before the per-trial streams, 2327 after).
+    pub const UPDATE_INSTRUCTIONS_MAX: u64 = 2400;
     /// Instructions of an end-of-trial update with the full 800-slot window and every
     /// synapse's traces in use.
     pub const UPDATE_FULL_WINDOW_INSTRUCTIONS: u64 = 1850;
@@ -56,6 +68,8 @@ mod bound {
 
 /// The issue's targets.
 mod target {
+    /// Restoring the largest snapshot (issue 18).
+    pub const RESTORE_INSTRUCTIONS: u64 = 50_000;
     pub const STEP_INSTRUCTIONS_MEAN: u64 = 400;
     pub const STEP_INSTRUCTIONS_MAX: u64 = 1300;
     pub const UPDATE_INSTRUCTIONS: u64 = 1800;
@@ -289,10 +303,10 @@ fn flash_bytes_of(elf: &[u8], crates: &[&str]) -> u64 {
 
 /// The host half of host = target: the same function, seed, world and trial count.
 fn host_run() -> (self_test::Figures, ssrl_nostd::Config) {
-    let (mut learner, mut rng) = self_test::init(SELF_TEST_SEED).expect("paper config is valid");
+    let mut learner = self_test::init(SELF_TEST_SEED).expect("paper config is valid");
     let figures = self_test::run(
         &mut learner,
-        &mut rng,
+        SELF_TEST_SEED,
         &mut ScriptedWorld::new(),
         SELF_TEST_TRIALS,
         &mut (),
@@ -403,6 +417,11 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
             "step_instructions_mean",
             num(&b, "step_instructions_mean"),
             bound::STEP_INSTRUCTIONS_MEAN,
+        ),
+        (
+            "step_instructions_at_3_active",
+            profile_active(&out, 3, "step"),
+            bound::STEP_INSTRUCTIONS_AT_3_ACTIVE,
         ),
         (
             "update_instructions_max",
@@ -643,12 +662,12 @@ fn a_policy_trained_on_the_host_continues_in_the_firmware_exactly() {
     }
     // The host trains 150 trials and exports the lifetime ...
     const TRAINED: u32 = 150;
-    let (learner, rng) = self_test::init(SELF_TEST_SEED).expect("paper config is valid");
-    let mut lifetime = ssrl_nostd::snapshot::Lifetime { learner, rng };
+    let learner = self_test::init(SELF_TEST_SEED).expect("paper config is valid");
+    let mut lifetime = ssrl_nostd::snapshot::Lifetime::<19, 2, 800>::new(learner, SELF_TEST_SEED);
     let mut world = ScriptedWorld::new();
     self_test::run(
         &mut lifetime.learner,
-        &mut lifetime.rng,
+        SELF_TEST_SEED,
         &mut world,
         TRAINED,
         &mut (),
@@ -662,7 +681,7 @@ fn a_policy_trained_on_the_host_continues_in_the_firmware_exactly() {
     // ... and continues it itself for the firmware's 200 trials.
     self_test::run(
         &mut lifetime.learner,
-        &mut lifetime.rng,
+        SELF_TEST_SEED,
         &mut world,
         200,
         &mut (),
@@ -761,7 +780,12 @@ fn persistence_report(flash: u64, static_ram: u64) -> String {
         num(&full, "encode_instructions")
     );
     r += &format!(
-        "| instructions to check and restore a full snapshot (two decoding passes; the generator's jump is most of it) | {} |\n",
+        "| instructions to check and restore a full snapshot and derive the next trial's generator (two decoding passes and the CRC; no generator to replay: a stream per trial; target ≤ {}: {}) | {} |\n",
+        target::RESTORE_INSTRUCTIONS,
+        verdict(
+            num(&full, "restore_instructions"),
+            target::RESTORE_INSTRUCTIONS
+        ),
         num(&full, "restore_instructions")
     );
     r += &format!(
@@ -816,8 +840,67 @@ fn release_opt_level() -> String {
 }
 
 /// Active inputs per step in the self-test, on average (the bias and the lit camera
-/// regions; counted on the host, where the run is the same bit for bit).
-const SELF_TEST_MEAN_ACTIVE: &str = "2.37";
+/// regions): counted on the host, whose run is the firmware's bit for bit (the same
+/// digest), by the same trials through the observed loop.
+fn self_test_mean_active() -> f64 {
+    struct Active {
+        inputs: u64,
+        steps: u64,
+    }
+    impl StepObserver<19, 2> for Active {
+        fn observe(&mut self, record: &StepRecord<'_, 19, 2>) {
+            self.inputs += record.inputs.iter().filter(|x| **x != 0.0).count() as u64;
+            self.steps += 1;
+        }
+    }
+    let mut learner = self_test::init(SELF_TEST_SEED).expect("paper config is valid");
+    let (mut world, mut task) = (ScriptedWorld::new(), PaperTask::PAPER);
+    let mut seen = Active {
+        inputs: 0,
+        steps: 0,
+    };
+    for trial in 0..SELF_TEST_TRIALS {
+        let mut rng = DefaultRng::for_trial(SELF_TEST_SEED, trial);
+        run_trial_observed(
+            &mut task,
+            &TrialLimits::PAPER,
+            &mut learner,
+            &mut world,
+            &mut rng,
+            &mut seen,
+        )
+        .expect("the scripted world never fails");
+    }
+    assert_eq!(
+        self_test::digest(&learner),
+        host_run().0.digest,
+        "the observed run is the self-test's"
+    );
+    seen.inputs as f64 / seen.steps.max(1) as f64
+}
+
+/// The `key` of the profiled step with `k` active inputs.
+fn profile_active(out: &str, k: u64, key: &str) -> u64 {
+    let line = out
+        .lines()
+        .filter(|l| l.starts_with("profile_active "))
+        .map(|l| values(l, "profile_active "))
+        .find(|v| num(v, "k") == k);
+    num(&line.expect("a profile_active line for k"), key)
+}
+
+/// "met" or "missed", and by how much, of a figure against its target.
+fn verdict(measured: u64, target: u64) -> String {
+    if measured <= target {
+        format!("met ({} % of target)", measured * 100 / target)
+    } else {
+        format!(
+            "**missed** by {} ({} % of target)",
+            measured - target,
+            measured * 100 / target
+        )
+    }
+}
 
 /// One `profile key=value …` figure.
 fn profile(out: &str, prefix: &str, key: &str) -> u64 {
@@ -978,17 +1061,6 @@ fn write_report(
         rtt_size(".vector_table") + rtt_size(".text") + rtt_size(".rodata") + rtt_size(".data");
     let b = values(out, "budget ");
     let size = |name: &str| sections.get(name).copied().unwrap_or(0);
-    let verdict = |measured: u64, target: u64| {
-        if measured <= target {
-            format!("met ({} % of target)", measured * 100 / target)
-        } else {
-            format!(
-                "**missed** by {} ({} % of target)",
-                measured - target,
-                measured * 100 / target
-            )
-        }
-    };
     let step_max = num(&b, "step_instructions_max");
     let stack_loop = num(&b, "stack_loop_bytes");
     let mut r = String::new();
@@ -1046,8 +1118,8 @@ fn write_report(
         verdict(step_max, target::STEP_INSTRUCTIONS_MAX)
     );
     r += &format!(
-        "| instructions per control step, mean (the self-test: {} active inputs a step on average) | {} | {} | {} |\n",
-        SELF_TEST_MEAN_ACTIVE,
+        "| instructions per control step, mean (the self-test: {:.2} active inputs a step on average) | {} | {} | {} |\n",
+        self_test_mean_active(),
         num(&b, "step_instructions_mean"),
         target::STEP_INSTRUCTIONS_MEAN,
         verdict(
