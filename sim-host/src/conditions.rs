@@ -17,7 +17,9 @@
 use rand_core::Rng;
 use ssrl_nostd::network::StepObserver;
 use ssrl_nostd::paper::{PaperRandomControl, vision::PAPER_INPUTS, vision::PAPER_OUTPUTS};
-use ssrl_nostd::{Config, Controller, DefaultRng, Inputs, Learner, SigmaEligibility, TrialReport};
+use ssrl_nostd::{
+    Config, Controller, DefaultRng, Inputs, Learner, LearnerOptions, SigmaEligibility, TrialReport,
+};
 
 use crate::SimError;
 use crate::baselines::{Reinforce, Srv, build_reinforce, build_srv};
@@ -140,7 +142,11 @@ pub static LEARNER: ControllerCondition<Boxed<HostLearner>> = ControllerConditio
     per_trial_figure: "fig3c_learner_per_trial.png",
     build: |build, rng| match build.start {
         None => {
-            HostLearner::with_window(build.config, build.window, rng).map(|l| Boxed(Box::new(l)))
+            let options = LearnerOptions {
+                window: Some(build.window),
+                ..build.config.into()
+            };
+            HostLearner::new(options, rng).map(|l| Boxed(Box::new(l)))
         }
         Some(bytes) => crate::snapshots::learner_from(bytes).map_err(|e| {
             // Checked when the experiment was resolved: only a changed file gets here.

@@ -56,7 +56,7 @@ use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::paper::vision::{CameraLine, LightColour};
 use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
-use ssrl_nostd::{Config, DefaultRng, TrialLimits, TrialRng};
+use ssrl_nostd::{Config, DefaultRng, LearnerOptions, TrialLimits, TrialRng};
 
 use crate::conditions::{self, Condition};
 use crate::experiment::{ExperimentSpec, LifetimeRun, LifetimeSeeds, TrialRecord};
@@ -615,7 +615,14 @@ pub(crate) fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u
     let mut rng = DefaultRng::lifetime_start(seed);
     match kind {
         ControllerKind::Learner => {
-            let c = PaperLearner::with_window(Config::PAPER, window as usize, &mut rng).ok()?;
+            let c = PaperLearner::new(
+                LearnerOptions {
+                    window: Some(window as usize),
+                    ..Config::PAPER.into()
+                },
+                &mut rng,
+            )
+            .ok()?;
             Some(digest(c.mu(), c.sigma()))
         }
         ControllerKind::RandomControl => {

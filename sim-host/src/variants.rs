@@ -5,9 +5,8 @@
 //! One mechanism: every variant is a [`HostLearner`] whose end-of-trial update is
 //! [`Learner::learn`](ssrl_nostd::Learner::learn) with an r̄ the variant's
 //! [`Expectation`] supplies (the paper's learner is `learn(r, window mean)` then a
-//! push), plus the learner's two options
-//! ([`set_sigma_eligibility`](ssrl_nostd::Learner::set_sigma_eligibility),
-//! [`set_mu_limit`](ssrl_nostd::Learner::set_mu_limit)). No variant copies the SSRL
+//! push), plus the learner's two options beyond the paper
+//! ([`LearnerOptions`]' `sigma_eligibility` and `mu_limit`). No variant copies the SSRL
 //! update. The variants' parameters are fixed and documented here, not keys of the
 //! experiment file: a condition is one named, reproducible algorithm.
 
@@ -15,7 +14,8 @@ use rand_core::Rng;
 use ssrl_nostd::network::StepObserver;
 use ssrl_nostd::paper::vision::{PAPER_INPUTS, PAPER_OUTPUTS};
 use ssrl_nostd::{
-    Controller, DefaultRng, Error, Inputs, RewardWindow, SigmaEligibility, TrialReport,
+    Controller, DefaultRng, Error, Inputs, LearnerOptions, RewardWindow, SigmaEligibility,
+    TrialReport,
 };
 
 use crate::conditions::{Build, HOST_WINDOW_CAPACITY, HostLearner};
@@ -190,9 +190,13 @@ impl Variant {
             ExpectationKind::WindowBefore => build.window,
             _ => 1,
         };
-        let mut learner = Box::new(HostLearner::with_window(build.config, own_window, rng)?);
-        learner.set_sigma_eligibility(self.sigma_eligibility);
-        learner.set_mu_limit(self.mu_limit)?;
+        let options = LearnerOptions {
+            config: build.config,
+            window: Some(own_window),
+            sigma_eligibility: self.sigma_eligibility,
+            mu_limit: self.mu_limit,
+        };
+        let learner = Box::new(HostLearner::new(options, rng)?);
         let expectation = match self.expectation {
             ExpectationKind::WindowBefore => Expectation::WindowBefore,
             ExpectationKind::WindowAfter => {
@@ -312,7 +316,14 @@ mod tests {
     fn the_window_before_variant_is_the_papers_learner_bit_for_bit_body() {
         let mut rng = DefaultRng::seed_from_u64(5);
         let mut paper = Boxed(Box::new(
-            HostLearner::with_window(Config::PAPER, 10, &mut rng).unwrap(),
+            HostLearner::new(
+                LearnerOptions {
+                    window: Some(10),
+                    ..Config::PAPER.into()
+                },
+                &mut rng,
+            )
+            .unwrap(),
         ));
         let mut rng = DefaultRng::seed_from_u64(5);
         let mut variant = Variant::PAPER.build(&build(10), &mut rng).unwrap();
@@ -326,7 +337,14 @@ mod tests {
         let mut other = last.build(&build(10), &mut rng).unwrap();
         let mut rng = DefaultRng::seed_from_u64(5);
         let mut paper = Boxed(Box::new(
-            HostLearner::with_window(Config::PAPER, 10, &mut rng).unwrap(),
+            HostLearner::new(
+                LearnerOptions {
+                    window: Some(10),
+                    ..Config::PAPER.into()
+                },
+                &mut rng,
+            )
+            .unwrap(),
         ));
         assert_ne!(run(&mut paper, 40, 9), run(&mut other, 40, 9));
     }

@@ -87,7 +87,8 @@ use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::paper::vision::{CameraLine, LightColour};
 use ssrl_nostd::paper::{PaperLearner, PaperRandomControl, PaperTask};
 use ssrl_nostd::{
-    Config, DefaultRng, LoopError, Synapses, Task, TrialEnd, TrialLimits, TrialRng, run_trial,
+    Config, DefaultRng, LearnerOptions, LoopError, Synapses, Task, TrialEnd, TrialLimits, TrialRng,
+    run_trial,
 };
 
 use crate::message::{
@@ -184,7 +185,7 @@ pub(crate) struct Lifetime {
 /// The robot's brain: both controllers, the lifetime under way, and what the
 /// session carries between trials. About 4.3 KiB (the learner); give it a `static`
 /// home on a microcontroller. The learner has its own place: every lifetime restarts
-/// it there, whatever its window length (`Learner::restart_with_window`), so the
+/// it there, whatever its window length (`Learner::restart` with its options), so the
 /// ~3.9 KiB learner never passes through the stack.
 #[derive(Clone, Debug)]
 pub struct Brain {
@@ -308,7 +309,13 @@ impl Brain {
         let built = match kind {
             // Restarted in place, whatever the window's length.
             ControllerKind::Learner => match usize::try_from(window) {
-                Ok(w) => self.learner.restart_with_window(Config::PAPER, w, &mut rng),
+                Ok(w) => self.learner.restart(
+                    LearnerOptions {
+                        window: Some(w),
+                        ..Config::PAPER.into()
+                    },
+                    &mut rng,
+                ),
                 Err(_) => Err(ssrl_nostd::Error::InvalidConfig(
                     ssrl_nostd::ConfigField::WindowLength,
                 )),

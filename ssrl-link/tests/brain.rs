@@ -18,7 +18,9 @@ use ssrl_link::*;
 use ssrl_nostd::paper::vision::{CAMERA_PIXELS, LightColour, Pixel};
 use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
 use ssrl_nostd::self_test::ScriptedWorld;
-use ssrl_nostd::{Config, DefaultRng, TrialLimits, TrialOutcome, TrialRng, run_trial};
+use ssrl_nostd::{
+    Config, DefaultRng, LearnerOptions, TrialLimits, TrialOutcome, TrialRng, run_trial,
+};
 
 type TestHost = Host<Faulty<UnixStream>>;
 
@@ -62,7 +64,14 @@ fn host_only(
     let mut start = DefaultRng::lifetime_start(seed);
     match kind {
         ControllerKind::Learner => {
-            let mut c = PaperLearner::with_window(Config::PAPER, window, &mut start).unwrap();
+            let mut c = PaperLearner::new(
+                LearnerOptions {
+                    window: Some(window),
+                    ..Config::PAPER.into()
+                },
+                &mut start,
+            )
+            .unwrap();
             let outcomes = (0..trials)
                 .map(|t| {
                     let mut rng = DefaultRng::for_trial(seed, t);
@@ -135,9 +144,11 @@ fn over_the_link_the_brain_learns_exactly_what_the_loop_learns_alone() {
         host.hello().unwrap();
         let ack = host.begin_lifetime(kind, SEED, 300).unwrap();
         if kind == ControllerKind::Learner {
-            let built = PaperLearner::with_window(
-                Config::PAPER,
-                300,
+            let built = PaperLearner::new(
+                LearnerOptions {
+                    window: Some(300),
+                    ..Config::PAPER.into()
+                },
                 &mut DefaultRng::lifetime_start(SEED),
             )
             .unwrap();

@@ -38,7 +38,7 @@ pub enum ConfigField {
     MaxSteps,
     /// [`PaperTask`](crate::paper::PaperTask)'s `timeout_penalty` must be finite and within ±[`MAX_ABS_REWARD`](crate::MAX_ABS_REWARD).
     TimeoutPenalty,
-    /// [`Learner::set_mu_limit`](crate::Learner::set_mu_limit)'s bound must be > 0 (∞
+    /// [`LearnerOptions::mu_limit`](crate::LearnerOptions::mu_limit) must be > 0 (∞
     /// for unbounded).
     MuLimit,
 }

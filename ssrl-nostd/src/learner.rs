@@ -121,38 +121,109 @@ impl SigmaEligibility {
 /// 2¹⁰⁰: the magnitude below which the end-of-trial bounds keep every sum finite.
 const LIMIT: f32 = 1.267_650_6e30;
 
-impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
-    /// A learner at the start of its lifetime: μ ~ U[`mu_init_min`, `mu_init_max`)
-    /// (drawn column by column), σ = `sigma_init`, traces zero, a window of `W` zeros.
-    pub fn new<R: Rng + ?Sized>(config: Config, rng: &mut R) -> Result<Self, Error> {
-        let mut learner = Self::blank();
-        learner.restart(config, rng)?;
-        Ok(learner)
+/// Everything a learner is configured by, checked once ([`validate`](Self::validate),
+/// which every constructor calls before it changes anything): the parameters of Eq. 3–7,
+/// the reward window's length and the two options beyond the paper. The default is
+/// the paper's learner.
+///
+/// A [`Config`] alone is the paper's options with that config (`From<Config>`), so
+/// `Learner::new(Config::PAPER, rng)` reads as before.
+///
+/// ```
+/// use ssrl_nostd::learner::{LearnerOptions, SigmaEligibility};
+/// use ssrl_nostd::paper::PaperLearner;
+/// use ssrl_nostd::{ConfigField, DefaultRng, Error, TrialRng};
+///
+/// let mut rng = DefaultRng::lifetime_start(1);
+/// let options = LearnerOptions {
+///     window: Some(400), // a 2000-trial lifetime's 20 %
+///     sigma_eligibility: SigmaEligibility::ZeroMean,
+///     mu_limit: 2.0,
+///     ..LearnerOptions::PAPER
+/// };
+/// let learner = PaperLearner::new(options, &mut rng)?;
+/// assert_eq!((learner.window().len(), learner.mu_limit()), (400, 2.0));
+/// assert_eq!(learner.options(), options);
+/// let too_long = LearnerOptions { window: Some(801), ..options };
+/// assert_eq!(
+///     PaperLearner::new(too_long, &mut rng).err(),
+///     Some(Error::InvalidConfig(ConfigField::WindowLength))
+/// );
+/// # Ok::<(), ssrl_nostd::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct LearnerOptions {
+    /// η, the discounts, σ's bounds and start, μ's start (the paper's by default).
+    pub config: Config,
+    /// The reward window's length, 1..=W trials; `None` for all of W (the paper's
+    /// learner: 800 of a 4000-trial lifetime, its capacity).
+    pub window: Option<usize>,
+    /// The σ eligibility (Eq. 7's by default).
+    pub sigma_eligibility: SigmaEligibility,
+    /// Every |μ| is clamped to this after each update; > 0, ∞ (the paper's, by
+    /// default) for unbounded.
+    pub mu_limit: f32,
+}
+
+impl LearnerOptions {
+    /// The paper's learner: [`Config::PAPER`], a window of the whole capacity, Eq. 7,
+    /// μ unbounded.
+    pub const PAPER: LearnerOptions = LearnerOptions {
+        config: Config::PAPER,
+        window: None,
+        sigma_eligibility: SigmaEligibility::Paper,
+        mu_limit: f32::INFINITY,
+    };
+
+    /// Checks every field for a learner of window capacity `W`; the error names the
+    /// first out of range (the config's fields first).
+    pub fn validate<const W: usize>(&self) -> Result<(), Error> {
+        self.config.validate()?;
+        if !(1..=W).contains(&self.window_len::<W>()) {
+            return Err(Error::InvalidConfig(ConfigField::WindowLength));
+        }
+        if self.mu_limit.is_nan() || self.mu_limit <= 0.0 {
+            return Err(Error::InvalidConfig(ConfigField::MuLimit));
+        }
+        Ok(())
     }
 
-    /// [`new`](Self::new) with a reward window of `window` trials (1..=`W`; the paper:
-    /// 20 % of the lifetime). Refused, drawing nothing, when out of range.
-    ///
-    /// ```
-    /// use ssrl_nostd::rand_core::SeedableRng;
-    /// use ssrl_nostd::{Config, DefaultRng};
-    /// use ssrl_nostd::paper::PaperLearner;
-    ///
-    /// let mut rng = DefaultRng::seed_from_u64(1);
-    /// let learner = PaperLearner::with_window(Config::PAPER, 400, &mut rng)?; // a 2000-trial lifetime
-    /// assert_eq!(learner.window().len(), 400);
-    /// assert!(PaperLearner::with_window(Config::PAPER, 801, &mut rng).is_err());
-    /// # Ok::<(), ssrl_nostd::Error>(())
-    /// ```
-    pub fn with_window<R: Rng + ?Sized>(
-        config: Config,
-        window: usize,
+    /// The window's length for capacity `W`.
+    const fn window_len<const W: usize>(&self) -> usize {
+        match self.window {
+            Some(len) => len,
+            None => W,
+        }
+    }
+}
+
+impl Default for LearnerOptions {
+    fn default() -> Self {
+        LearnerOptions::PAPER
+    }
+}
+
+impl From<Config> for LearnerOptions {
+    fn from(config: Config) -> Self {
+        LearnerOptions {
+            config,
+            ..LearnerOptions::PAPER
+        }
+    }
+}
+
+impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
+    /// A learner at the start of its lifetime: μ ~ U[`mu_init_min`, `mu_init_max`)
+    /// (drawn column by column), σ = `sigma_init`, traces zero, an empty window; the
+    /// options checked first ([`LearnerOptions`]: a [`Config`] alone is the paper's
+    /// options with it).
+    pub fn new<R: Rng + ?Sized>(
+        options: impl Into<LearnerOptions>,
         rng: &mut R,
     ) -> Result<Self, Error> {
-        let empty = RewardWindow::with_len(window)?;
         let mut learner = Self::blank();
-        learner.restart(config, rng)?;
-        learner.window = empty;
+        learner.restart(options, rng)?;
         Ok(learner)
     }
 
@@ -194,86 +265,90 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         }
     }
 
-    /// Starts a new lifetime in place: μ ~ U[`mu_init_min`, `mu_init_max`) (drawn
-    /// column by column), σ = `sigma_init`, traces, window and counters zero (the
-    /// window keeps its length). An invalid `config` is refused before anything
-    /// changes.
-    pub fn restart<R: Rng + ?Sized>(&mut self, config: Config, rng: &mut R) -> Result<(), Error> {
-        config.validate()?;
-        self.config = config;
-        self.shift = shift_of(&config);
-        self.tick = tick_of(&config);
+    /// Starts a new lifetime in place with `options`: μ ~ U[`mu_init_min`,
+    /// `mu_init_max`) (drawn column by column), σ = `sigma_init`, traces, window and
+    /// counters zero. Options out of range are refused before anything is drawn or
+    /// changed; a learner in a `static` changes its window length this way without
+    /// passing through the stack.
+    ///
+    /// ```
+    /// use ssrl_nostd::rand_core::SeedableRng;
+    /// use ssrl_nostd::learner::LearnerOptions;
+    /// use ssrl_nostd::paper::PaperLearner;
+    /// use ssrl_nostd::DefaultRng;
+    ///
+    /// let mut learner = PaperLearner::blank();
+    /// let mut rng = DefaultRng::seed_from_u64(2);
+    /// let forty = LearnerOptions { window: Some(40), ..LearnerOptions::PAPER };
+    /// learner.restart(forty, &mut rng)?;
+    /// assert_eq!(learner.window().len(), 40);
+    /// let none = LearnerOptions { window: Some(0), ..LearnerOptions::PAPER };
+    /// assert!(learner.restart(none, &mut rng).is_err());
+    /// assert_eq!(learner.window().len(), 40); // refused: unchanged
+    /// # Ok::<(), ssrl_nostd::Error>(())
+    /// ```
+    pub fn restart<R: Rng + ?Sized>(
+        &mut self,
+        options: impl Into<LearnerOptions>,
+        rng: &mut R,
+    ) -> Result<(), Error> {
+        let options = options.into();
+        options.validate::<W>()?;
+        let config = options.config;
+        self.set_options(&options);
         for m in self.mu.iter_mut() {
             *m = gaussian::uniform_in(rng, config.mu_init_min, config.mu_init_max);
         }
         self.mu_bound = max_abs(&self.mu);
         self.sigma.fill(config.sigma_init);
         self.reset_traces();
-        self.window.reset();
+        self.window.set_len(options.window_len::<W>());
         self.trials = 0;
         Ok(())
     }
 
-    /// [`restart`](Self::restart) with a reward window of `window` trials (1..=`W`), in
-    /// place: a learner in a `static` changes its window length without passing
-    /// through the stack. Refused, drawing nothing and changing nothing, when `config`
-    /// or `window` is out of range.
-    ///
-    /// ```
-    /// use ssrl_nostd::rand_core::SeedableRng;
-    /// use ssrl_nostd::{Config, DefaultRng};
-    /// use ssrl_nostd::paper::PaperLearner;
-    ///
-    /// let mut learner = PaperLearner::blank();
-    /// let mut rng = DefaultRng::seed_from_u64(2);
-    /// learner.restart_with_window(Config::PAPER, 40, &mut rng)?;
-    /// assert_eq!(learner.window().len(), 40);
-    /// assert!(learner.restart_with_window(Config::PAPER, 0, &mut rng).is_err());
-    /// assert_eq!(learner.window().len(), 40); // refused: unchanged
-    /// # Ok::<(), ssrl_nostd::Error>(())
-    /// ```
-    pub fn restart_with_window<R: Rng + ?Sized>(
-        &mut self,
-        config: Config,
-        window: usize,
-        rng: &mut R,
-    ) -> Result<(), Error> {
-        if !(1..=W).contains(&window) {
-            return Err(Error::InvalidConfig(ConfigField::WindowLength));
-        }
-        self.restart(config, rng)?;
-        self.window.set_len(window);
-        Ok(())
-    }
-
     /// A learner with the given μ and σ (to resume a saved learner, or to test with
-    /// hand-computed values). Every μ must be finite and every σ within the bounds.
+    /// hand-computed values), an empty window. Every μ must be finite and every σ
+    /// within the bounds.
     pub fn from_parts(
-        config: Config,
+        options: impl Into<LearnerOptions>,
         mu: Synapses<I, O>,
         sigma: Synapses<I, O>,
     ) -> Result<Self, Error> {
-        config.validate()?;
+        let options = options.into();
+        options.validate::<W>()?;
+        let config = options.config;
         let in_bounds = |s: &f32| (config.sigma_min..=config.sigma_max).contains(s);
         if !mu.iter().all(|m| m.is_finite()) || !sigma.iter().all(in_bounds) {
             return Err(Error::InvalidSynapses);
         }
-        Ok(Learner {
-            config,
-            mu,
-            sigma,
-            trace_mu: Synapses::splat(0.0),
-            trace_sigma: Synapses::splat(0.0),
-            tau: 1,
-            stamp: [0; I],
-            shift: shift_of(&config),
-            tick: tick_of(&config),
-            mu_bound: max_abs(&mu),
-            window: RewardWindow::new(),
-            trials: 0,
-            sigma_reference: 1.0,
-            mu_limit: f32::INFINITY,
-        })
+        let mut learner = Self::blank();
+        learner.set_options(&options);
+        learner.window.set_len(options.window_len::<W>());
+        learner.mu = mu;
+        learner.sigma = sigma;
+        learner.mu_bound = max_abs(&mu);
+        Ok(learner)
+    }
+
+    /// The options this learner runs with.
+    pub fn options(&self) -> LearnerOptions {
+        LearnerOptions {
+            config: self.config,
+            window: Some(self.window.len()),
+            sigma_eligibility: self.sigma_eligibility(),
+            mu_limit: self.mu_limit,
+        }
+    }
+
+    /// The config and the two options, and what derives from them (checked by the
+    /// caller).
+    fn set_options(&mut self, options: &LearnerOptions) {
+        self.config = options.config;
+        self.shift = shift_of(&options.config);
+        self.tick = tick_of(&options.config);
+        self.sigma_reference = options.sigma_eligibility.reference();
+        self.mu_limit = options.mu_limit;
     }
 
     /// Decay time per step: p in lazy mode, 1 in plain mode.
@@ -649,50 +724,9 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         }
     }
 
-    /// Chooses the σ eligibility from the next step on (an option of the learner:
-    /// [`restart`](Self::restart) and a snapshot's restore keep it).
-    ///
-    /// ```
-    /// use ssrl_nostd::learner::SigmaEligibility;
-    /// use ssrl_nostd::paper::PaperLearner;
-    ///
-    /// let mut learner = PaperLearner::blank();
-    /// assert_eq!(learner.sigma_eligibility(), SigmaEligibility::Paper);
-    /// learner.set_sigma_eligibility(SigmaEligibility::ZeroMean);
-    /// assert_eq!(learner.sigma_eligibility(), SigmaEligibility::ZeroMean);
-    /// ```
-    pub fn set_sigma_eligibility(&mut self, eligibility: SigmaEligibility) {
-        self.sigma_reference = eligibility.reference();
-    }
-
     /// The bound of every |μ| the update keeps (∞, the paper's unbounded μ, by default).
     pub fn mu_limit(&self) -> f32 {
         self.mu_limit
-    }
-
-    /// Bounds every μ to [−`limit`, `limit`] from the next update on: after each update
-    /// every μ is clamped (nothing changes until then). `limit`
-    /// must be > 0 (∞ for unbounded); anything else is refused, nothing changed. An
-    /// option of the learner: [`restart`](Self::restart) and a snapshot's restore keep
-    /// it.
-    ///
-    /// ```
-    /// use ssrl_nostd::{ConfigField, Error};
-    /// use ssrl_nostd::paper::PaperLearner;
-    ///
-    /// let mut learner = PaperLearner::blank();
-    /// learner.set_mu_limit(2.0)?;
-    /// assert_eq!(learner.mu_limit(), 2.0);
-    /// assert_eq!(learner.set_mu_limit(f32::NAN), Err(Error::InvalidConfig(ConfigField::MuLimit)));
-    /// assert_eq!(learner.mu_limit(), 2.0);
-    /// # Ok::<(), ssrl_nostd::Error>(())
-    /// ```
-    pub fn set_mu_limit(&mut self, limit: f32) -> Result<(), Error> {
-        if limit.is_nan() || limit <= 0.0 {
-            return Err(Error::InvalidConfig(ConfigField::MuLimit));
-        }
-        self.mu_limit = limit;
-        Ok(())
     }
 }
 
@@ -712,11 +746,9 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     pub(crate) fn synapses_mut(&mut self) -> (&mut Synapses<I, O>, &mut Synapses<I, O>) {
         (&mut self.mu, &mut self.sigma)
     }
-    /// The configuration and the trial count; the traces zero.
-    pub(crate) fn restore_counters(&mut self, config: Config, trials: u32) {
-        self.config = config;
-        self.shift = shift_of(&config);
-        self.tick = tick_of(&config);
+    /// The options (checked by the caller) and the trial count; the traces zero.
+    pub(crate) fn restore_counters(&mut self, options: &LearnerOptions, trials: u32) {
+        self.set_options(options);
         self.mu_bound = max_abs(&self.mu);
         self.trials = trials;
         self.reset_traces();

@@ -133,7 +133,7 @@ pub use control::{
 pub use controller::{Controller, MAX_ABS_REWARD, TrialReport};
 pub use error::{ConfigField, Error};
 pub use inputs::{Inputs, RealInputs};
-pub use learner::{Learner, SigmaEligibility};
+pub use learner::{Learner, LearnerOptions, SigmaEligibility};
 pub use network::{StepObserver, StepRecord, Synapses};
 pub use rand_core;
 pub use random_control::RandomControl;

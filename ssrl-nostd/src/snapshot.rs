@@ -60,7 +60,7 @@ use serde::de::{self, DeserializeSeed, SeqAccess, Visitor};
 use serde::ser::{SerializeSeq, SerializeTuple};
 use serde::{Deserializer, Serialize, Serializer};
 
-use crate::learner::SigmaEligibility;
+use crate::learner::{LearnerOptions, SigmaEligibility};
 use crate::window::ExactSum;
 use crate::{
     Config, ConfigField, DefaultRng, Learner, MAX_ABS_REWARD, RewardWindow, Synapses, TrialRng,
@@ -586,7 +586,7 @@ impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyI
             _ => return Err(refuse(error, SnapshotError::InvalidOption)),
         };
         let mu_limit: f32 = seq.next_element()?.ok_or_else(missing)?;
-        // `set_mu_limit`'s rule: > 0, ∞ for unbounded.
+        // `LearnerOptions`' rule: > 0, ∞ for unbounded.
         if mu_limit.is_nan() || mu_limit <= 0.0 {
             return Err(refuse(error, SnapshotError::InvalidOption));
         }
@@ -629,10 +629,13 @@ impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyI
         match sink {
             Sink::Check => {}
             Sink::Write(learner, seed) => {
-                learner.restore_counters(config, trials);
-                learner.set_sigma_eligibility(eligibility);
-                // Checked above: > 0.
-                let _ = learner.set_mu_limit(mu_limit);
+                let options = LearnerOptions {
+                    config,
+                    window: Some(window as usize),
+                    sigma_eligibility: eligibility,
+                    mu_limit,
+                };
+                learner.restore_counters(&options, trials);
                 **seed = lifetime_seed;
             }
             Sink::Summarise(summary, _) => {

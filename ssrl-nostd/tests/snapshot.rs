@@ -5,7 +5,7 @@ mod common;
 
 use common::fingerprint;
 use proptest::prelude::*;
-use ssrl_nostd::learner::SigmaEligibility;
+use ssrl_nostd::learner::{LearnerOptions, SigmaEligibility};
 use ssrl_nostd::paper::{PaperLearner, PaperTask};
 use ssrl_nostd::self_test::{ScriptedWorld, digest};
 use ssrl_nostd::snapshot::{FORMAT_VERSION, Lifetime, MAGIC, SnapshotError, max_len};
@@ -328,7 +328,14 @@ fn snapshots_of_another_shape_are_refused() {
     // A shorter window fits a larger capacity, and continues the same.
     let mut rng = DefaultRng::lifetime_start(6);
     let mut narrow = Lifetime::<19, 2, 800>::new(
-        PaperLearner::with_window(Config::PAPER, 50, &mut rng).unwrap(),
+        PaperLearner::new(
+            LearnerOptions {
+                window: Some(50),
+                ..Config::PAPER.into()
+            },
+            &mut rng,
+        )
+        .unwrap(),
         6,
     );
     for r in 0..70 {
@@ -417,11 +424,13 @@ proptest! {
         rewards in proptest::collection::vec(-1.0f32..1.0, 0..40),
     ) {
         let mut rng = DefaultRng::lifetime_start(seed);
-        let mut learner = Learner::<6, 2, 16>::with_window(Config::PAPER, window, &mut rng).unwrap();
-        if zero_mean {
-            learner.set_sigma_eligibility(SigmaEligibility::ZeroMean);
-        }
-        learner.set_mu_limit(mu_limit).unwrap();
+        let options = LearnerOptions {
+            window: Some(window),
+            sigma_eligibility: if zero_mean { SigmaEligibility::ZeroMean } else { SigmaEligibility::Paper },
+            mu_limit,
+            ..LearnerOptions::PAPER
+        };
+        let learner = Learner::<6, 2, 16>::new(options, &mut rng).unwrap();
         let mut state = Lifetime::new(learner, seed);
         for r in &rewards {
             state.learner.end_trial(*r).unwrap();

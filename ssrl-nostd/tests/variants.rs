@@ -6,7 +6,9 @@ mod common;
 use common::{Recorder, fingerprint};
 use rand_core::SeedableRng;
 use ssrl_nostd::learner::SQRT_2_OVER_PI;
-use ssrl_nostd::{Config, ConfigField, Controller, DefaultRng, Error, Learner, SigmaEligibility};
+use ssrl_nostd::{
+    Config, ConfigField, Controller, DefaultRng, Error, Learner, LearnerOptions, SigmaEligibility,
+};
 
 type Tiny = Learner<3, 2, 4>;
 
@@ -14,12 +16,18 @@ const MU: [f32; 6] = [0.2, -0.4, 0.7, 0.1, 0.5, -0.3];
 const SIGMA: [f32; 6] = [0.3, 0.6, 0.9, 0.5, 0.05, 1.0];
 
 fn tiny() -> Tiny {
+    tiny_with(LearnerOptions::PAPER)
+}
+
+/// [`tiny`] with `options`' σ eligibility and μ bound.
+fn tiny_with(options: LearnerOptions) -> Tiny {
+    let config = Config {
+        eta_mu: 0.3,
+        eta_sigma: 0.2,
+        ..Config::PAPER
+    };
     Tiny::from_parts(
-        Config {
-            eta_mu: 0.3,
-            eta_sigma: 0.2,
-            ..Config::PAPER
-        },
+        LearnerOptions { config, ..options },
         common::column_major(&MU),
         common::column_major(&SIGMA),
     )
@@ -92,8 +100,11 @@ fn learn_refuses_a_bad_reward_or_expectation_and_changes_nothing() {
 
 #[test]
 fn the_zero_mean_sigma_eligibility_subtracts_sigma_times_sqrt_2_over_pi() {
-    let mut learner = tiny();
-    learner.set_sigma_eligibility(SigmaEligibility::ZeroMean);
+    let zero_mean = LearnerOptions {
+        sigma_eligibility: SigmaEligibility::ZeroMean,
+        ..LearnerOptions::PAPER
+    };
+    let mut learner = tiny_with(zero_mean);
     let mut rng = DefaultRng::seed_from_u64(5);
     let mut rec = Recorder::default();
     let inputs = [[true, false, true], [true, true, false]];
@@ -118,11 +129,20 @@ fn the_zero_mean_sigma_eligibility_subtracts_sigma_times_sqrt_2_over_pi() {
             "Ê_σ synapse {s}"
         );
     }
-    // restart keeps the option; the paper's is the default.
+    // The option is the learner's, a restart's options say it again; the paper's is
+    // the default.
+    assert_eq!(
+        learner.options().sigma_eligibility,
+        SigmaEligibility::ZeroMean
+    );
+    learner
+        .restart(zero_mean, &mut DefaultRng::seed_from_u64(1))
+        .unwrap();
+    assert_eq!(learner.sigma_eligibility(), SigmaEligibility::ZeroMean);
     learner
         .restart(Config::PAPER, &mut DefaultRng::seed_from_u64(1))
         .unwrap();
-    assert_eq!(learner.sigma_eligibility(), SigmaEligibility::ZeroMean);
+    assert_eq!(learner.sigma_eligibility(), SigmaEligibility::Paper);
     assert_eq!(Tiny::blank().sigma_eligibility(), SigmaEligibility::Paper);
 }
 
@@ -134,13 +154,16 @@ fn the_zero_mean_eligibility_averages_to_zero_and_the_papers_does_not() {
         .into_iter()
         .enumerate()
     {
+        let options = LearnerOptions {
+            sigma_eligibility: eligibility,
+            ..LearnerOptions::PAPER
+        };
         let mut learner = Learner::<1, 1, 4>::from_parts(
-            Config::PAPER,
+            options,
             ssrl_nostd::Synapses::splat(0.0),
             ssrl_nostd::Synapses::splat(0.5),
         )
         .unwrap();
-        learner.set_sigma_eligibility(eligibility);
         let mut rng = DefaultRng::seed_from_u64(17);
         for _ in 0..20_000 {
             learner.begin_trial(&mut rng);
@@ -157,8 +180,10 @@ fn the_zero_mean_eligibility_averages_to_zero_and_the_papers_does_not() {
 
 #[test]
 fn a_mu_limit_clamps_every_mean_after_the_update() {
-    let mut learner = tiny();
-    learner.set_mu_limit(0.35).unwrap();
+    let mut learner = tiny_with(LearnerOptions {
+        mu_limit: 0.35,
+        ..LearnerOptions::PAPER
+    });
     let mut rng = DefaultRng::seed_from_u64(8);
     learner.step(&[true, false, true], &mut rng, &mut ());
     let tm = learner.trace_mu();
@@ -179,12 +204,27 @@ fn a_mu_limit_clamps_every_mean_after_the_update() {
 #[test]
 fn a_mu_limit_must_be_positive() {
     let mut learner = tiny();
-    for bad in [0.0, -1.0, f32::NAN, f32::NEG_INFINITY] {
+    let before = fingerprint(&learner);
+    let mut rng = DefaultRng::seed_from_u64(4);
+    let untouched = rng.clone();
+    for bad in [0.0, -1.0, -0.0, f32::NAN, f32::NEG_INFINITY] {
+        let options = LearnerOptions {
+            mu_limit: bad,
+            ..LearnerOptions::PAPER
+        };
+        let refused = Err(Error::InvalidConfig(ConfigField::MuLimit));
+        assert_eq!(learner.restart(options, &mut rng), refused);
         assert_eq!(
-            learner.set_mu_limit(bad),
-            Err(Error::InvalidConfig(ConfigField::MuLimit))
+            Tiny::from_parts(options, *learner.mu(), *learner.sigma()).err(),
+            refused.err()
         );
+        // Refused before anything was drawn or changed.
+        assert_eq!((fingerprint(&learner), &rng), (before.clone(), &untouched));
         assert_eq!(learner.mu_limit(), f32::INFINITY);
     }
-    assert!(learner.set_mu_limit(f32::INFINITY).is_ok());
+    let smallest = LearnerOptions {
+        mu_limit: f32::MIN_POSITIVE,
+        ..LearnerOptions::PAPER
+    };
+    assert!(learner.restart(smallest, &mut rng).is_ok());
 }

@@ -1,7 +1,7 @@
 //! The sliding reward window: zero start, FIFO order, mean over all slots, r̄ before push.
 
 use rand_core::SeedableRng;
-use ssrl_nostd::{Config, DefaultRng, Learner, RewardWindow, Synapses};
+use ssrl_nostd::{Config, DefaultRng, Learner, LearnerOptions, RewardWindow, Synapses};
 
 #[test]
 fn starts_as_zeros_and_averages_over_every_slot() {
@@ -254,7 +254,14 @@ fn a_bad_reward_is_refused_and_changes_nothing() {
 #[test]
 fn restarting_with_another_window_length_is_building_anew() {
     let mut rng = DefaultRng::seed_from_u64(11);
-    let mut learner = Learner::<19, 2, 800>::with_window(Config::PAPER, 800, &mut rng).unwrap();
+    let mut learner = Learner::<19, 2, 800>::new(
+        LearnerOptions {
+            window: Some(800),
+            ..LearnerOptions::PAPER
+        },
+        &mut rng,
+    )
+    .unwrap();
     for _ in 0..3 {
         learner.end_trial(0.5).unwrap();
     }
@@ -262,9 +269,22 @@ fn restarting_with_another_window_length_is_building_anew() {
         let mut a = DefaultRng::seed_from_u64(window as u64);
         let mut b = a.clone();
         learner
-            .restart_with_window(Config::PAPER, window, &mut a)
+            .restart(
+                LearnerOptions {
+                    window: Some(window),
+                    ..Config::PAPER.into()
+                },
+                &mut a,
+            )
             .unwrap();
-        let built = Learner::<19, 2, 800>::with_window(Config::PAPER, window, &mut b).unwrap();
+        let built = Learner::<19, 2, 800>::new(
+            LearnerOptions {
+                window: Some(window),
+                ..LearnerOptions::PAPER
+            },
+            &mut b,
+        )
+        .unwrap();
         assert_eq!(learner.window().len(), window);
         assert_eq!(learner.window().mean(), 0.0);
         assert_eq!(learner.mu(), built.mu());
@@ -278,7 +298,13 @@ fn restarting_with_another_window_length_is_building_anew() {
     for window in [0, 801] {
         assert!(
             learner
-                .restart_with_window(Config::PAPER, window, &mut rng)
+                .restart(
+                    LearnerOptions {
+                        window: Some(window),
+                        ..Config::PAPER.into()
+                    },
+                    &mut rng
+                )
                 .is_err()
         );
     }
