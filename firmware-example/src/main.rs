@@ -485,22 +485,40 @@ fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: impl F
         // The same active inputs real-valued (x = 0.75): the same draws, x·w in the sums
         // and x·e in the traces. Only in the `real-inputs` build (Cargo.toml).
         #[cfg(feature = "real-inputs")]
-        let real_step = {
-            let real = ssrl_nostd::RealInputs::new(inputs.map(|x| if x { 0.75 } else { 0.0 }))
+        let (real_step, real_forward, nalgebra_forward) = {
+            let x = inputs.map(|x| if x { 0.75 } else { 0.0 });
+            let real = ssrl_nostd::RealInputs::new(x)
                 .unwrap_or_else(|_| unreachable!("0.75 and 0 are inputs"));
             let mut rng7 = rng.clone();
-            time(&mut || {
+            let real_step = time(&mut || {
                 black_box(learner.step(black_box(&real), &mut rng7, &mut ()));
-            })
+            });
+            let mut rng8 = rng.clone();
+            let real_forward = time(&mut || {
+                black_box(network::forward(
+                    learner.mu(),
+                    learner.sigma(),
+                    black_box(&real),
+                    &mut rng8,
+                    |_, _| {},
+                ));
+            });
+            let mut rng9 = rng.clone();
+            let nalgebra_forward = time(&mut || {
+                black_box(nalgebra_forward(learner, black_box(&x), &mut rng9));
+            });
+            (real_step, real_forward, nalgebra_forward)
         };
         #[cfg(not(feature = "real-inputs"))]
-        let real_step = 0;
+        let (real_step, real_forward, nalgebra_forward) = (0, 0, 0);
         say!(
-            "profile_active k={} forward={} step={} real_step={}",
+            "profile_active k={} forward={} step={} real_step={} real_forward={} nalgebra_forward={}",
             k,
             forward,
             step,
-            real_step
+            real_step,
+            real_forward,
+            nalgebra_forward
         );
     }
     // The worst end-of-trial update: the 800-slot window full and every synapse's
@@ -518,6 +536,28 @@ fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: impl F
     }
     let update_full_window = to_instructions(ticks) / u64::from(PROFILE_ROUNDS);
     say!("profile_update update_full_window={}", update_full_window);
+}
+
+/// Eq. 1 and 2 written with nalgebra (feature `real-inputs`): every weight drawn,
+/// W = μ + σ ∘ Z, a = tanh(Wᵀx) — the dense forward pass a linear-algebra layer gives,
+/// timed beside the hand-written one (which draws the active inputs' weights only).
+#[cfg(feature = "real-inputs")]
+#[inline(never)]
+fn nalgebra_forward(
+    learner: &PaperLearner,
+    x: &[f32; ssrl_nostd::paper::vision::PAPER_INPUTS],
+    rng: &mut DefaultRng,
+) -> [f32; 2] {
+    use nalgebra::{SMatrix, SVector};
+    type M = SMatrix<f32, { ssrl_nostd::paper::vision::PAPER_INPUTS }, 2>;
+    let (mu, sigma): (M, M) = ((*learner.mu()).into(), (*learner.sigma()).into());
+    let z = M::from_fn(|_, _| ssrl_nostd::gaussian::standard_normal(rng));
+    let w = mu + sigma.component_mul(&z);
+    let sums = w.tr_mul(&SVector::from(*x));
+    [
+        ssrl_nostd::tanh::tanh(sums[0]),
+        ssrl_nostd::tanh::tanh(sums[1]),
+    ]
 }
 
 /// Calls per profiled part.

@@ -53,7 +53,8 @@
 //!
 //! - `defmt`: derives `defmt::Format` for the public types (firmware logging).
 //! - `self-test`: the scripted world and self-test the firmware and the tests run.
-//! - `serde`: snapshots of a lifetime (learner and generator), for flash and files.
+//! - `serde`: snapshots of a lifetime (learner, options and seed), for flash and files.
+//! - `nalgebra`: [`Synapses`] to and from nalgebra's `SMatrix<f32, I, O>`, no copy.
 //!
 //! ## Choosing η, the reward scale and the trace decay
 //!

@@ -26,7 +26,10 @@ use crate::{Inputs, gaussian, tanh};
 ///
 /// Plain arrays, deliberately: the learner's hot loops walk one output's synapses in
 /// input order, and fixed arrays give that loop, and its cost on a Cortex-M4F, without
-/// temporaries or a linear-algebra layer in between. Iteration is column-major (all
+/// temporaries or a linear-algebra layer in between (measured: nalgebra's dense
+/// forward pass costs more on the M4F, firmware-example/BUDGETS.md). With the feature
+/// `nalgebra`, `Synapses` converts to and from `SMatrix<f32, I, O>` without a copy, for
+/// linear algebra on μ and σ outside the hot loop. Iteration is column-major (all
 /// inputs of output 0, then of output 1, …), the order the random stream, the
 /// snapshots and the digests use.
 ///
@@ -106,6 +109,39 @@ impl<const I: usize, const O: usize> Synapses<I, O> {
     /// Sets every synapse to `value`.
     pub fn fill(&mut self, value: f32) {
         self.as_mut_slice().fill(value);
+    }
+}
+
+/// The same values as nalgebra's `I × O` matrix (feature `nalgebra`): both store the
+/// columns one after the other, so the conversion moves the array and copies nothing.
+///
+/// ```
+/// # #[cfg(feature = "nalgebra")] {
+/// use nalgebra::SMatrix;
+/// use ssrl_nostd::Synapses;
+///
+/// let mu = Synapses::<3, 2>::from_fn(|input, output| (10 * output + input) as f32);
+/// let m: SMatrix<f32, 3, 2> = mu.into();
+/// assert_eq!(m[(2, 1)], 12.0); // (input, output), as `Synapses` indexes
+/// let x = nalgebra::Vector3::new(1.0, 0.5, 0.0);
+/// assert_eq!(m.tr_mul(&x), nalgebra::Vector2::new(0.5, 15.5)); // Σ_i x_i μ_ij
+/// assert_eq!(Synapses::from(m), mu);
+/// # }
+/// ```
+#[cfg(feature = "nalgebra")]
+impl<const I: usize, const O: usize> From<Synapses<I, O>> for nalgebra::SMatrix<f32, I, O> {
+    fn from(synapses: Synapses<I, O>) -> Self {
+        nalgebra::SMatrix::from_array_storage(nalgebra::ArrayStorage(synapses.columns))
+    }
+}
+
+/// nalgebra's `I × O` matrix as synapses (feature `nalgebra`), without a copy.
+#[cfg(feature = "nalgebra")]
+impl<const I: usize, const O: usize> From<nalgebra::SMatrix<f32, I, O>> for Synapses<I, O> {
+    fn from(matrix: nalgebra::SMatrix<f32, I, O>) -> Self {
+        Synapses {
+            columns: matrix.data.0,
+        }
     }
 }
 

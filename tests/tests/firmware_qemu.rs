@@ -907,8 +907,9 @@ fn profile(out: &str, prefix: &str, key: &str) -> u64 {
     num(&values(out, prefix), key)
 }
 
-/// One profiled input count: (k, forward pass, binary step, real-valued step).
-type Profiled = (u64, u64, u64, u64);
+/// One profiled input count: (k, forward pass, binary step, real-valued step,
+/// real-valued forward pass, nalgebra's dense forward pass).
+type Profiled = (u64, u64, u64, u64, u64, u64);
 
 /// The least-squares line a + b·k through `y` of each profiled k: (a, b).
 fn least_squares(sweep: &[Profiled], y: &dyn Fn(&Profiled) -> u64) -> (f64, f64) {
@@ -946,6 +947,8 @@ fn step_profile(out: &str, (real_out, extra_flash): (&str, u64)) -> String {
                 num(v, "forward"),
                 num(v, "step"),
                 num(r, "real_step"),
+                num(r, "real_forward"),
+                num(r, "nalgebra_forward"),
             )
         })
         .collect();
@@ -963,7 +966,7 @@ fn step_profile(out: &str, (real_out, extra_flash): (&str, u64)) -> String {
         num(at.expect("profiled in both builds"), "step")
     });
     let at = |k: u64| sweep.iter().find(|r| r.0 == k).copied();
-    let (_, fwd3, step3, _) = at(3).expect("a profile for k = 3");
+    let (_, fwd3, step3, ..) = at(3).expect("a profile for k = 3");
     let normal = p("normal");
     let tanh = p("tanh");
     let mut r = String::new();
@@ -1009,9 +1012,9 @@ fn step_profile(out: &str, (real_out, extra_flash): (&str, u64)) -> String {
         "| r̄: `RewardWindow::mean`, O(1) (part of every end-of-trial update) | {} |\n\n",
         p("window_mean")
     );
-    r += "| active inputs k | forward pass (Eq. 1, 2) | whole step (and traces) | whole step, real-valued inputs (`RealInputs`, x = 0.75) |\n|---:|---:|---:|---:|\n";
-    for (k, fwd, step, real) in &sweep {
-        r += &format!("| {k} | {fwd} | {step} | {real} |\n");
+    r += "| active inputs k | forward pass (Eq. 1, 2) | whole step (and traces) | whole step, real-valued inputs (`RealInputs`, x = 0.75) | forward pass, real-valued | forward pass with nalgebra (`SMatrix`: every weight drawn, W = μ + σ∘Z, tanh(Wᵀx)) |\n|---:|---:|---:|---:|---:|---:|\n";
+    for (k, fwd, step, real, real_fwd, nalgebra) in &sweep {
+        r += &format!("| {k} | {fwd} | {step} | {real} | {real_fwd} | {nalgebra} |\n");
     }
     r += &format!(
         "\nLeast squares over k: forward ≈ {fwd_a:.0} + {fwd_b:.0}·k, step ≈ {step_a:.0} + {step_b:.0}·k instructions;\n"
@@ -1020,13 +1023,20 @@ fn step_profile(out: &str, (real_out, extra_flash): (&str, u64)) -> String {
         "real-valued step ≈ {real_a:.0} + {real_b:.0}·k, timed in a build that carries both paths (`--features real-inputs`:\n"
     );
     r += &format!(
-        "a second copy of the step, {extra_flash} B more flash, which a binary-input firmware does not pay); its binary step there is ≈ … + {same_build_b:.0}·k,\n"
+        "a second copy of the step and the nalgebra comparison, {extra_flash} B more flash, which a binary-input firmware does not pay); its binary step there is ≈ … + {same_build_b:.0}·k,\n"
     );
     r += &format!(
         "so a real-valued input costs {:.0} instructions more per active input than a binary one\n",
         real_b - same_build_b
     );
     r += "(the multiplications by x_i in the sums and the traces, and the walk over the inputs' values instead of a bit mask).\n";
+    let dense = at(19).expect("a profile for k = 19");
+    r += &format!(
+        "nalgebra's forward pass draws every weight, so it costs the same whatever k; with all 19 inputs active, where both\n\
+         draw all 38 weights, it costs {} instructions against the hand-written loop's {} (real-valued): the learner keeps\n\
+         its hand-written loops, and `Synapses` converts to nalgebra's `SMatrix` (feature `nalgebra`) for work outside them.\n",
+        dense.5, dense.4
+    );
     r += "Each part is inlined differently when timed alone, so the parts add up to the step only roughly;\n";
     r += "the per-step figures in the first table, timed inside the real control loop, are the authoritative ones.\n";
     r += "\nThe floor for this algorithm, counted by hand from the instructions each phase needs on ARMv7E-M\n";
