@@ -14,7 +14,7 @@ use ssrl_nostd::paper::vision::CameraLine;
 use ssrl_nostd::paper::{PaperLearner, PaperRandomControl};
 use ssrl_nostd::{Config, DefaultRng, Learner, RewardWindow, Synapses};
 
-/// The e-puck2 budget of DESIGN.md for the paper's learner: 4 KiB.
+/// The project's RAM budget for the paper's learner (README, Budgets): 4 KiB.
 const PAPER_BUDGET: usize = 4096;
 // Fails the build, not a run, when the learner outgrows its budget.
 const _: () = assert!(size_of::<PaperLearner>() <= PAPER_BUDGET);

@@ -38,7 +38,7 @@ mod bound {
     pub const RTT_FLASH_BYTES: u64 = 30 * 1024;
     /// Static RAM: .data + .bss + .uninit.
     pub const STATIC_RAM_BYTES: u64 = 4 * 1024 + 512;
-    /// The learner's own RAM (DESIGN.md's budget for 19 × 2 × 800: 4 KiB).
+    /// The learner's own RAM (the project's budget for 19 × 2 × 800: 4 KiB).
     pub const LEARNER_BYTES: u64 = 4096;
     /// Stack below the self-test's frame through building the learner in place and
     /// 200 trials of the control loop (run_trial, step, end_trial, the scripted world).
@@ -1107,7 +1107,7 @@ fn write_report(
         verdict(static_ram, target::STATIC_RAM_BYTES)
     );
     r += &format!(
-        "| learner RAM, `size_of::<PaperLearner>()` | {} B | 4096 B (DESIGN.md) | {} |\n",
+        "| learner RAM, `size_of::<PaperLearner>()` | {} B | 4096 B (the project's budget) | {} |\n",
         num(&b, "learner_bytes"),
         verdict(num(&b, "learner_bytes"), 4096)
     );
