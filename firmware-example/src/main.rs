@@ -231,6 +231,12 @@ fn self_test() -> bool {
     // next trial's stream.
     let rng = DefaultRng::for_trial(SELF_TEST_SEED, learner.trials());
     profile(learner, &rng, to_instructions);
+    // 4. The step on the self-test's lifetime of before the per-trial streams (in the
+    // measurement build: ~1 KB of flash the budgeted build does not carry).
+    #[cfg(feature = "real-inputs")]
+    let one_stream_ok = one_stream_lifetime(learner, &to_instructions);
+    #[cfg(not(feature = "real-inputs"))]
+    let one_stream_ok = true;
     // The deepest the stack went over the whole run, start-up included.
     let stack_total = measure::stack::top() - measure::stack::lowest_used();
 
@@ -271,7 +277,7 @@ fn self_test() -> bool {
             );
         }
     }
-    let ok = scripted_ok && steps_ok && board_ok;
+    let ok = scripted_ok && steps_ok && board_ok && one_stream_ok;
     say!(
         "result={} scripted={} probe_counts={} board={}",
         if ok { "pass" } else { "fail" },
@@ -558,6 +564,47 @@ fn nalgebra_forward(
         ssrl_nostd::tanh::tanh(sums[0]),
         ssrl_nostd::tanh::tanh(sums[1]),
     ]
+}
+
+/// The self-test's lifetime as it ran before the per-trial streams: one generator,
+/// `DefaultRng::seed_from_u64(SELF_TEST_SEED)`, for the initial μ and then every
+/// trial's draws. Its load (2.37 active inputs a step) is the one the step's budget was
+/// set on, so the step's cost on it compares with every earlier figure; its digest is
+/// the earlier host = target digest, since the learner's arithmetic did not change.
+#[cfg(feature = "real-inputs")]
+#[inline(never)]
+fn one_stream_lifetime(learner: &mut PaperLearner, to_instructions: &dyn Fn(u64) -> u64) -> bool {
+    use ssrl_nostd::Config;
+    use ssrl_nostd::rand_core::SeedableRng;
+    let mut rng = DefaultRng::seed_from_u64(SELF_TEST_SEED);
+    if learner.restart(Config::PAPER, &mut rng).is_err() {
+        say!("error=paper config refused");
+        return false;
+    }
+    let mut probe = measure::CostProbe::default();
+    let mut streams = self_test::Streams::One(rng);
+    let mut world = ScriptedWorld::new();
+    if self_test::run_from(
+        learner,
+        &mut streams,
+        &mut world,
+        SELF_TEST_TRIALS,
+        &mut probe,
+    )
+    .is_err()
+    {
+        say!("error=one-stream run failed");
+        return false;
+    }
+    let steps = probe.step.count;
+    say!(
+        "one_stream digest={} steps={} step_instructions_mean={} step_instructions_max={}",
+        self_test::digest(learner),
+        steps,
+        to_instructions(probe.step.sum / u64::from(steps.max(1))),
+        to_instructions(u64::from(probe.step.max))
+    );
+    true
 }
 
 /// Calls per profiled part.

@@ -360,6 +360,30 @@ pub fn run<P: Probe>(
     trials: u32,
     probe: &mut P,
 ) -> Result<Figures, RunError<ScriptedWorld>> {
+    run_from(learner, &mut Streams::PerTrial(seed), world, trials, probe)
+}
+
+/// Where each trial of [`run_from`] draws its random numbers.
+#[derive(Clone, Debug)]
+pub enum Streams {
+    /// Trial t from `DefaultRng::for_trial(seed, t)`, t counted by the learner: the
+    /// self-test's ([`run`]).
+    PerTrial(u64),
+    /// One generator for every trial in turn, after the learner's initial μ: how the
+    /// self-test drew before the per-trial streams. Its lifetime is the one the budgets
+    /// measured until then, so figures on it compare with theirs.
+    One(DefaultRng),
+}
+
+/// [`run`] with the trials' random numbers from `streams`.
+#[inline(never)]
+pub fn run_from<P: Probe>(
+    learner: &mut PaperLearner,
+    streams: &mut Streams,
+    world: &mut ScriptedWorld,
+    trials: u32,
+    probe: &mut P,
+) -> Result<Figures, RunError<ScriptedWorld>> {
     let mut figures = Figures {
         trials: 0,
         updates: 0,
@@ -374,10 +398,17 @@ pub fn run<P: Probe>(
     };
     let mut task = PaperTask::PAPER;
     for _ in 0..trials {
-        let mut rng = DefaultRng::for_trial(seed, learner.trials());
+        let mut per_trial;
+        let rng = match streams {
+            Streams::PerTrial(seed) => {
+                per_trial = DefaultRng::for_trial(*seed, learner.trials());
+                &mut per_trial
+            }
+            Streams::One(rng) => rng,
+        };
         let mut probed = Probed::new(&mut *learner, &mut *probe);
         let outcome: TrialOutcome<LightColour, f32> =
-            run_trial(&mut task, &TrialLimits::PAPER, &mut probed, world, &mut rng)?;
+            run_trial(&mut task, &TrialLimits::PAPER, &mut probed, world, rng)?;
         figures.trials += 1;
         figures.updates += u32::from(outcome.expected_reward.is_some());
         match outcome.reached {

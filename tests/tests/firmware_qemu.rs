@@ -20,7 +20,9 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use object::{Object, ObjectSection, ObjectSymbol};
-use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::Config;
+use ssrl_nostd::paper::{PaperLearner, PaperTask};
+use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
 use ssrl_nostd::{DefaultRng, StepObserver, StepRecord, TrialLimits, TrialRng, run_trial_observed};
 use ssrl_tests::qemu::{clean_command, firmware_dir, ready};
@@ -52,6 +54,9 @@ mod bound {
     /// the lifetime by [`STEP_INSTRUCTIONS_AT_3_ACTIVE`].
     pub const STEP_INSTRUCTIONS_MAX: u64 = 1700;
     pub const STEP_INSTRUCTIONS_MEAN: u64 = 540;
+    /// The mean step on the self-test's lifetime of before the per-trial streams (one
+    /// stream for the whole lifetime: the load the step's budget was set on, 416 then).
+    pub const ONE_STREAM_STEP_INSTRUCTIONS_MEAN: u64 = 430;
     /// Instructions of one step with 3 active inputs, the same inputs every time (the
     /// profile's k = 3): the binary path's cost whatever the lifetime (509 before
     /// real-valued inputs and the per-trial streams, 507 after).
@@ -70,6 +75,9 @@ mod bound {
 mod target {
     /// Restoring the largest snapshot (issue 18).
     pub const RESTORE_INSTRUCTIONS: u64 = 50_000;
+    /// The binary step on the load its budget was set on may not rise by more than 2 %
+    /// over its 416 (issue 18).
+    pub const ONE_STREAM_STEP_INSTRUCTIONS_MEAN: u64 = 424;
     pub const STEP_INSTRUCTIONS_MEAN: u64 = 400;
     pub const STEP_INSTRUCTIONS_MAX: u64 = 1300;
     pub const UPDATE_INSTRUCTIONS: u64 = 1800;
@@ -340,6 +348,22 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
         Some(0),
         "the firmware's self-test failed (exit {code:?}):\n{out}"
     );
+    // The measurement build (Cargo.toml's `real-inputs`): the real-valued step, the
+    // nalgebra comparison, and the lifetime of before the per-trial streams, run again by
+    // the firmware and the host with the same learner bits as then.
+    let real_elf = build_firmware("real-inputs", &["--features", "real-inputs"]);
+    let (real_code, real_out) = run_qemu(&real_elf);
+    assert_eq!(
+        real_code,
+        Some(0),
+        "the measurement build failed:\n{real_out}"
+    );
+    assert_eq!(
+        num(&values(&real_out, "one_stream "), "digest"),
+        ONE_STREAM_DIGEST,
+        "the firmware's one-stream lifetime is not the self-test of before"
+    );
+    assert_eq!(self_test_mean_active(Streams::One).1, ONE_STREAM_DIGEST);
     assert!(
         out.lines().any(|l| l.starts_with("result=pass")),
         "no `result=pass` line:\n{out}"
@@ -419,6 +443,11 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
             bound::STEP_INSTRUCTIONS_MEAN,
         ),
         (
+            "one_stream_step_instructions_mean",
+            num(&values(&real_out, "one_stream "), "step_instructions_mean"),
+            bound::ONE_STREAM_STEP_INSTRUCTIONS_MEAN,
+        ),
+        (
             "step_instructions_at_3_active",
             profile_active(&out, 3, "step"),
             bound::STEP_INSTRUCTIONS_AT_3_ACTIVE,
@@ -446,15 +475,7 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
     );
     if std::env::var("SSRL_WRITE_BUDGETS").is_ok_and(|v| v == "1") {
         let elf_bytes = std::fs::read(&elf).expect("read the ELF");
-        // The real-valued step's cost, from a build that carries it (Cargo.toml's
-        // `real-inputs`): its own binary step beside it, so the two compare in one build.
-        let real_elf = build_firmware("real-inputs", &["--features", "real-inputs"]);
-        let (real_code, real_out) = run_qemu(&real_elf);
-        assert_eq!(
-            real_code,
-            Some(0),
-            "the real-inputs build failed:\n{real_out}"
-        );
+        // The measurement build's flash beyond the budgeted build's.
         let extra_flash = flash_and_ram(&real_elf).0.saturating_sub(flash);
         write_report(
             &out,
@@ -839,10 +860,26 @@ fn release_opt_level() -> String {
     panic!("firmware-example/Cargo.toml has no [profile.release] opt-level")
 }
 
-/// Active inputs per step in the self-test, on average (the bias and the lit camera
-/// regions): counted on the host, whose run is the firmware's bit for bit (the same
-/// digest), by the same trials through the observed loop.
-fn self_test_mean_active() -> f64 {
+/// The host = target digest of the self-test before the per-trial streams (BUDGETS.md
+/// until then): the firmware's one-stream lifetime must give it again, since the
+/// learner's arithmetic did not change.
+const ONE_STREAM_DIGEST: u64 = 13_133_628_218_682_172_384;
+
+/// Which random streams a replay of the self-test's lifetime draws from.
+#[derive(Clone, Copy)]
+enum Streams {
+    /// One per trial (the self-test's).
+    PerTrial,
+    /// One for the whole lifetime, the initial μ first (the self-test before the
+    /// per-trial streams; the firmware's `one_stream` run).
+    One,
+}
+
+/// Active inputs per step in the self-test's lifetime drawn from `streams`, on average
+/// (the bias and the lit camera regions), with the learner's digest at the end:
+/// counted on the host, whose run is the firmware's bit for bit (the same digest), by
+/// the same trials through the observed loop.
+fn self_test_mean_active(streams: Streams) -> (f64, u64) {
     struct Active {
         inputs: u64,
         steps: u64,
@@ -853,30 +890,37 @@ fn self_test_mean_active() -> f64 {
             self.steps += 1;
         }
     }
-    let mut learner = self_test::init(SELF_TEST_SEED).expect("paper config is valid");
+    let mut one = DefaultRng::seed_from_u64(SELF_TEST_SEED);
+    let mut learner = match streams {
+        Streams::PerTrial => self_test::init(SELF_TEST_SEED),
+        Streams::One => PaperLearner::new(Config::PAPER, &mut one),
+    }
+    .expect("paper config is valid");
     let (mut world, mut task) = (ScriptedWorld::new(), PaperTask::PAPER);
     let mut seen = Active {
         inputs: 0,
         steps: 0,
     };
     for trial in 0..SELF_TEST_TRIALS {
-        let mut rng = DefaultRng::for_trial(SELF_TEST_SEED, trial);
+        let mut per_trial = DefaultRng::for_trial(SELF_TEST_SEED, trial);
+        let rng = match streams {
+            Streams::PerTrial => &mut per_trial,
+            Streams::One => &mut one,
+        };
         run_trial_observed(
             &mut task,
             &TrialLimits::PAPER,
             &mut learner,
             &mut world,
-            &mut rng,
+            rng,
             &mut seen,
         )
         .expect("the scripted world never fails");
     }
-    assert_eq!(
+    (
+        seen.inputs as f64 / seen.steps.max(1) as f64,
         self_test::digest(&learner),
-        host_run().0.digest,
-        "the observed run is the self-test's"
-    );
-    seen.inputs as f64 / seen.steps.max(1) as f64
+    )
 }
 
 /// The `key` of the profiled step with `k` active inputs.
@@ -1057,6 +1101,7 @@ fn write_report(
     static_ram: u64,
     digest_match: bool,
 ) {
+    let real_out = real.0;
     let sections = &section_sizes(elf);
     let learner_flash = flash_bytes_of(elf, &LEARNER_CRATES);
     let rtt = section_sizes(
@@ -1129,13 +1174,22 @@ fn write_report(
     );
     r += &format!(
         "| instructions per control step, mean (the self-test: {:.2} active inputs a step on average) | {} | {} | {} |\n",
-        self_test_mean_active(),
+        self_test_mean_active(Streams::PerTrial).0,
         num(&b, "step_instructions_mean"),
         target::STEP_INSTRUCTIONS_MEAN,
         verdict(
             num(&b, "step_instructions_mean"),
             target::STEP_INSTRUCTIONS_MEAN
         )
+    );
+    let one_stream = values(real_out, "one_stream ");
+    let one_stream_mean = num(&one_stream, "step_instructions_mean");
+    r += &format!(
+        "| … the same on the self-test's lifetime of before the per-trial streams (one stream for the whole lifetime, {:.2} active inputs a step: the load the binary step's budget was set on, 416 then; the same learner bits, digest {}; timed in the measurement build, `--features real-inputs`) | {one_stream_mean} | {} | {} |\n",
+        self_test_mean_active(Streams::One).0,
+        num(&one_stream, "digest"),
+        target::ONE_STREAM_STEP_INSTRUCTIONS_MEAN,
+        verdict(one_stream_mean, target::ONE_STREAM_STEP_INSTRUCTIONS_MEAN)
     );
     let update_full = num(&values(out, "profile_update "), "update_full_window");
     let update_max = num(&b, "update_instructions_max");
