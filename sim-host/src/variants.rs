@@ -313,18 +313,18 @@ mod tests {
         on_a_large_stack(the_window_before_variant_is_the_papers_learner_bit_for_bit_body);
     }
 
+    /// The paper's learner with a window of `window` trials, μ drawn from `seed`.
+    fn paper_learner(window: usize, seed: u64) -> Boxed<HostLearner> {
+        let options = LearnerOptions {
+            window: Some(window),
+            ..Config::PAPER.into()
+        };
+        let learner = HostLearner::new(options, &mut DefaultRng::seed_from_u64(seed));
+        Boxed(Box::new(learner.unwrap()))
+    }
+
     fn the_window_before_variant_is_the_papers_learner_bit_for_bit_body() {
-        let mut rng = DefaultRng::seed_from_u64(5);
-        let mut paper = Boxed(Box::new(
-            HostLearner::new(
-                LearnerOptions {
-                    window: Some(10),
-                    ..Config::PAPER.into()
-                },
-                &mut rng,
-            )
-            .unwrap(),
-        ));
+        let mut paper = paper_learner(10, 5);
         let mut rng = DefaultRng::seed_from_u64(5);
         let mut variant = Variant::PAPER.build(&build(10), &mut rng).unwrap();
         assert_eq!(run(&mut paper, 40, 9), run(&mut variant, 40, 9));
@@ -335,17 +335,7 @@ mod tests {
             ..Variant::PAPER
         };
         let mut other = last.build(&build(10), &mut rng).unwrap();
-        let mut rng = DefaultRng::seed_from_u64(5);
-        let mut paper = Boxed(Box::new(
-            HostLearner::new(
-                LearnerOptions {
-                    window: Some(10),
-                    ..Config::PAPER.into()
-                },
-                &mut rng,
-            )
-            .unwrap(),
-        ));
+        let mut paper = paper_learner(10, 5);
         assert_ne!(run(&mut paper, 40, 9), run(&mut other, 40, 9));
     }
 
