@@ -482,18 +482,8 @@ pub(crate) fn trial_end(
     limits: &TrialLimits,
 ) -> TrialEnd<LightColour, f32> {
     let max_steps = limits.max_steps();
-    match end {
-        Some((steps, TrialResult::Reached { colour, raw_value })) => TrialEnd {
-            reached: Some((colour, raw_value)),
-            steps,
-            max_steps,
-        },
-        _ => TrialEnd {
-            reached: None,
-            steps: max_steps,
-            max_steps,
-        },
-    }
+    let (steps, result) = end.unwrap_or((max_steps, TrialResult::TimedOut));
+    result.end(steps, max_steps)
 }
 
 /// The status from a lifetime's counts.

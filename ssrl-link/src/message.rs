@@ -6,6 +6,7 @@
 //! job, sequence numbers the endpoints'.
 
 use serde::{Deserialize, Serialize};
+use ssrl_nostd::TrialEnd;
 use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 
 /// The protocol version this crate speaks. It is the first byte of every frame and
@@ -133,6 +134,22 @@ pub enum TrialResult {
     },
     /// No light within t_m steps.
     TimedOut,
+}
+
+impl TrialResult {
+    /// The finished trial a task scores: this result after `steps` of `max_steps`
+    /// steps (a timeout's steps do not change its reward).
+    pub fn end(self, steps: u32, max_steps: u32) -> TrialEnd<LightColour, f32> {
+        let reached = match self {
+            TrialResult::Reached { colour, raw_value } => Some((colour, raw_value)),
+            TrialResult::TimedOut => None,
+        };
+        TrialEnd {
+            reached,
+            steps,
+            max_steps,
+        }
+    }
 }
 
 /// A request, host → robot.

@@ -30,7 +30,7 @@ use std::string::{String, ToString};
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::paper::PaperTask;
 use ssrl_nostd::paper::vision::{self, CameraLine, LightColour};
-use ssrl_nostd::{Task, TrialEnd, TrialLimits, TrialOutcome, drive};
+use ssrl_nostd::{Task, TrialLimits, TrialOutcome, drive};
 
 use crate::host::{Clock, Host, HostError};
 use crate::message::{
@@ -290,16 +290,8 @@ fn outcome_of(
     steps: u32,
     result: TrialResult,
 ) -> (Option<(LightColour, f32)>, f32) {
-    let reached = match result {
-        TrialResult::Reached { colour, raw_value } => Some((colour, raw_value)),
-        TrialResult::TimedOut => None,
-    };
-    let end = TrialEnd {
-        reached,
-        steps,
-        max_steps: limits.max_steps(),
-    };
-    (reached, { *task }.reward(&end))
+    let end = result.end(steps, limits.max_steps());
+    (end.reached, { *task }.reward(&end))
 }
 
 /// The steps of a trial up to its end: t_c and the result, or `None` when abandoned.

@@ -344,10 +344,10 @@ pub fn restore<const I: usize, const O: usize, const W: usize, R: TrialRng>(
     let body = checked_body(bytes)?;
     // Pass 1: check every field against this learner's shape, bounds and generator.
     let mut check = Sink::<I, O, W>::Check;
-    decode(body, &mut check, R::IDENTITY)?;
+    decode(body, &mut check, Some(R::IDENTITY))?;
     // Pass 2: the same decoding, writing.
     let mut write = Sink::Write(learner, seed);
-    decode(body, &mut write, R::IDENTITY)
+    decode(body, &mut write, Some(R::IDENTITY))
 }
 
 /// [`Lifetime::summarise`] for a learner of shape `I`, `O`, `W`.
@@ -367,7 +367,8 @@ pub fn summarise<const I: usize, const O: usize, const W: usize>(
         },
         ExactSum::ZERO,
     );
-    decode(body, &mut summary, ANY_GENERATOR)?;
+    // Any generator: a summary restores nothing.
+    decode(body, &mut summary, None)?;
     match summary {
         Sink::Summarise(mut s, sum) => {
             // The window's own arithmetic: the exact sum, rounded once, over its length.
@@ -408,15 +409,12 @@ fn checked_body(bytes: &[u8]) -> Result<&[u8], SnapshotError> {
     Ok(&bytes[HEADER..end])
 }
 
-/// What [`summarise`] accepts as a generator: any (it restores nothing).
-const ANY_GENERATOR: [u8; 4] = [0; 4];
-
 /// Decodes the whole body into `sink`, refusing a generator other than `generator`
-/// (unless [`ANY_GENERATOR`]); every byte must be used.
+/// (`None`: any); every byte must be used.
 fn decode<const I: usize, const O: usize, const W: usize>(
     body: &[u8],
     sink: &mut Sink<'_, I, O, W>,
-    generator: [u8; 4],
+    generator: Option<[u8; 4]>,
 ) -> Result<(), SnapshotError> {
     let mut error = None;
     let mut deserializer = postcard::Deserializer::from_bytes(body);
@@ -509,8 +507,8 @@ impl<const I: usize, const O: usize, const W: usize> Serialize for BodyOut<'_, I
 struct BodyIn<'s, 'a, const I: usize, const O: usize, const W: usize> {
     sink: &'s mut Sink<'a, I, O, W>,
     error: &'s mut Option<SnapshotError>,
-    /// The generator the lifetime must have been driven by ([`ANY_GENERATOR`]: any).
-    generator: [u8; 4],
+    /// The generator the lifetime must have been driven by (`None`: any).
+    generator: Option<[u8; 4]>,
 }
 
 /// Stops decoding with `refusal` (recorded for the caller).
@@ -616,11 +614,13 @@ impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyI
         })?
         .ok_or_else(missing)?;
         let identity: [u8; 4] = seq.next_element()?.ok_or_else(missing)?;
-        if generator != ANY_GENERATOR && identity != generator {
+        if let Some(expected) = generator
+            && identity != expected
+        {
             return Err(refuse(
                 error,
                 SnapshotError::Generator {
-                    expected: generator,
+                    expected,
                     found: identity,
                 },
             ));
