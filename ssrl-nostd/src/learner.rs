@@ -734,13 +734,15 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
 /// all. Each leaves the learner between trials: traces zero.
 #[cfg(feature = "serde")]
 impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
-    /// An empty window of `len` (1..=W, checked by the caller).
-    pub(crate) fn restore_window_len(&mut self, len: usize) {
-        self.window.set_len(len);
-    }
-    /// Pushes a reward into the window (oldest first); checked by the caller first.
-    pub(crate) fn restore_push(&mut self, reward: f32) {
-        let _ = self.window.push(reward);
+    /// The window a snapshot describes: `len` slots (1..=W), `rewards` oldest first and
+    /// their exact sum, all checked by the caller.
+    pub(crate) fn restore_window(
+        &mut self,
+        len: usize,
+        rewards: impl Iterator<Item = f32>,
+        sum: crate::window::ExactSum,
+    ) {
+        self.window.refill(len, rewards, sum);
     }
     /// μ and σ, to be written in place.
     pub(crate) fn synapses_mut(&mut self) -> (&mut Synapses<I, O>, &mut Synapses<I, O>) {

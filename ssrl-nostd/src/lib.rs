@@ -107,6 +107,8 @@
 pub mod config;
 pub mod control;
 pub mod controller;
+#[cfg(feature = "serde")]
+mod crc32c;
 pub mod drive;
 pub mod error;
 pub mod gaussian;

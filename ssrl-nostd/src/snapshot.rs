@@ -29,9 +29,12 @@
 //! `I`, `O` or a window longer than `W`, a window kind this code does not know, a
 //! configuration or an option out of range, a non-finite μ, a σ outside its bounds, a
 //! reward that is not finite or beyond ±[`MAX_ABS_REWARD`], a window whose contents do
-//! not match the trial count, or another generator's identity. It decodes the body twice — once to
-//! check every field, once to write them — so a refusal changes nothing and the
-//! check needs no second learner-sized buffer (a firmware's stack could not hold one).
+//! not match the trial count, or another generator's identity. It reads the body twice
+//! — once to check every field (summing the window's rewards exactly as it goes),
+//! once to write them straight from the checked bytes — so a refusal changes nothing
+//! and the check needs no second learner-sized buffer (a firmware's stack could not
+//! hold one). What a restore costs on the Cortex-M4F is in firmware-example's
+//! BUDGETS.md: the CRC, the check and the write are each a tight loop over the bytes.
 //!
 //! ```
 //! use ssrl_nostd::snapshot::{Lifetime, SnapshotError};
@@ -56,15 +59,13 @@
 use core::fmt;
 use core::marker::PhantomData;
 
-use serde::de::{self, DeserializeSeed, SeqAccess, Visitor};
 use serde::ser::{SerializeSeq, SerializeTuple};
-use serde::{Deserializer, Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 
+use crate::crc32c;
 use crate::learner::{LearnerOptions, SigmaEligibility};
 use crate::window::ExactSum;
-use crate::{
-    Config, ConfigField, DefaultRng, Learner, MAX_ABS_REWARD, RewardWindow, Synapses, TrialRng,
-};
+use crate::{Config, ConfigField, DefaultRng, Learner, MAX_ABS_REWARD, RewardWindow, TrialRng};
 
 /// The first four bytes of every snapshot.
 pub const MAGIC: [u8; 4] = *b"SSRL";
@@ -79,9 +80,6 @@ const TRAILER: usize = 4;
 const FIELDS: usize = 13;
 /// The window kind of [`RewardWindow`]: the mean of the last n rewards.
 const SLIDING_MEAN: u8 = 0;
-
-/// CRC-32C (Castagnoli): the check `ssrl-link`'s frames use too.
-const CRC: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
 
 /// The most bytes a snapshot of a `Learner<I, O, W>` can take: a buffer this long
 /// always holds one.
@@ -329,7 +327,7 @@ pub fn save<const I: usize, const O: usize, const W: usize, R: TrialRng>(
     head[4..6].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
     head[6..10].copy_from_slice(&(body_len as u32).to_le_bytes());
     let end = HEADER + body_len;
-    let crc = CRC.checksum(&out[..end]);
+    let crc = crc32c::checksum(&out[..end]);
     out[end..end + TRAILER].copy_from_slice(&crc.to_le_bytes());
     Ok(end + TRAILER)
 }
@@ -341,107 +339,245 @@ pub fn restore<const I: usize, const O: usize, const W: usize, R: TrialRng>(
     seed: &mut u64,
     bytes: &[u8],
 ) -> Result<(), SnapshotError> {
-    let body = checked_body(bytes)?;
-    // Pass 1: check every field against this learner's shape, bounds and generator.
-    let mut check = Sink::<I, O, W>::Check;
-    decode(body, &mut check, Some(R::IDENTITY))?;
-    // Pass 2: the same decoding, writing.
-    let mut write = Sink::Write(learner, seed);
-    decode(body, &mut write, Some(R::IDENTITY))
+    // Pass 1 reads and checks every field (and sums the window exactly); only then does
+    // pass 2 write, straight from the checked bytes: a refusal changes nothing.
+    let body = check::<I, O, W>(checked_body(bytes)?, Some(R::IDENTITY))?;
+    let (mu, sigma) = learner.synapses_mut();
+    for (target, values) in [(mu, body.mu), (sigma, body.sigma)] {
+        for (slot, v) in target.as_mut_slice().iter_mut().zip(words(values)) {
+            *slot = v;
+        }
+    }
+    learner.restore_window(
+        body.options.window.unwrap_or(W),
+        words(body.rewards),
+        body.sum,
+    );
+    learner.restore_counters(&body.options, body.trials);
+    *seed = body.generator.1;
+    Ok(())
 }
 
 /// [`Lifetime::summarise`] for a learner of shape `I`, `O`, `W`.
 pub fn summarise<const I: usize, const O: usize, const W: usize>(
     bytes: &[u8],
 ) -> Result<Summary, SnapshotError> {
-    let body = checked_body(bytes)?;
-    let mut summary = Sink::<I, O, W>::Summarise(
-        Summary {
-            sizes: (0, 0, 0),
-            config: Config::PAPER,
-            trials: 0,
-            expected_reward: 0.0,
-            mu_range: (f32::INFINITY, f32::NEG_INFINITY),
-            sigma_range: (f32::INFINITY, f32::NEG_INFINITY),
-            generator: ([0; 4], 0),
-        },
-        ExactSum::ZERO,
-    );
     // Any generator: a summary restores nothing.
-    decode(body, &mut summary, None)?;
-    match summary {
-        Sink::Summarise(mut s, sum) => {
-            // The window's own arithmetic: the exact sum, rounded once, over its length.
-            s.expected_reward = sum.to_f32() / s.sizes.2.max(1) as f32;
-            Ok(s)
-        }
-        _ => Err(SnapshotError::Malformed),
-    }
+    let body = check::<I, O, W>(checked_body(bytes)?, None)?;
+    let range = |values: &[u8]| {
+        words(values).fold((f32::INFINITY, f32::NEG_INFINITY), |(low, high), v| {
+            (low.min(v), high.max(v))
+        })
+    };
+    let window = body.options.window.unwrap_or(W) as u32;
+    Ok(Summary {
+        sizes: (I as u16, O as u16, window),
+        config: body.options.config,
+        trials: body.trials,
+        // The window's own arithmetic: the exact sum, rounded once, over its length.
+        expected_reward: body.sum.to_f32() / window.max(1) as f32,
+        mu_range: range(body.mu),
+        sigma_range: range(body.sigma),
+        generator: body.generator,
+    })
 }
 
-/// The body of `bytes`, once magic, version, length and CRC hold.
+/// The body of `bytes`, once magic, version, length and CRC hold. (Slices split by
+/// checked lengths, not indexed: no bounds check, so no panic path, is left in it.)
 fn checked_body(bytes: &[u8]) -> Result<&[u8], SnapshotError> {
     if bytes.len() < HEADER + TRAILER {
         return Err(SnapshotError::Truncated);
     }
-    if bytes[..4] != MAGIC {
+    let Some(([m0, m1, m2, m3, v0, v1, l0, l1, l2, l3], _)) = bytes.split_first_chunk::<HEADER>()
+    else {
+        return Err(SnapshotError::Truncated);
+    };
+    if [*m0, *m1, *m2, *m3] != MAGIC {
         return Err(SnapshotError::BadMagic);
     }
-    let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+    let version = u16::from_le_bytes([*v0, *v1]);
     if version != FORMAT_VERSION {
         return Err(SnapshotError::UnknownVersion(version));
     }
-    let body_len = u32::from_le_bytes([bytes[6], bytes[7], bytes[8], bytes[9]]) as usize;
+    let body_len = u32::from_le_bytes([*l0, *l1, *l2, *l3]) as usize;
     let end = HEADER
         .checked_add(body_len)
         .ok_or(SnapshotError::Truncated)?;
-    let total = end.checked_add(TRAILER).ok_or(SnapshotError::Truncated)?;
-    if bytes.len() < total {
+    let Some((signed, trailer)) = bytes.split_at_checked(end) else {
         return Err(SnapshotError::Truncated);
-    }
-    if bytes.len() > total {
-        return Err(SnapshotError::TrailingBytes);
-    }
-    let stored = u32::from_le_bytes([bytes[end], bytes[end + 1], bytes[end + 2], bytes[end + 3]]);
-    if CRC.checksum(&bytes[..end]) != stored {
+    };
+    let stored = match trailer.len() {
+        n if n < TRAILER => return Err(SnapshotError::Truncated),
+        TRAILER => trailer.first_chunk().map(|crc| u32::from_le_bytes(*crc)),
+        _ => return Err(SnapshotError::TrailingBytes),
+    };
+    if stored != Some(crc32c::checksum(signed)) {
         return Err(SnapshotError::BadCrc);
     }
-    Ok(&bytes[HEADER..end])
+    Ok(signed.get(HEADER..).unwrap_or_default())
 }
 
-/// Decodes the whole body into `sink`, refusing a generator other than `generator`
-/// (`None`: any); every byte must be used.
-fn decode<const I: usize, const O: usize, const W: usize>(
+/// A body whose every field was checked; its `f32` arrays still the bytes they were
+/// read from (4 little-endian bytes each, as postcard writes an `f32`).
+struct Checked<'a> {
+    options: LearnerOptions,
+    mu: &'a [u8],
+    sigma: &'a [u8],
+    trials: u32,
+    rewards: &'a [u8],
+    /// Σ rewards, exactly: the window's running sum.
+    sum: ExactSum,
+    /// The generator's identity and the lifetime's seed.
+    generator: ([u8; 4], u64),
+}
+
+/// Reads and checks the whole body against this learner's shape and bounds, refusing
+/// a generator other than `generator` (`None`: any); every byte must be used. Scalars
+/// are read by postcard (its varints exactly); the arrays, the bulk of a snapshot, are
+/// taken as byte runs and checked in one pass each. Never inlined: inlined into
+/// [`restore`] its loops lost registers (measured: 4,700 instructions more).
+#[inline(never)]
+fn check<const I: usize, const O: usize, const W: usize>(
     body: &[u8],
-    sink: &mut Sink<'_, I, O, W>,
     generator: Option<[u8; 4]>,
-) -> Result<(), SnapshotError> {
-    let mut error = None;
-    let mut deserializer = postcard::Deserializer::from_bytes(body);
-    let seed = BodyIn {
-        sink,
-        error: &mut error,
-        generator,
-    };
-    let decoded = seed.deserialize(&mut deserializer);
-    if let Some(e) = error {
-        return Err(e);
+) -> Result<Checked<'_>, SnapshotError> {
+    let mut body = Reader(body);
+    let inputs: u16 = body.take()?;
+    if usize::from(inputs) != I {
+        return Err(SnapshotError::Inputs {
+            expected: I as u16,
+            found: inputs,
+        });
     }
-    decoded.map_err(|_| SnapshotError::Malformed)?;
-    match deserializer.finalize() {
-        Ok([]) => Ok(()),
-        _ => Err(SnapshotError::Malformed),
+    let outputs: u16 = body.take()?;
+    if usize::from(outputs) != O {
+        return Err(SnapshotError::Outputs {
+            expected: O as u16,
+            found: outputs,
+        });
+    }
+    let kind: u8 = body.take()?;
+    if kind != SLIDING_MEAN {
+        return Err(SnapshotError::WindowKind(kind));
+    }
+    let window: u32 = body.take()?;
+    if window == 0 || window as usize > W {
+        return Err(SnapshotError::WindowLength {
+            capacity: W as u32,
+            found: window,
+        });
+    }
+    let config: Config = body.take()?;
+    if let Err(crate::Error::InvalidConfig(field)) = config.validate() {
+        return Err(SnapshotError::InvalidConfig(field));
+    }
+    let sigma_eligibility = match body.take::<u8>()? {
+        0 => SigmaEligibility::Paper,
+        1 => SigmaEligibility::ZeroMean,
+        _ => return Err(SnapshotError::InvalidOption),
+    };
+    let mu_limit: f32 = body.take()?;
+    // `LearnerOptions`' rule: > 0, ∞ for unbounded.
+    if mu_limit.is_nan() || mu_limit <= 0.0 {
+        return Err(SnapshotError::InvalidOption);
+    }
+    let mu = body.words(I * O)?;
+    if !words(mu).all(f32::is_finite) {
+        return Err(SnapshotError::NonFiniteMean);
+    }
+    let sigma = body.words(I * O)?;
+    let bounds = config.sigma_min..=config.sigma_max;
+    if !words(sigma).all(|s| bounds.contains(&s)) {
+        return Err(SnapshotError::SigmaOutOfBounds);
+    }
+    let trials: u32 = body.take()?;
+    // The rewards' count, as postcard writes a sequence's length (a varint; read as a
+    // u32, the width it has on the 32-bit target).
+    let count: u32 = body.take()?;
+    if count != trials.min(window) {
+        return Err(SnapshotError::InconsistentWindow);
+    }
+    let rewards = body.words(count as usize)?;
+    let sum = window_sum(rewards)?;
+    let identity: [u8; 4] = body.take()?;
+    if let Some(expected) = generator
+        && identity != expected
+    {
+        return Err(SnapshotError::Generator {
+            expected,
+            found: identity,
+        });
+    }
+    let lifetime_seed: u64 = body.take()?;
+    if !body.0.is_empty() {
+        return Err(SnapshotError::Malformed);
+    }
+    Ok(Checked {
+        options: LearnerOptions {
+            config,
+            window: Some(window as usize),
+            sigma_eligibility,
+            mu_limit,
+        },
+        mu,
+        sigma,
+        trials,
+        rewards,
+        sum,
+        generator: (identity, lifetime_seed),
+    })
+}
+
+/// The exact sum of the window's rewards, each checked (finite, within
+/// ±[`MAX_ABS_REWARD`]). A function of its own so that its loop, the bulk of a
+/// restore, keeps its few values in registers (inlined into [`check`] it spilled
+/// them: ~55 instructions a reward instead of ~30).
+#[inline(never)]
+fn window_sum(rewards: &[u8]) -> Result<ExactSum, SnapshotError> {
+    // On the bits: finite and |r| ≤ MAX_ABS_REWARD ⟺ |bits| ≤ MAX_ABS_REWARD's bits
+    // (positive floats order as their bit patterns do; ∞ and NaN lie above).
+    const LIMIT: u32 = MAX_ABS_REWARD.to_bits();
+    ExactSum::of_checked(words(rewards), |r| {
+        if r.to_bits() & 0x7fff_ffff > LIMIT {
+            Err(SnapshotError::InvalidReward)
+        } else {
+            Ok(())
+        }
+    })
+}
+
+/// The rest of a body, read front to back.
+struct Reader<'a>(&'a [u8]);
+
+impl<'a> Reader<'a> {
+    /// The next value, decoded by postcard.
+    fn take<T: Deserialize<'a>>(&mut self) -> Result<T, SnapshotError> {
+        let (value, rest) =
+            postcard::take_from_bytes(self.0).map_err(|_| SnapshotError::Malformed)?;
+        self.0 = rest;
+        Ok(value)
+    }
+
+    /// The next `n` `f32`s' bytes.
+    fn words(&mut self, n: usize) -> Result<&'a [u8], SnapshotError> {
+        let len = n.checked_mul(4).ok_or(SnapshotError::Malformed)?;
+        if self.0.len() < len {
+            return Err(SnapshotError::Malformed);
+        }
+        let (run, rest) = self.0.split_at(len);
+        self.0 = rest;
+        Ok(run)
     }
 }
 
-/// Where the decoded fields go.
-enum Sink<'a, const I: usize, const O: usize, const W: usize> {
-    /// Nowhere: only checked.
-    Check,
-    /// Into a learner and its lifetime's seed.
-    Write(&'a mut Learner<I, O, W>, &'a mut u64),
-    /// Into a summary, with the window's exact sum (the learner's own r̄, bit for bit).
-    Summarise(Summary, ExactSum),
+/// The `f32`s of a run of 4-byte little-endian words.
+#[inline(always)]
+fn words(run: &[u8]) -> impl Iterator<Item = f32> + '_ {
+    // `run` is a whole number of words: `Reader::words` cut it so.
+    run.as_chunks::<4>()
+        .0
+        .iter()
+        .map(|w| f32::from_le_bytes(*w))
 }
 
 /// Serialises a lifetime's body.
@@ -500,268 +636,5 @@ impl<const I: usize, const O: usize, const W: usize> Serialize for BodyOut<'_, I
         body.serialize_element(&self.generator.0)?;
         body.serialize_element(&self.generator.1)?;
         body.end()
-    }
-}
-
-/// Deserialises a body into a [`Sink`], recording the first refusal in `error`.
-struct BodyIn<'s, 'a, const I: usize, const O: usize, const W: usize> {
-    sink: &'s mut Sink<'a, I, O, W>,
-    error: &'s mut Option<SnapshotError>,
-    /// The generator the lifetime must have been driven by (`None`: any).
-    generator: Option<[u8; 4]>,
-}
-
-/// Stops decoding with `refusal` (recorded for the caller).
-fn refuse<E: de::Error>(error: &mut Option<SnapshotError>, refusal: SnapshotError) -> E {
-    *error = Some(refusal);
-    E::custom("refused")
-}
-
-impl<'de, const I: usize, const O: usize, const W: usize> DeserializeSeed<'de>
-    for BodyIn<'_, '_, I, O, W>
-{
-    type Value = ();
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_tuple(FIELDS, self)
-    }
-}
-
-impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de> for BodyIn<'_, '_, I, O, W> {
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("an SSRL snapshot body")
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        let BodyIn {
-            sink,
-            error,
-            generator,
-        } = self;
-        let missing = || de::Error::custom("a field is missing");
-        let inputs: u16 = seq.next_element()?.ok_or_else(missing)?;
-        if usize::from(inputs) != I {
-            return Err(refuse(
-                error,
-                SnapshotError::Inputs {
-                    expected: I as u16,
-                    found: inputs,
-                },
-            ));
-        }
-        let outputs: u16 = seq.next_element()?.ok_or_else(missing)?;
-        if usize::from(outputs) != O {
-            return Err(refuse(
-                error,
-                SnapshotError::Outputs {
-                    expected: O as u16,
-                    found: outputs,
-                },
-            ));
-        }
-        let kind: u8 = seq.next_element()?.ok_or_else(missing)?;
-        if kind != SLIDING_MEAN {
-            return Err(refuse(error, SnapshotError::WindowKind(kind)));
-        }
-        let window: u32 = seq.next_element()?.ok_or_else(missing)?;
-        if window == 0 || window as usize > W {
-            return Err(refuse(
-                error,
-                SnapshotError::WindowLength {
-                    capacity: W as u32,
-                    found: window,
-                },
-            ));
-        }
-        let config: Config = seq.next_element()?.ok_or_else(missing)?;
-        if let Err(crate::Error::InvalidConfig(field)) = config.validate() {
-            return Err(refuse(error, SnapshotError::InvalidConfig(field)));
-        }
-        let eligibility = match seq.next_element::<u8>()?.ok_or_else(missing)? {
-            0 => SigmaEligibility::Paper,
-            1 => SigmaEligibility::ZeroMean,
-            _ => return Err(refuse(error, SnapshotError::InvalidOption)),
-        };
-        let mu_limit: f32 = seq.next_element()?.ok_or_else(missing)?;
-        // `LearnerOptions`' rule: > 0, ∞ for unbounded.
-        if mu_limit.is_nan() || mu_limit <= 0.0 {
-            return Err(refuse(error, SnapshotError::InvalidOption));
-        }
-        seq.next_element_seed(ValuesIn::<I, O, W> {
-            sink: &mut *sink,
-            error: &mut *error,
-            config,
-            which: Which::Mu,
-        })?
-        .ok_or_else(missing)?;
-        seq.next_element_seed(ValuesIn::<I, O, W> {
-            sink: &mut *sink,
-            error: &mut *error,
-            config,
-            which: Which::Sigma,
-        })?
-        .ok_or_else(missing)?;
-        let trials: u32 = seq.next_element()?.ok_or_else(missing)?;
-        let expected_rewards = (trials as usize).min(window as usize);
-        if let Sink::Write(learner, _) = sink {
-            learner.restore_window_len(window as usize);
-        }
-        seq.next_element_seed(RewardsIn::<I, O, W> {
-            sink: &mut *sink,
-            error: &mut *error,
-            expected: expected_rewards,
-        })?
-        .ok_or_else(missing)?;
-        let identity: [u8; 4] = seq.next_element()?.ok_or_else(missing)?;
-        if let Some(expected) = generator
-            && identity != expected
-        {
-            return Err(refuse(
-                error,
-                SnapshotError::Generator {
-                    expected,
-                    found: identity,
-                },
-            ));
-        }
-        let lifetime_seed: u64 = seq.next_element()?.ok_or_else(missing)?;
-        match sink {
-            Sink::Check => {}
-            Sink::Write(learner, seed) => {
-                let options = LearnerOptions {
-                    config,
-                    window: Some(window as usize),
-                    sigma_eligibility: eligibility,
-                    mu_limit,
-                };
-                learner.restore_counters(&options, trials);
-                **seed = lifetime_seed;
-            }
-            Sink::Summarise(summary, _) => {
-                summary.sizes = (inputs, outputs, window);
-                summary.config = config;
-                summary.trials = trials;
-                summary.generator = (identity, lifetime_seed);
-            }
-        }
-        Ok(())
-    }
-}
-
-#[derive(Clone, Copy)]
-enum Which {
-    Mu,
-    Sigma,
-}
-
-/// The `I × O` means or deviations, checked and, when writing, stored.
-struct ValuesIn<'s, 'a, const I: usize, const O: usize, const W: usize> {
-    sink: &'s mut Sink<'a, I, O, W>,
-    error: &'s mut Option<SnapshotError>,
-    config: Config,
-    which: Which,
-}
-
-impl<'de, const I: usize, const O: usize, const W: usize> DeserializeSeed<'de>
-    for ValuesIn<'_, '_, I, O, W>
-{
-    type Value = ();
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_tuple(I * O, self)
-    }
-}
-
-impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de>
-    for ValuesIn<'_, '_, I, O, W>
-{
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("the synapses' values")
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        let (low, high) = (self.config.sigma_min, self.config.sigma_max);
-        for k in 0..I * O {
-            let v: f32 = seq
-                .next_element()?
-                .ok_or_else(|| de::Error::custom("a value is missing"))?;
-            let refusal = match self.which {
-                Which::Mu if !v.is_finite() => Some(SnapshotError::NonFiniteMean),
-                Which::Sigma if !(low..=high).contains(&v) => Some(SnapshotError::SigmaOutOfBounds),
-                _ => None,
-            };
-            if let Some(r) = refusal {
-                return Err(refuse(self.error, r));
-            }
-            match &mut *self.sink {
-                Sink::Check => {}
-                Sink::Write(learner, _) => {
-                    let (mu, sigma) = learner.synapses_mut();
-                    let target: &mut Synapses<I, O> = match self.which {
-                        Which::Mu => mu,
-                        Which::Sigma => sigma,
-                    };
-                    target.as_mut_slice()[k] = v;
-                }
-                Sink::Summarise(s, _) => {
-                    let range = match self.which {
-                        Which::Mu => &mut s.mu_range,
-                        Which::Sigma => &mut s.sigma_range,
-                    };
-                    range.0 = range.0.min(v);
-                    range.1 = range.1.max(v);
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-/// The window's rewards, checked and, when writing, pushed oldest first.
-struct RewardsIn<'s, 'a, const I: usize, const O: usize, const W: usize> {
-    sink: &'s mut Sink<'a, I, O, W>,
-    error: &'s mut Option<SnapshotError>,
-    expected: usize,
-}
-
-impl<'de, const I: usize, const O: usize, const W: usize> DeserializeSeed<'de>
-    for RewardsIn<'_, '_, I, O, W>
-{
-    type Value = ();
-    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<(), D::Error> {
-        deserializer.deserialize_seq(self)
-    }
-}
-
-impl<'de, const I: usize, const O: usize, const W: usize> Visitor<'de>
-    for RewardsIn<'_, '_, I, O, W>
-{
-    type Value = ();
-
-    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str("the window's rewards")
-    }
-
-    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
-        // postcard gives the count up front: refuse a wrong one before reading any.
-        if seq.size_hint() != Some(self.expected) {
-            return Err(refuse(self.error, SnapshotError::InconsistentWindow));
-        }
-        for _ in 0..self.expected {
-            let r: f32 = seq
-                .next_element()?
-                .ok_or_else(|| de::Error::custom("a reward is missing"))?;
-            if !(r.is_finite() && r.abs() <= MAX_ABS_REWARD) {
-                return Err(refuse(self.error, SnapshotError::InvalidReward));
-            }
-            match &mut *self.sink {
-                Sink::Check => {}
-                Sink::Write(learner, _) => learner.restore_push(r),
-                Sink::Summarise(_, sum) => sum.add(r, false),
-            }
-        }
-        Ok(())
     }
 }

@@ -153,14 +153,22 @@ impl<const W: usize> RewardWindow<W> {
     /// Whether the running sum is the exact sum of the slots, recomputed from them (it
     /// always is; for checking a window restored from storage).
     pub fn is_consistent(&self) -> bool {
-        let mut sum = ExactSum::ZERO;
-        for &r in self.rewards.iter() {
-            if check_reward(r).is_err() {
-                return false;
-            }
-            sum.add(r, false);
+        let sum = ExactSum::of_checked(self.rewards.iter().copied(), check_reward);
+        self.rewards.len() <= self.len && sum == Ok(self.sum)
+    }
+
+    /// Empty with length `len` (1..=`W`), then `rewards` (oldest first, at most `len`:
+    /// all checked by the caller) written in, their exact sum `sum` given by the caller
+    /// (a restore computes it while checking them): the window a snapshot describes, in
+    /// one pass with no per-reward summing.
+    pub(crate) fn refill(&mut self, len: usize, rewards: impl Iterator<Item = f32>, sum: ExactSum) {
+        self.set_len(len);
+        for r in rewards {
+            // At most `len` ≤ `W` by the caller's check; past `W` the deque refuses
+            // (nothing panics).
+            let _ = self.rewards.push_back(r);
         }
-        self.rewards.len() <= self.len && sum == self.sum
+        self.sum = sum;
     }
 
     /// The `len` slots from the oldest to the newest (zeros first until `len`
@@ -286,8 +294,121 @@ impl ExactSum {
     }
 }
 
+/// Lanes of a bulk exact sum ([`ExactSum::of_checked`]) per sign, one per byte
+/// position a value below 2²⁰ can start at: its significand's lowest bit is at most
+/// 2¹⁴⁵ · 2⁻¹⁴⁹ (an exponent of 19), so at byte 145 / 8 = 18.
+const LANES: usize = 19;
+
+impl ExactSum {
+    /// The exact sum of `values`, each first passed to `check` (its first refusal is
+    /// returned), for the bulk sums of a restore or a consistency check: 800 rewards in
+    /// a restore, where the per-value carry chain of [`add`](Self::add) cost 46
+    /// instructions a value. Here a value is one 64-bit addition: its significand
+    /// (< 2²⁴), shifted by its bit position within a byte (< 2³¹), goes into the lane
+    /// of that byte and its sign. A lane takes at most 2²⁴ values (the largest window)
+    /// below 2³¹, so it stays below 2⁵⁵ and never needs a carry until the end, where
+    /// the lanes are folded into the words once. Exact for |value| < 2²⁰, like `add`:
+    /// `check` must refuse larger ones (their lanes do not exist: they are dropped,
+    /// giving a wrong sum; nothing panics).
+    #[inline(always)]
+    pub(crate) fn of_checked<E>(
+        values: impl Iterator<Item = f32>,
+        mut check: impl FnMut(f32) -> Result<(), E>,
+    ) -> Result<ExactSum, E> {
+        let mut lanes = [[0u64; LANES]; 2];
+        for value in values {
+            check(value)?;
+            let bits = value.to_bits();
+            let exponent = (bits >> 23) & 0xff;
+            let fraction = bits & 0x007f_ffff;
+            // value = ±significand · 2^shift · 2⁻¹⁴⁹, as in `add`; without a branch:
+            // the implicit leading bit is 1 unless the value is subnormal (exponent 0).
+            let implicit = (exponent + 0xff) >> 8;
+            let (significand, shift) = (fraction | (implicit << 23), exponent - implicit);
+            let sign = (bits >> 31) as usize;
+            if let Some(lane) = lanes[sign].get_mut((shift / 8) as usize) {
+                *lane += u64::from(significand << (shift % 8));
+            }
+        }
+        Ok(ExactSum::of_lanes(&lanes))
+    }
+
+    /// The sum Σₖ (positive[k] − negative[k]) · 2⁸ᵏ, in words: word j takes the four
+    /// lanes of its bytes (each below 2⁵⁵, so their sum below 2⁸⁰: an `i128`) and the
+    /// carry of the words below.
+    #[inline(never)]
+    fn of_lanes([positive, negative]: &[[u64; LANES]; 2]) -> ExactSum {
+        let mut sum = ExactSum::ZERO;
+        let mut carry = 0i128;
+        for (j, word) in sum.words.iter_mut().enumerate() {
+            let mut total = carry;
+            for byte in 0..4 {
+                let k = 4 * j + byte;
+                if let (Some(up), Some(down)) = (positive.get(k), negative.get(k)) {
+                    total += (i128::from(*up) - i128::from(*down)) << (8 * byte);
+                }
+            }
+            *word = total as u32;
+            carry = total >> 32; // arithmetic: a negative total borrows
+        }
+        sum
+    }
+}
+
 /// 2^`e` for `e` in [−126, 127].
 #[inline]
 fn pow2(e: i32) -> f32 {
     f32::from_bits(((e + 127) as u32) << 23)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Any `f32` a window accepts: normal, subnormal, zero, of either sign.
+    fn accepted() -> impl Strategy<Value = f32> {
+        prop_oneof![
+            (-1.0e6f32..=1.0e6f32),
+            (-1.0f32..=1.0f32),
+            any::<u32>().prop_map(|b| f32::from_bits(b & 0x807f_ffff)), // subnormals, ±0
+            Just(crate::MAX_ABS_REWARD),
+            Just(-crate::MAX_ABS_REWARD),
+        ]
+    }
+
+    proptest! {
+        /// The bulk sum is the incremental one, word for word, whatever the values'
+        /// signs and magnitudes (carries and borrows through every word included).
+        #[test]
+        fn the_bulk_sum_is_the_incremental_exact_sum(values in proptest::collection::vec(accepted(), 0..400)) {
+            let mut incremental = ExactSum::ZERO;
+            for &v in &values {
+                incremental.add(v, false);
+            }
+            let bulk = ExactSum::of_checked(values.iter().copied(), |_| Ok::<(), ()>(()));
+            prop_assert_eq!(bulk, Ok(incremental));
+        }
+    }
+
+    #[test]
+    fn the_bulk_sum_cancels_to_zero_carries_across_words_and_refuses() {
+        let tiny = f32::from_bits(1); // 2⁻¹⁴⁹: the lowest word
+        let max = crate::MAX_ABS_REWARD;
+        // 4000 values: 31 carry propagations, the highest and the lowest word.
+        let up = [max, tiny].into_iter().cycle().take(2000);
+        let down = [-max, -tiny].into_iter().cycle().take(2000);
+        let ok = |_| Ok::<(), ()>(());
+        assert_eq!(ExactSum::of_checked(up.chain(down), ok), Ok(ExactSum::ZERO));
+        let mut reference = ExactSum::ZERO;
+        reference.add(0.25, true);
+        assert_eq!(ExactSum::of_checked([-0.25].into_iter(), ok), Ok(reference));
+        assert_eq!(reference.to_f32(), -0.25);
+        // The first refusal, whatever follows.
+        let refuse = |v: f32| if v > 1.0 { Err(v) } else { Ok(()) };
+        assert_eq!(
+            ExactSum::of_checked([0.5, 2.0, 3.0].into_iter(), refuse),
+            Err(2.0)
+        );
+    }
 }

@@ -10,7 +10,8 @@ use ssrl_nostd::paper::{PaperLearner, PaperTask};
 use ssrl_nostd::self_test::{ScriptedWorld, digest};
 use ssrl_nostd::snapshot::{FORMAT_VERSION, Lifetime, MAGIC, SnapshotError, max_len};
 use ssrl_nostd::{
-    Config, ConfigField, DefaultRng, Learner, Synapses, TrialLimits, TrialRng, run_trial,
+    Config, ConfigField, DefaultRng, Learner, MAX_ABS_REWARD, RewardWindow, Synapses, TrialLimits,
+    TrialRng, run_trial,
 };
 
 type Paper = Lifetime<19, 2, 800>;
@@ -160,6 +161,12 @@ fn intact_snapshots_that_say_something_invalid_are_refused_by_name() {
     let before = fingerprint(&target.learner);
     let set_f32 =
         |at: usize, v: f32| move |b: &mut Vec<u8>| b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    let set_reward = |k: usize, v: f32| {
+        move |b: &mut Vec<u8>| {
+            let at = reward_offsets(b)[k];
+            b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+        }
+    };
     let cases: Vec<(Vec<u8>, SnapshotError)> = vec![
         (
             {
@@ -247,6 +254,34 @@ fn intact_snapshots_that_say_something_invalid_are_refused_by_name() {
             }),
             SnapshotError::InvalidReward,
         ),
+        // Just outside what a window accepts, at the first reward and the last.
+        (
+            forge(&bytes, set_reward(0, f32::INFINITY)),
+            SnapshotError::InvalidReward,
+        ),
+        (
+            forge(&bytes, set_reward(799, f32::NEG_INFINITY)),
+            SnapshotError::InvalidReward,
+        ),
+        (
+            forge(
+                &bytes,
+                set_reward(0, f32::from_bits(MAX_ABS_REWARD.to_bits() + 1)),
+            ),
+            SnapshotError::InvalidReward,
+        ),
+        (
+            forge(
+                &bytes,
+                set_reward(400, -f32::from_bits(MAX_ABS_REWARD.to_bits() + 1)),
+            ),
+            SnapshotError::InvalidReward,
+        ),
+        (
+            // A NaN with its sign bit set.
+            forge(&bytes, set_reward(0, f32::from_bits(0xffc0_0001))),
+            SnapshotError::InvalidReward,
+        ),
         (forge(&bytes, |b| b.push(0)), SnapshotError::Malformed),
         (
             forge(&bytes, |b| b.truncate(b.len() - 3)),
@@ -268,6 +303,28 @@ fn intact_snapshots_that_say_something_invalid_are_refused_by_name() {
     target.restore(&renamed).unwrap();
     assert_eq!(target.learner.trials(), 999);
     assert_eq!(target.learner.mu(), lifetime.learner.mu());
+    // Rewards at the window's limits, and the smallest subnormal, are taken: the
+    // restored window's exact sum is the one its contents give, pushed one by one.
+    let edges = [
+        -MAX_ABS_REWARD,
+        MAX_ABS_REWARD,
+        f32::from_bits(1),
+        -f32::from_bits(1),
+    ];
+    let edged = forge(&bytes, |b| {
+        for (k, v) in [0, 1, 2, 799].into_iter().zip(edges) {
+            set_reward(k, v)(b);
+        }
+    });
+    target.restore(&edged).unwrap();
+    let window = target.learner.window();
+    assert!(window.is_consistent());
+    let mut pushed = RewardWindow::<800>::new();
+    for r in window.oldest_first() {
+        pushed.push(*r).unwrap();
+    }
+    assert_eq!(window.mean().to_bits(), pushed.mean().to_bits());
+    assert_eq!(window.stored().take(3).collect::<Vec<_>>(), edges[..3]);
 }
 
 /// Saves `state`, restores it into a blank lifetime, and checks state and bytes.

@@ -801,7 +801,7 @@ fn persistence_report(flash: u64, static_ram: u64) -> String {
         num(&full, "encode_instructions")
     );
     r += &format!(
-        "| instructions to check and restore a full snapshot and derive the next trial's generator (two decoding passes and the CRC; no generator to replay: a stream per trial; target ≤ {}: {}) | {} |\n",
+        "| instructions to check and restore a full snapshot and derive the next trial's generator (the CRC, a checking pass that sums the window exactly, a writing pass; no generator to replay: a stream per trial; target ≤ {}: {}) | {} |\n",
         target::RESTORE_INSTRUCTIONS,
         verdict(
             num(&full, "restore_instructions"),
