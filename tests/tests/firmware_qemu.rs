@@ -93,13 +93,23 @@ static BUILD_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 /// set, so that the firmware's `.cargo/config.toml` applies (the toolchain is the
 /// workspace's pinned one, from the root `rust-toolchain.toml`). Each variant builds
 /// into a target directory of its own, so no other build (from this process or
-/// another) can swap the ELF under the test. Returns that ELF.
+/// another) can swap the ELF under the test. Returns that ELF: the `persist` binary
+/// for a variant with the `persist` feature, else the `self-test` binary (one binary
+/// per concept: firmware-example/src/lib.rs).
 fn build_firmware(variant: &str, extra_args: &[&str]) -> PathBuf {
     build_firmware_with(variant, extra_args, &[])
 }
 
 /// [`build_firmware`] with extra environment variables for its build script.
 fn build_firmware_with(variant: &str, extra_args: &[&str], envs: &[(&str, &Path)]) -> PathBuf {
+    let bin = if extra_args
+        .iter()
+        .any(|a| a.split(',').any(|f| f == "persist"))
+    {
+        "persist"
+    } else {
+        "self-test"
+    };
     let _one_at_a_time = BUILD_LOCK
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
@@ -108,16 +118,24 @@ fn build_firmware_with(variant: &str, extra_args: &[&str], envs: &[(&str, &Path)
     let mut cargo = clean_command("cargo");
     cargo
         .current_dir(&dir)
-        .args(["build", "--release", "--target-dir", &target_dir])
+        .args([
+            "build",
+            "--release",
+            "--target-dir",
+            &target_dir,
+            "--bin",
+            bin,
+        ])
         .args(extra_args)
         .envs(envs.iter().copied());
     let status = cargo.status().expect("run cargo for the firmware");
     assert!(
         status.success(),
-        "firmware build failed: cargo build --release {extra_args:?} in firmware-example/"
+        "firmware build failed: cargo build --release --bin {bin} {extra_args:?} in firmware-example/"
     );
     dir.join(target_dir)
-        .join("thumbv7em-none-eabihf/release/firmware-example")
+        .join("thumbv7em-none-eabihf/release")
+        .join(bin)
 }
 
 fn board_firmware_dir() -> PathBuf {
@@ -504,7 +522,7 @@ fn a_panic_in_the_firmware_exits_1() {
     assert_eq!(code, Some(1), "a panic must fail the run:\n{out}");
     assert!(
         out.lines()
-            .any(|l| l.starts_with("panicked at src/main.rs")),
+            .any(|l| l.starts_with("panicked at src/bin/self-test/main.rs")),
         "the panic's location is printed:\n{out}"
     );
 }
@@ -775,9 +793,9 @@ fn persistence_report(flash: u64, static_ram: u64) -> String {
         .sum::<u64>()
         / saves.len().max(1) as u64;
     let mut r = String::new();
-    r += "\n## Persistence (`--features persist`)\n\n";
+    r += "\n## Persistence (the `persist` binary, `--features persist`)\n\n";
     r += "Snapshots (`ssrl_nostd::snapshot`) in the power-fail-safe store (`ssrl-store`), saved every 10 trials, loaded at boot ";
-    r += "(`firmware-example/src/persist.rs`). In QEMU the flash is a RAM-backed stand-in (two 8 KiB sectors); ";
+    r += "(`firmware-example/src/bin/persist/main.rs`). In QEMU the flash is a RAM-backed stand-in (two 8 KiB sectors); ";
     r += "the hardware build stores into the STM32F407's sectors 10-11 through stm32f4xx-hal (built, not run: no flash controller in QEMU).\n\n";
     r += "| figure | measured |\n|---|---:|\n";
     r += &format!(

@@ -34,39 +34,13 @@ mod usart;
 use core::mem::MaybeUninit;
 
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::hprintln;
+// The panic handler (prints where, exits 1) and `finish`: the library's, as every binary's.
+use firmware_example::finish;
 use ssrl_link::brain::{Brain, Meter, Span};
 use ssrl_link::{Link, PROTOCOL_VERSION};
 
 use usart::Usart1;
-
-/// A panic fails the run: it prints where it happened (not the message: formatting
-/// it would link core's float formatting) and exits 1.
-#[panic_handler]
-fn panic(info: &core::panic::PanicInfo<'_>) -> ! {
-    match info.location() {
-        Some(at) => hprintln!(
-            "fil panicked at {}:{}:{}",
-            at.file(),
-            at.line(),
-            at.column()
-        ),
-        None => hprintln!("fil panicked"),
-    }
-    finish(false)
-}
-
-/// Exits QEMU with status 0 (`ok`) or 1.
-fn finish(ok: bool) -> ! {
-    debug::exit(if ok {
-        debug::EXIT_SUCCESS
-    } else {
-        debug::EXIT_FAILURE
-    });
-    loop {
-        cortex_m::asm::wfi();
-    }
-}
 
 /// Count and sum of some spans' ticks.
 #[derive(Clone, Copy, Default)]

@@ -1,4 +1,5 @@
-//! Learned state that survives power loss (feature `persist`): the learner and its
+//! Persistence and power cuts (`cargo run --release --features persist --bin persist`
+//! in `firmware-example/`): learned state that survives power loss. The learner and its
 //! generator saved as a snapshot (`ssrl_nostd::snapshot`) into a power-fail-safe
 //! store (`ssrl-store`) every [`SAVE_EVERY`] trials, loaded at boot.
 //!
@@ -19,16 +20,49 @@
 //! last save. The digest at the end must be the uninterrupted run's (the host test
 //! checks it), and each save's and load's instructions are printed.
 
+#![no_std]
+#![no_main]
+
 use core::ops::Range;
 
+use cortex_m_rt::entry;
 use embedded_storage::nor_flash::NorFlash;
+use firmware_example::{finish, learner_in_static, measure, say};
 use ssrl_nostd::paper::PaperLearner;
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, ScriptedWorld};
 use ssrl_nostd::snapshot::{self, SnapshotError};
 use ssrl_nostd::{Config, DefaultRng, TrialRng};
 use ssrl_store::{BlockingAsync, SnapshotStore, scratch_len};
 
-use crate::measure;
+#[entry]
+fn main() -> ! {
+    static mut STORE_SCRATCH: [u8; SCRATCH_LEN] = [0; SCRATCH_LEN];
+    #[cfg(feature = "qemu")]
+    static mut FLASH_STAND_IN: [u8; STAND_IN_LEN] = [0xFF; STAND_IN_LEN];
+    finish(persist_run(Buffers {
+        scratch: STORE_SCRATCH,
+        #[cfg(feature = "qemu")]
+        stand_in: FLASH_STAND_IN,
+    }))
+}
+
+/// The persistence run: boot from the store, a baked-in snapshot or fresh; trials
+/// with a save every [`SAVE_EVERY`]; a simulated reset halfway.
+fn persist_run(buffers: Buffers) -> bool {
+    let Some(mut core) = cortex_m::Peripherals::take() else {
+        say!("error=core peripherals taken");
+        return false;
+    };
+    measure::start(&mut core);
+    say!("ssrl-firmware persistence run");
+    let Some(learner) = learner_in_static() else {
+        say!("error=learner init");
+        return false;
+    };
+    let ok = run(buffers, learner, SELF_TEST_SEED);
+    say!("result={}", if ok { "pass" } else { "fail" });
+    ok
+}
 
 /// Trials between two saves: `SSRL_SAVE_EVERY` at build time, by default
 /// `ssrl_store::endurance::DEFAULT_SAVE_PERIOD` (10). The store's endurance arithmetic
