@@ -45,6 +45,7 @@
 //! | [`control`] | §III-A | [`Task`] (inputs, ending, reward), [`TrialLimits`] (t_m), [`run_trial`] |
 //! | [`drive`] | §III-C | [`WheelSpeeds`](drive::WheelSpeeds): a differential drive's command, in cm/s |
 //! | [`paper`] | §III | the paper's task: [`PaperTask`](paper::PaperTask) (Eq. 8), [`vision`](paper::vision), the paper-sized types |
+//! | [`obstacle`] | — | the second task: obstacle avoidance on the e-puck's 8 IR sensors, real-valued inputs, Floreano & Mondada's fitness as a reward the robot computes |
 //! | [`probe`] | — | [`Probed`](probe::Probed): time or count a controller inside the loop |
 //! | `self_test` | — | (feature `self-test`) the scripted world and the host = target self-test |
 //! | `snapshot` | — | (feature `serde`) a lifetime's whole state, versioned and CRC-checked |
@@ -116,6 +117,7 @@ pub mod hal;
 pub mod inputs;
 pub mod learner;
 pub mod network;
+pub mod obstacle;
 pub mod paper;
 pub mod probe;
 pub mod random_control;

@@ -1,0 +1,208 @@
+//! The e-puck's obstacle avoidance, the second task: eight infrared proximity readings
+//! in (real-valued), two wheel speeds out, and a reward the robot computes itself — no
+//! operator, no word from the arena.
+//!
+//! Per step the task scores the classic obstacle-avoidance fitness of Floreano &
+//! Mondada (1994),
+//!
+//! ```text
+//! Φ = V · (1 − √Δv) · (1 − i)
+//! ```
+//!
+//! with, each in [0, 1]:
+//! - V = (|a_l| + |a_r|) / 2, the mean wheel speed, from the activations a ∈ [−1, 1]
+//!   (full activation is full speed). *Choice*: the speeds' magnitudes, as Floreano &
+//!   Mondada's robots had them ("a measure of the average rotation speed"); a signed
+//!   mean would reward standing still with 0.5 once mapped to [0, 1]. Driving backwards
+//!   scores as forwards does: the e-puck has two rear sensors of eight, so the task
+//!   still favours the front.
+//! - Δv = |a_l − a_r| / 2, the wheels' difference (1 when they turn opposite at full
+//!   speed): √Δv punishes turning on the spot.
+//! - i = the largest proximity reading, normalised (0 nothing in range, 1 touching).
+//!
+//! A trial lasts up to t_m steps from a free pose; touching an obstacle ends it
+//! ([`Collision`]), so a collision costs the rest of the trial. Its reward is the mean
+//! fitness over the whole budget, r(τ) = ΣΦ / t_m ∈ [0, 1]: a trial cut short by a
+//! collision at step t scores at most t / t_m.
+//!
+//! The Φ of a step uses that step's reading (before the move) and its command, so the
+//! task keeps i from [`encode`](Task::encode) until [`command`](Task::command) adds the
+//! step's Φ; [`begin_trial`](Task::begin_trial) clears the sum.
+//!
+//! ```
+//! use ssrl_nostd::obstacle::{ObstacleTask, Proximity};
+//! use ssrl_nostd::{Task, TrialEnd};
+//!
+//! let mut task = ObstacleTask::EPUCK;
+//! task.begin_trial();
+//! let free = Proximity { readings: [0.0; 8], contact: false };
+//! let inputs = task.encode(&free)?;
+//! assert_eq!(inputs.get()[8], 1.0); // the bias
+//! task.command(&[1.0, 1.0]); // straight ahead at full speed, nothing near: Φ = 1
+//! let end = TrialEnd::<_, ()> { reached: None, steps: 1, max_steps: 4 };
+//! assert_eq!(task.reward(&end), 0.25); // ΣΦ / t_m
+//!
+//! let touching = Proximity { readings: [0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], contact: false };
+//! assert!(task.encode(&touching).is_err()); // a reading beyond 1: refused, not learned from
+//! # Ok::<(), ssrl_nostd::Error>(())
+//! ```
+
+use crate::control::{Task, TrialEnd};
+use crate::drive::WheelSpeeds;
+use crate::error::{ConfigField, Error};
+use crate::inputs::RealInputs;
+use crate::{Learner, RandomControl};
+
+/// The e-puck's infrared proximity sensors.
+pub const PROXIMITY_SENSORS: usize = 8;
+/// Index of the bias input, after the eight readings.
+pub const BIAS_INPUT: usize = PROXIMITY_SENSORS;
+/// Inputs of the task's network: the eight readings and the bias.
+pub const OBSTACLE_INPUTS: usize = PROXIMITY_SENSORS + 1;
+/// Outputs: the left and the right wheel.
+pub const OBSTACLE_OUTPUTS: usize = 2;
+
+/// A learner for the task with a reward window of `W` trials.
+pub type ObstacleLearner<const W: usize> = Learner<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS, W>;
+/// The random control, sized for the task.
+pub type ObstacleRandomControl = RandomControl<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>;
+
+/// One step's reading: the eight proximity sensors normalised to [0, 1] (0: nothing in
+/// range, 1: touching; the e-puck's order, IR0 front right … IR7 front left) and
+/// whether the body touches an obstacle (the simulator's collision; on a robot, what
+/// its driver decides is contact).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Proximity {
+    /// The readings, each in [0, 1].
+    pub readings: [f32; PROXIMITY_SENSORS],
+    /// Whether the body touches an obstacle: it ends the trial.
+    pub contact: bool,
+}
+
+/// What ends a trial early: the body touched an obstacle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Collision;
+
+/// The obstacle-avoidance task (module docs): readings as real-valued inputs, the
+/// activations as wheel speeds (±1 ↦ ±[`wheel_scale`](Self::wheel_scale) cm/s), and
+/// the fitness of Floreano & Mondada as the trial's reward.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ObstacleTask {
+    wheel_scale: f32,
+    /// ΣΦ of the trial so far.
+    fitness: f32,
+    /// i, the largest reading of the step in progress.
+    nearest: f32,
+}
+
+impl ObstacleTask {
+    /// Full activation is the e-puck's top speed, 12.8 cm/s (Enki's e-puck model).
+    pub const EPUCK: ObstacleTask = ObstacleTask {
+        wheel_scale: 12.8,
+        fitness: 0.0,
+        nearest: 0.0,
+    };
+
+    /// The task with full activation mapped to `wheel_scale` cm/s (finite, > 0).
+    pub fn new(wheel_scale: f32) -> Result<ObstacleTask, Error> {
+        if !(wheel_scale.is_finite() && wheel_scale > 0.0) {
+            return Err(Error::InvalidConfig(ConfigField::WheelScale));
+        }
+        Ok(ObstacleTask {
+            wheel_scale,
+            ..ObstacleTask::EPUCK
+        })
+    }
+
+    /// The wheel speed of a full activation, cm/s.
+    pub const fn wheel_scale(&self) -> f32 {
+        self.wheel_scale
+    }
+
+    /// ΣΦ of the trial so far.
+    pub const fn fitness_so_far(&self) -> f32 {
+        self.fitness
+    }
+}
+
+impl Default for ObstacleTask {
+    fn default() -> Self {
+        ObstacleTask::EPUCK
+    }
+}
+
+/// Φ = V · (1 − √Δv) · (1 − i) for activations `left`, `right` ∈ [−1, 1] and the largest
+/// reading `nearest` ∈ [0, 1] (module docs); in [0, 1].
+///
+/// ```
+/// use ssrl_nostd::obstacle::fitness;
+/// assert_eq!(fitness(1.0, 1.0, 0.0), 1.0); // straight, full speed, nothing near
+/// assert_eq!(fitness(1.0, -1.0, 0.0), 0.0); // spinning on the spot
+/// assert_eq!(fitness(0.0, 0.0, 0.0), 0.0); // standing still
+/// assert_eq!(fitness(0.5, 0.5, 0.5), 0.25);
+/// ```
+/// A non-finite activation counts as 0, as [`WheelSpeeds::from_activations`] drives it.
+pub fn fitness(left: f32, right: f32, nearest: f32) -> f32 {
+    let activation = |a: f32| {
+        if a.is_finite() {
+            a.clamp(-1.0, 1.0)
+        } else {
+            0.0
+        }
+    };
+    let (left, right) = (activation(left), activation(right));
+    let speed = (left.abs() + right.abs()) / 2.0;
+    let difference = (left - right).abs() / 2.0;
+    speed * (1.0 - libm::sqrtf(difference)) * (1.0 - nearest.clamp(0.0, 1.0))
+}
+
+impl Task<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS> for ObstacleTask {
+    type Observation = Proximity;
+    type Inputs = RealInputs<OBSTACLE_INPUTS>;
+    type Event = Collision;
+    type Value = ();
+    type Command = WheelSpeeds;
+
+    fn begin_trial(&mut self) {
+        self.fitness = 0.0;
+        self.nearest = 0.0;
+    }
+
+    /// The eight readings and the bias; a reading outside [0, 1] (NaN, ±∞, negative,
+    /// beyond 1) is refused with [`Error::InputOutOfRange`] naming it, and the task's
+    /// state is left as it was.
+    fn encode(&mut self, observation: &Proximity) -> Result<RealInputs<OBSTACLE_INPUTS>, Error> {
+        let readings = &observation.readings;
+        if let Some(index) = readings.iter().position(|r| !(0.0..=1.0).contains(r)) {
+            return Err(Error::InputOutOfRange { index });
+        }
+        let mut x = [1.0; OBSTACLE_INPUTS];
+        x[..PROXIMITY_SENSORS].copy_from_slice(readings);
+        let inputs = RealInputs::new(x)?;
+        self.nearest = readings.iter().copied().fold(0.0, f32::max);
+        Ok(inputs)
+    }
+
+    fn terminal(
+        &mut self,
+        observation: &Proximity,
+        _inputs: &RealInputs<OBSTACLE_INPUTS>,
+    ) -> Option<Collision> {
+        observation.contact.then_some(Collision)
+    }
+
+    /// The wheel speeds; adds this step's Φ (with the reading [`encode`](Task::encode)
+    /// kept) to the trial's sum.
+    fn command(&mut self, &[left, right]: &[f32; OBSTACLE_OUTPUTS]) -> WheelSpeeds {
+        self.fitness += fitness(left, right, self.nearest);
+        WheelSpeeds::from_activations([left, right], self.wheel_scale)
+    }
+
+    /// ΣΦ / t_m, whether the trial ran to t_m or ended on a collision.
+    fn reward(&mut self, end: &TrialEnd<Collision, ()>) -> f32 {
+        (self.fitness / end.max_steps.max(1) as f32).clamp(0.0, 1.0)
+    }
+}
