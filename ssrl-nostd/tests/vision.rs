@@ -147,3 +147,55 @@ fn the_paper_task_encodes_and_ends_as_vision_says() {
     assert_eq!(inputs, encode(&line));
     assert_eq!(task.terminal(&line, &inputs), Some(LightColour::Blue));
 }
+
+/// The inputs counted pixel by pixel, as the paper says them: for the word-wise encode.
+fn encode_by_pixels(line: &CameraLine) -> [bool; BIAS_INPUT + 1] {
+    let mut inputs = [false; BIAS_INPUT + 1];
+    for region in 0..REGIONS {
+        for colour in LightColour::ALL {
+            let n = line[region_pixels(region)]
+                .iter()
+                .filter(|&&p| p == Pixel::Light(colour))
+                .count();
+            inputs[input_index(colour, region)] = n >= 5;
+        }
+    }
+    inputs[BIAS_INPUT] = true;
+    inputs
+}
+
+proptest::proptest! {
+    /// Any line, whatever its mix of colours: the word-wise counts are the pixels'.
+    #[test]
+    fn encode_counts_as_pixel_by_pixel(codes in proptest::collection::vec(0u8..4, CAMERA_PIXELS)) {
+        let line: CameraLine = core::array::from_fn(|p| match codes[p] {
+            0 => Pixel::RED,
+            1 => Pixel::GREEN,
+            2 => Pixel::BLUE,
+            _ => Pixel::Background,
+        });
+        proptest::prop_assert_eq!(encode(&line), encode_by_pixels(&line));
+    }
+}
+
+#[test]
+fn every_count_of_every_colour_in_every_region_is_thresholded_at_five() {
+    // n pixels of one colour and 10 − n of another (or background), in each region.
+    for region in 0..REGIONS {
+        for colour in LightColour::ALL {
+            for other in [Pixel::Background, Pixel::RED, Pixel::GREEN, Pixel::BLUE] {
+                for n in 0..=10 {
+                    let mut line = blank();
+                    let pixels = region_pixels(region);
+                    line[pixels.clone()].fill(other);
+                    line[pixels.start..pixels.start + n].fill(Pixel::Light(colour));
+                    assert_eq!(
+                        encode(&line),
+                        encode_by_pixels(&line),
+                        "{n} {colour:?} {other:?}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -114,21 +114,73 @@ pub const fn input_index(colour: LightColour, region: usize) -> usize {
 }
 
 /// The network inputs for one camera line.
+///
+/// Four pixels at a time (it runs every control step, beside the learner's step):
+/// each pixel becomes a 2-bit colour code, four codes a 32-bit word, and a word's
+/// low bits, high bits and both-bits, summed over a region's words, count its
+/// pixels of each code; a byte-wise multiply adds the four lanes. Counting
+/// pixels one by one cost 549 instructions a line on the Cortex-M4F (firmware-example's
+/// BUDGETS.md has today's figure).
 pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
+    // Codes in a byte's two low bits: red 0, green 1, blue 2, background 3 (as 0xFF:
+    // the byte rustc stores for `Background` today, so this map compiles to a copy;
+    // any other layout is as correct, and slower).
+    let codes = line.map(|pixel| match pixel {
+        Pixel::Light(colour) => colour as u8,
+        Pixel::Background => 0xFF,
+    });
     let mut inputs = [false; PAPER_INPUTS];
-    for region in 0..REGIONS {
-        let mut counts = [0usize; COLOURS];
-        for pixel in &line[region_pixels(region)] {
-            if let Pixel::Light(colour) = pixel {
-                counts[*colour as usize] += 1;
-            }
-        }
-        for colour in LightColour::ALL {
-            inputs[input_index(colour, region)] = counts[colour as usize] >= REGION_THRESHOLD;
+    // Region `region` is chunk 5 − region (region 0, far left, is pixels 50–59).
+    let (chunks, _) = codes.as_chunks::<PIXELS_PER_REGION>();
+    for (chunk, region) in chunks.iter().zip((0..REGIONS).rev()) {
+        // Byte c is 1 when colour c has REGION_THRESHOLD pixels or more in the region.
+        let registers = at_threshold(region_counts(chunk));
+        for (colour, byte) in LightColour::ALL.into_iter().zip(registers.to_le_bytes()) {
+            inputs[input_index(colour, region)] = byte != 0;
         }
     }
     inputs[BIAS_INPUT] = true;
     inputs
+}
+
+/// One in each byte lane.
+const LANES: u32 = 0x0101_0101;
+
+/// A region's red, green and blue pixel counts, in bytes 0, 1 and 2, from its ten
+/// codes: only each byte's two low bits are read.
+#[inline(always)]
+fn region_counts(&[a0, a1, a2, a3, b0, b1, b2, b3, c0, c1]: &[u8; PIXELS_PER_REGION]) -> u32 {
+    // The last word's two missing pixels are code 0: no low bit, no high bit.
+    let words = [
+        u32::from_le_bytes([a0, a1, a2, a3]),
+        u32::from_le_bytes([b0, b1, b2, b3]),
+        u32::from_le_bytes([c0, c1, 0, 0]),
+    ];
+    // Per byte lane: low bits (+ 16 × high bits), and pixels with both bits set. A
+    // lane takes at most 3 of each, so the lanes' sums (≤ 10, ≤ 10 × 16 + 10) stay in
+    // the byte the multiply gathers them into.
+    let (mut low_high, mut both) = (0u32, 0u32);
+    for w in words {
+        let (low, high) = (w & LANES, (w >> 1) & LANES);
+        low_high += low | (high << 4);
+        both += low & high;
+    }
+    let gather = |lanes: u32| lanes.wrapping_mul(LANES) >> 24;
+    let (low_high, background) = (gather(low_high), gather(both));
+    // Low bits: green (01) and background (11); high bits: blue (10) and background.
+    let (odd, high) = (low_high & 0x0f, low_high >> 4);
+    // (Wrapping only to say it: each difference counts pixels, so it is ≥ 0.)
+    let (green, blue) = (odd.wrapping_sub(background), high.wrapping_sub(background));
+    let red = (PIXELS_PER_REGION as u32).wrapping_sub(green + blue + background);
+    red | (green << 8) | (blue << 16)
+}
+
+/// Each byte lane of `counts` (each ≤ 10) as 1 when it is at least REGION_THRESHOLD,
+/// else 0: adding 128 − threshold carries into the lane's top bit exactly then.
+#[inline(always)]
+fn at_threshold(counts: u32) -> u32 {
+    const OFFSET: u32 = (128 - REGION_THRESHOLD as u32) * LANES;
+    (counts.wrapping_add(OFFSET) >> 7) & LANES
 }
 
 /// The light reached, if any: the trial ends when all six regions register the same
