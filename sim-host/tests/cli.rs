@@ -4,8 +4,8 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use sim_host::conditions;
-use sim_host::reproduce::{Outputs, output_files};
+use ssrl_lab::conditions;
+use ssrl_lab::reproduce::{Outputs, output_files};
 
 fn sim_host(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sim-host"))
@@ -516,7 +516,7 @@ fn a_tiny_diagnose_writes_its_data_and_three_figures() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    for file in sim_host::dynamics_figures::FILES {
+    for file in ssrl_lab::dynamics_figures::FILES {
         assert_png_has_content(&out.join(file));
     }
     let csv = std::fs::read_to_string(out.join("dynamics.csv")).unwrap();
@@ -528,7 +528,7 @@ fn a_tiny_diagnose_writes_its_data_and_three_figures() {
         .collect();
     names.sort();
     let mut expected = vec!["dynamics.csv".to_string(), "dynamics.json".to_string()];
-    expected.extend(sim_host::dynamics_figures::FILES.map(String::from));
+    expected.extend(ssrl_lab::dynamics_figures::FILES.map(String::from));
     expected.sort();
     assert_eq!(names, expected);
 }

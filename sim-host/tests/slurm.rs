@@ -11,7 +11,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use sim_host::sweep::AGGREGATE_FILES;
+use ssrl_lab::sweep::AGGREGATE_FILES;
 
 const START: &str = "start a single-node Slurm with `sudo sim-host/slurm/up.sh`, then `export SLURM_CONF=/tmp/ssrl-slurm/slurm.conf`";
 

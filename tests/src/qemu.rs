@@ -9,7 +9,7 @@ use std::process::{Command, Stdio};
 
 /// `firmware-example/`, and a command free of the outer cargo's variables: the
 /// simulator's firmware-in-the-loop runner and these tests build the firmware alike.
-pub use sim_host::fil::{clean_command, firmware_dir};
+pub use ssrl_remote::fil::{clean_command, firmware_dir};
 
 /// What a firmware test needs that is missing on this machine, with the one command
 /// that provides it; `None` when everything is there.

@@ -1,5 +1,5 @@
 //! Firmware in the loop: the `fil` firmware (firmware-example's brain binary) in
-//! QEMU learns in the simulated arena over its emulated UART (`sim_host::fil`).
+//! QEMU learns in the simulated arena over its emulated UART (`ssrl_remote::fil`).
 //!
 //! - For the same experiment (the paper's file, 1 lifetime, few trials, its default
 //!   20 % reward window), the firmware-in-the-loop run's `experiment.toml`,
@@ -20,16 +20,16 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 use std::time::Duration;
 
-use sim_host::SimWorld;
-use sim_host::conditions::{self, Build, Condition};
-use sim_host::experiment_file::{Experiment, ExperimentFile};
-use sim_host::fil::{self, Abandon, Faults, FilOptions, FilReport};
-use sim_host::output::Staging;
-use sim_host::reproduce::{Outputs, run_staged};
+use ssrl_arena::SimWorld;
+use ssrl_lab::conditions::{self, Build, Condition};
+use ssrl_lab::experiment_file::{Experiment, ExperimentFile};
+use ssrl_lab::output::Staging;
+use ssrl_lab::reproduce::{Outputs, run_staged};
 use ssrl_link::brain::digest;
 use ssrl_link::host::HostConfig;
 use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::{DefaultRng, TrialRng, run_trial};
+use ssrl_remote::fil::{self, Abandon, Faults, FilOptions, FilReport};
 use ssrl_tests::qemu::ready;
 
 /// The master seed of both runs.

@@ -1,0 +1,76 @@
+//! `sim-host operator`: lifetimes on a real robot over its serial link.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use ssrl_lab::experiment_file::Experiment;
+use ssrl_lab::reproduce::{EXPERIMENT_TOML, SUMMARY_JSON, TRIALS_CSV};
+use ssrl_remote::operator::{PortOptions, run_on_port};
+
+use super::experiment_args::ExperimentArgs;
+
+#[derive(Args, Debug)]
+pub(crate) struct OperatorArgs {
+    /// The experiment (its file and overrides, as for `reproduce`).
+    #[command(flatten)]
+    pub(crate) experiment: ExperimentArgs,
+    /// The robot's port and the output folder.
+    #[command(flatten)]
+    pub(crate) link: PortArgs,
+}
+
+/// `sim-host operator`'s own options (the experiment's come from its file and
+/// overrides, as `reproduce`'s do).
+#[derive(clap::Args, Debug)]
+pub(crate) struct PortArgs {
+    /// The robot's serial port (the e-puck2 programmer's second port, e.g.
+    /// /dev/ttyACM1); set up with `stty` (raw, no echo, the baud rate).
+    #[arg(long, conflicts_with = "tcp", required_unless_present = "tcp")]
+    serial: Option<PathBuf>,
+    /// Baud rate of the serial port (the e-puck2's UART passthrough: 115200).
+    #[arg(long, default_value_t = 115_200)]
+    baud: u32,
+    /// A TCP address instead of a serial port (a robot in software, a serial server).
+    #[arg(long)]
+    tcp: Option<String>,
+    /// Output folder (created if missing); rewritten after every trial.
+    #[arg(long, default_value = "operator-results")]
+    out: PathBuf,
+    /// How long one trial may take on the robot, s, before the link counts as failed.
+    #[arg(long, default_value_t = 120)]
+    trial_seconds: u64,
+}
+
+/// `sim-host operator`: runs `experiment` on the robot, returns the exit status.
+pub(crate) fn command(experiment: &Experiment, args: PortArgs) -> ExitCode {
+    let options = PortOptions {
+        serial: args.serial,
+        baud: args.baud,
+        tcp: args.tcp,
+        out: args.out,
+        trial_seconds: args.trial_seconds,
+    };
+    let args = &options;
+    match run_on_port(experiment, args) {
+        Ok(report) => {
+            eprintln!(
+                "done: {} lifetime(s), {} trials abandoned and run again; written {}",
+                report.runs.len(),
+                report.abandoned,
+                [EXPERIMENT_TOML, TRIALS_CSV, SUMMARY_JSON]
+                    .map(|f| args.out.join(f).display().to_string())
+                    .join(", ")
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            eprintln!(
+                "{} holds every trial completed before it",
+                args.out.display()
+            );
+            ExitCode::from(e.exit_code())
+        }
+    }
+}

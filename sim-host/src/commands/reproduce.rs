@@ -1,0 +1,139 @@
+//! `sim-host reproduce`: an experiment file's run, its files and its summary.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use ssrl_lab::error::SimError;
+use ssrl_lab::experiment::ExperimentSpec;
+use ssrl_lab::output::prepare_output_dir;
+use ssrl_lab::reproduce::{Outputs, output_files, reproduce};
+use ssrl_lab::summary::Summary;
+
+use super::experiment_args::ExperimentArgs;
+use super::workers::{Progress, check_size, jobs};
+
+#[derive(Args, Debug)]
+pub(crate) struct ReproduceArgs {
+    #[command(flatten)]
+    experiment: ExperimentArgs,
+    /// Worker threads (default: all cores; at most 4 per core). Results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..), allow_negative_numbers = true)]
+    jobs: Option<u32>,
+    /// Output folder (created if missing). Files land there only when the whole run succeeded.
+    #[arg(long, default_value = "results")]
+    out: PathBuf,
+    /// No progress display.
+    #[arg(long)]
+    quiet: bool,
+}
+
+pub(crate) fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
+    let experiment = args.experiment.load()?;
+    let spec = &experiment.spec;
+    check_size(spec.lifetimes, spec.trials, experiment.conditions.len())?;
+    let jobs = jobs(args.jobs)?;
+    prepare_output_dir(&args.out)?;
+    let total =
+        experiment.conditions.len() as u64 * u64::from(spec.lifetimes) * u64::from(spec.trials);
+    let progress = Progress::new(total, args.quiet);
+    let started = Instant::now();
+    let result = reproduce(&experiment, jobs, &args.out, &|n| progress.add(n), &|p| {
+        progress.phase(p)
+    });
+    progress.finish();
+    let summary = result?;
+    print_summary(spec, &summary, jobs, started.elapsed().as_secs_f64());
+    say!("\nwritten to {}:", args.out.display());
+    for file in output_files(&experiment.conditions, Outputs::All) {
+        say!("  {}", args.out.join(file).display());
+    }
+    Ok(())
+}
+
+pub(crate) fn print_summary(spec: &ExperimentSpec, s: &Summary, jobs: usize, seconds: f64) {
+    say!(
+        "SSRL e-puck arena: {} lifetimes x {} trials per condition, master seed {}, {} threads, {:.1} s",
+        spec.lifetimes,
+        spec.trials,
+        spec.master_seed,
+        jobs,
+        seconds
+    );
+    say!(
+        "arena {} cm square, lights {} cm wide, time step {} s, reward window {} trials\n",
+        spec.world.arena.side,
+        spec.world.arena.light_width,
+        spec.world.body.time_step,
+        spec.window
+    );
+    say!(
+        "{:<10} {:>7} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7}",
+        "condition",
+        "mean",
+        "sd(life)",
+        "1st half",
+        "2nd half",
+        "reached",
+        "high",
+        "medium",
+        "low"
+    );
+    for c in &s.conditions {
+        let n = (c.light_counts.high
+            + c.light_counts.medium
+            + c.light_counts.low
+            + c.light_counts.none)
+            .max(1) as f64;
+        say!(
+            "{:<10} {:>7.3} {:>9.3} {:>9.3} {:>8.3} {:>6.1}% {:>6.1}% {:>6.1}% {:>6.1}%",
+            c.name,
+            c.mean,
+            c.sd_of_lifetime_means,
+            ssrl_lab::stats::mean(&c.first_half_means),
+            ssrl_lab::stats::mean(&c.second_half_means),
+            100.0 * c.reached_fraction,
+            100.0 * c.light_counts.high as f64 / n,
+            100.0 * c.light_counts.medium as f64 / n,
+            100.0 * c.light_counts.low as f64 / n,
+        );
+    }
+    for cmp in &s.comparisons {
+        say!(
+            "\n{} ahead of its paired {} lifetime in {} of {}",
+            cmp.condition,
+            cmp.baseline,
+            cmp.ahead_count,
+            spec.lifetimes
+        );
+        match &cmp.welch_t_test {
+            Some(w) => say!(
+                "Welch t-test on lifetime means: t = {:.3}, df = {:.1}, p = {:.3e}",
+                w.t,
+                w.df,
+                w.p
+            ),
+            None => say!("Welch t-test: needs at least 2 lifetimes with some variance"),
+        }
+    }
+    let ideal = &s.ideal_non_learner;
+    let steps: Vec<String> = ideal
+        .shortest_steps
+        .iter()
+        .map(|s| s.map_or("-".to_string(), |v| v.to_string()))
+        .collect();
+    say!(
+        "\nideal non-learner: shortest steps to the lights {}",
+        steps.join(" / ")
+    );
+    for c in &ideal.classes {
+        say!(
+            "  {}: good {}, moderate {}, poor {}",
+            c.condition,
+            c.counts.good,
+            c.counts.moderate,
+            c.counts.poor
+        );
+    }
+    say!("paper: learner 0.465, random 0.23, learner ahead in 28 of 30, p < 0.0001");
+}

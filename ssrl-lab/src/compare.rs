@@ -1,0 +1,347 @@
+//! `sim-host sweep compare`: every condition of a sweep's cells against the baseline
+//! (the random control), seed by seed, as one table (the README's "Beyond the paper"
+//! table, `docs/variants.md`).
+//!
+//! Per condition and master seed (one cell) it takes what `reproduce` reports — the
+//! mean reward, the lifetimes won against the paired random lifetime, Welch's p — and,
+//! from the cell's `trials.csv`, two things `reproduce` does not:
+//! - **halves rising**: the least-squares slope of the per-trial mean reward (mean
+//!   over the cell's lifetimes) over each half of the lifetime, trials [0, T/2) and
+//!   [T/2, T) (the swap is halfway by default); a half rises when its slope is > 0;
+//! - **stuck lifetimes**: lifetimes whose last run of identical rewards is at least the
+//!   reward window long and lasts to the end. For the paper's learner that is the
+//!   absorbing state (the window all-equal, r − r̄ = 0 exactly, no update ever again);
+//!   for another expectation it is the same behaviour, a constant reward over a
+//!   window's length to the end.
+//!
+//! The goal of issue 9 is checked per condition, stated so it can fail: mean over the
+//! seeds ≥ 0.465, ≥ 28 of 30 lifetimes won on every seed, both halves rising on every
+//! seed, no stuck lifetime.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::conditions::BASELINE;
+use crate::error::SimError;
+use crate::reproduce::TRIALS_CSV;
+use crate::stats;
+use crate::sweep::{CellStatus, Sweep};
+
+/// The goal's mean reward over the seeds.
+pub const GOAL_MEAN: f64 = 0.465;
+/// The goal's lifetimes won out of 30, on every seed.
+pub const GOAL_WINS_OF_30: usize = 28;
+
+/// One condition in one cell (one master seed).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeedResult {
+    /// The master seed.
+    pub seed: u64,
+    /// Mean reward per trial over the lifetimes.
+    pub mean: f64,
+    /// Lifetimes that beat their paired baseline lifetime.
+    pub wins: usize,
+    /// Lifetimes.
+    pub lifetimes: usize,
+    /// Welch's two-sided p against the baseline's lifetime means.
+    pub p: Option<f64>,
+    /// Least-squares slope of the per-trial mean reward over each half, per trial.
+    pub slopes: (f64, f64),
+    /// Stuck lifetimes (see the module docs).
+    pub stuck: usize,
+}
+
+/// One condition over every seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConditionResult {
+    /// The condition.
+    pub name: String,
+    /// One per seed, in seed order.
+    pub seeds: Vec<SeedResult>,
+}
+
+impl ConditionResult {
+    /// The mean over seeds of the per-seed means.
+    pub fn mean(&self) -> f64 {
+        stats::mean(&self.means())
+    }
+    /// Their sample sd (NaN below two seeds).
+    pub fn sd(&self) -> f64 {
+        stats::sample_sd(&self.means())
+    }
+    fn means(&self) -> Vec<f64> {
+        self.seeds.iter().map(|s| s.mean).collect()
+    }
+    /// Whether each criterion of the goal holds: mean, wins on every seed, halves
+    /// rising on every seed, no stuck lifetime.
+    pub fn goal(&self) -> [bool; 4] {
+        let wins = self
+            .seeds
+            .iter()
+            .all(|s| s.wins * 30 >= GOAL_WINS_OF_30 * s.lifetimes);
+        let rising = self
+            .seeds
+            .iter()
+            .all(|s| s.slopes.0 > 0.0 && s.slopes.1 > 0.0);
+        let stuck = self.seeds.iter().all(|s| s.stuck == 0);
+        [self.mean() >= GOAL_MEAN, wins, rising, stuck]
+    }
+}
+
+/// The least-squares slope of `values` against their index (0 below two values).
+pub fn slope(values: &[f64]) -> f64 {
+    let n = values.len() as f64;
+    if values.len() < 2 {
+        return 0.0;
+    }
+    let mean_x = (n - 1.0) / 2.0;
+    let mean_y = stats::mean(values);
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, y) in values.iter().enumerate() {
+        let dx = i as f64 - mean_x;
+        sxy += dx * (y - mean_y);
+        sxx += dx * dx;
+    }
+    sxy / sxx
+}
+
+/// Whether a lifetime's rewards end in a run of at least `window` identical rewards.
+pub fn is_stuck(rewards: &[f32], window: usize) -> bool {
+    let Some(&last) = rewards.last() else {
+        return false;
+    };
+    let run = rewards.iter().rev().take_while(|&&r| r == last).count();
+    window > 0 && run >= window
+}
+
+/// The rewards of `trials.csv` in `path`: condition → lifetime → rewards in trial order.
+fn read_rewards(path: &Path) -> Result<BTreeMap<String, Vec<Vec<f32>>>, SimError> {
+    let bad = |message: String| SimError::Experiment(format!("{}: {message}", path.display()));
+    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(e.to_string()))?;
+    let mut out: BTreeMap<String, Vec<Vec<f32>>> = BTreeMap::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| bad(e.to_string()))?;
+        let field = |k: usize| record.get(k).ok_or_else(|| bad("short row".into()));
+        let lifetime: usize = field(1)?.parse().map_err(|_| bad("bad lifetime".into()))?;
+        let reward: f32 = field(3)?.parse().map_err(|_| bad("bad reward".into()))?;
+        let lifetimes = out.entry(field(0)?.to_string()).or_default();
+        if lifetimes.len() <= lifetime {
+            lifetimes.resize(lifetime + 1, Vec::new());
+        }
+        lifetimes[lifetime].push(reward);
+    }
+    Ok(out)
+}
+
+/// Every condition of `sweep`'s finished cells in `out` against the baseline, and the
+/// cells that are not finished (by name). A sweep whose cells do not keep
+/// `trials.csv` (`outputs = "tables"`) is refused.
+pub fn compare(sweep: &Sweep, out: &Path) -> Result<(Vec<ConditionResult>, Vec<String>), SimError> {
+    let mut results: Vec<ConditionResult> = Vec::new();
+    let mut missing = Vec::new();
+    for cell in &sweep.cells {
+        let CellStatus::Done(record) = sweep.status(out, cell) else {
+            missing.push(cell.name.clone());
+            continue;
+        };
+        let trials_csv = sweep.cell_dir(out, cell).join(TRIALS_CSV);
+        if !trials_csv.is_file() {
+            return Err(SimError::Experiment(format!(
+                "{} has no {TRIALS_CSV}: the sweep file needs outputs = \"tables\"",
+                cell.name
+            )));
+        }
+        let rewards = read_rewards(&trials_csv)?;
+        let Some(baseline) = record.conditions.iter().find(|c| c.name == BASELINE) else {
+            return Err(SimError::Experiment(format!(
+                "{} has no {BASELINE} condition to compare with",
+                cell.name
+            )));
+        };
+        let window = cell.experiment.spec.window;
+        // A grid point's conditions are told apart by its labels: `learner (window=10%)`.
+        let point: Vec<String> = record
+            .labels
+            .iter()
+            .map(|(d, l)| format!("{d}={l}"))
+            .collect();
+        for numbers in record.conditions.iter().filter(|c| c.name != BASELINE) {
+            let name = if point.is_empty() {
+                numbers.name.clone()
+            } else {
+                format!("{} ({})", numbers.name, point.join(", "))
+            };
+            let lifetimes = rewards.get(&numbers.name).map_or(&[][..], |v| v.as_slice());
+            let trials = lifetimes.iter().map(Vec::len).min().unwrap_or(0);
+            let curve: Vec<f64> = (0..trials)
+                .map(|t| {
+                    stats::mean(
+                        &lifetimes
+                            .iter()
+                            .map(|l| f64::from(l[t]))
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .collect();
+            let half = trials / 2;
+            let wins = numbers
+                .lifetime_means
+                .iter()
+                .zip(&baseline.lifetime_means)
+                .filter(|(a, b)| a > b)
+                .count();
+            let seed = SeedResult {
+                seed: cell.seed,
+                mean: numbers.mean,
+                wins,
+                lifetimes: numbers.lifetime_means.len(),
+                p: stats::welch(&numbers.lifetime_means, &baseline.lifetime_means).map(|w| w.p),
+                slopes: (slope(&curve[..half]), slope(&curve[half..])),
+                stuck: lifetimes.iter().filter(|l| is_stuck(l, window)).count(),
+            };
+            match results.iter_mut().find(|r| r.name == name) {
+                Some(r) => r.seeds.push(seed),
+                None => results.push(ConditionResult {
+                    name,
+                    seeds: vec![seed],
+                }),
+            }
+        }
+    }
+    Ok((results, missing))
+}
+
+/// The comparison as a Markdown table, then each condition's seeds.
+pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
+    let mark = |ok: bool| if ok { "yes" } else { "no" };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| condition | mean ± sd over seeds | wins vs random per seed | max p | halves rising (seeds) | stuck lifetimes | goal: mean / wins / rising / none stuck |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for r in results {
+        let wins: Vec<String> = r.seeds.iter().map(|x| x.wins.to_string()).collect();
+        let max_p = r
+            .seeds
+            .iter()
+            .map(|x| x.p.unwrap_or(f64::NAN))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let rising = r
+            .seeds
+            .iter()
+            .filter(|x| x.slopes.0 > 0.0 && x.slopes.1 > 0.0)
+            .count();
+        let stuck: usize = r.seeds.iter().map(|x| x.stuck).sum();
+        let lifetimes: usize = r.seeds.iter().map(|x| x.lifetimes).sum();
+        let goal = r.goal();
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} ± {:.3} | {} | {:.1e} | {}/{} | {}/{} | {} / {} / {} / {} |",
+            r.name,
+            r.mean(),
+            r.sd(),
+            wins.join(" "),
+            max_p,
+            rising,
+            r.seeds.len(),
+            stuck,
+            lifetimes,
+            mark(goal[0]),
+            mark(goal[1]),
+            mark(goal[2]),
+            mark(goal[3]),
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nPer seed: mean reward, wins of 30, Welch p, slopes of the halves (per 1000 trials), stuck lifetimes.\n"
+    );
+    let _ = writeln!(s, "| condition | seed | mean | wins | p | slopes | stuck |");
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---|---:|");
+    for r in results {
+        for x in &r.seeds {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3} | {}/{} | {:.1e} | {:+.4} / {:+.4} | {} |",
+                r.name,
+                x.seed,
+                x.mean,
+                x.wins,
+                x.lifetimes,
+                x.p.unwrap_or(f64::NAN),
+                x.slopes.0 * 1000.0,
+                x.slopes.1 * 1000.0,
+                x.stuck,
+            );
+        }
+    }
+    if !missing.is_empty() {
+        let _ = writeln!(s, "\nNot finished (left out): {}", missing.join(", "));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_slope_is_least_squares() {
+        assert_eq!(slope(&[1.0, 3.0, 5.0]), 2.0);
+        // y = 0, 1, 0, 1: x̄ = 1.5, Σdx·dy = (−1.5)(−.5) + (−.5)(.5) + (.5)(−.5) + (1.5)(.5) = 1,
+        // Σdx² = 5.
+        assert_eq!(slope(&[0.0, 1.0, 0.0, 1.0]), 0.2);
+        assert_eq!(slope(&[7.0]), 0.0);
+        assert!(slope(&[3.0, 2.0, 1.0]) < 0.0);
+    }
+
+    #[test]
+    fn a_lifetime_is_stuck_when_it_ends_in_a_window_of_equal_rewards() {
+        let t = -0.25;
+        assert!(is_stuck(&[0.4, t, t, t], 3));
+        assert!(!is_stuck(&[0.4, t, t, t], 4));
+        assert!(
+            !is_stuck(&[t, t, t, 0.4], 3),
+            "the run must last to the end"
+        );
+        assert!(!is_stuck(&[], 1));
+        assert!(!is_stuck(&[t], 0));
+    }
+
+    #[test]
+    fn the_goal_can_fail_on_each_criterion() {
+        let seed = |mean, wins, slopes, stuck| SeedResult {
+            seed: 1,
+            mean,
+            wins,
+            lifetimes: 30,
+            p: Some(1e-9),
+            slopes,
+            stuck,
+        };
+        let good = seed(0.5, 28, (1e-5, 1e-5), 0);
+        let of = |s: Vec<SeedResult>| ConditionResult {
+            name: "x".into(),
+            seeds: s,
+        };
+        assert_eq!(of(vec![good.clone(), good.clone()]).goal(), [true; 4]);
+        assert_eq!(
+            of(vec![good.clone(), seed(0.42, 28, (1e-5, 1e-5), 0)]).goal(),
+            [false, true, true, true]
+        );
+        assert_eq!(
+            of(vec![good.clone(), seed(0.5, 27, (1e-5, 1e-5), 0)]).goal(),
+            [true, false, true, true]
+        );
+        assert_eq!(
+            of(vec![good.clone(), seed(0.5, 28, (1e-5, -1e-9), 0)]).goal(),
+            [true, true, false, true]
+        );
+        assert_eq!(
+            of(vec![good, seed(0.5, 28, (1e-5, 1e-5), 1)]).goal(),
+            [true, true, true, false]
+        );
+    }
+}

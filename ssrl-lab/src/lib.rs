@@ -1,0 +1,57 @@
+//! # ssrl-lab
+//!
+//! The paper's experiment (Shah & Hougen, §III–IV) on the `ssrl-arena` simulator:
+//! the conditions it compares, experiments and their TOML files, sweeps sharded for
+//! Slurm, the statistics, `trials.csv` and `summary.json`, and the figures.
+//!
+//! **May depend on:** `ssrl-nostd`, `ssrl-arena`, and the libraries of its jobs
+//! (`rayon`, `serde`, `serde_json`, `toml`, `csv`, `statrs`, `plotters`, `ab_glyph`).
+//! **May not depend on** `ssrl-remote` (robots, real or emulated), `sim-host` (the
+//! command line) nor on `clap`, terminal progress bars, signal handlers or serial I/O:
+//! those belong to the crates above it.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`conditions`] | the conditions by name: any `Controller` behind one trait |
+//! | [`experiment`] | seeds, lifetimes, the parallel runner |
+//! | [`dynamics`] | `sim-host diagnose`: the learner's updates trial by trial, absorbing state and lock-in |
+//! | [`dynamics_figures`] | the three figures `diagnose` draws for `docs/dynamics.md` |
+//! | [`experiment_file`] | experiments as TOML files, overrides, errors with key and line |
+//! | [`ideal`] | the ideal non-learner and the good / moderate / poor classes |
+//! | [`stats`] | mean, sd, Welch's t-test |
+//! | [`summary`] | `trials.csv` and `summary.json` |
+//! | [`figures`], [`plot`] | the paper's Fig. 2, 3 and 4 as PNG; their text and axes |
+//! | [`calibration`] | the sweep that chose the geometry the paper does not give |
+//! | [`reproduce`] | the whole run: experiment, files, figures |
+//! | [`snapshots`] | learners as files: export at any trial, inspect, start from one |
+//! | [`sweep`] | grids and lists of experiments × seeds, sharded for Slurm, merged into an aggregate |
+//! | [`compare`] | `sweep compare`: every condition against the random control, seed by seed, and issue 9's goal |
+//! | [`baselines`] | other learners on the paper's network: Gullapalli's SRV, Williams' REINFORCE |
+//! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
+//! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
+//! | [`error`] | [`SimError`]: why a run could not run, and its exit status |
+
+pub mod baselines;
+pub mod calibration;
+pub mod compare;
+pub mod conditions;
+pub mod dynamics;
+pub mod dynamics_figures;
+pub mod error;
+pub mod experiment;
+pub mod experiment_file;
+pub mod figures;
+pub mod ideal;
+pub mod interrupt;
+pub mod output;
+pub mod plot;
+pub mod reproduce;
+pub mod snapshots;
+pub mod stats;
+pub mod summary;
+pub mod sweep;
+pub mod variants;
+
+pub use conditions::Condition;
+pub use error::SimError;
+pub use experiment::{ExperimentSpec, LifetimeRun, TrialRecord};

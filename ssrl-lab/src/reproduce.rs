@@ -1,0 +1,291 @@
+//! The whole reproduction: run an experiment's conditions, write `experiment.toml`
+//! (the resolved experiment), `trials.csv`, `summary.json` and the figures into one
+//! folder — all of them or none (see [`crate::output`]).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::conditions::{BASELINE, Condition};
+use crate::error::SimError;
+use crate::experiment::{ExperimentSpec, LifetimeRun, run_conditions, run_lifetime};
+use crate::experiment_file::Experiment;
+use crate::figures::{self, LifetimePanel, TrajectoryPanel};
+use crate::ideal::LearnerClass;
+use crate::interrupt;
+use crate::output::Staging;
+use crate::summary::{self, Summary};
+
+/// Fig. 2, the trajectories of one learner.
+pub const FIG2: &str = "fig2_trajectories.png";
+/// Fig. 3a, every lifetime's mean reward.
+pub const FIG3A: &str = "fig3a_lifetime_means.png";
+/// Fig. 4, typical lifetimes.
+pub const FIG4: &str = "fig4_lifetimes.png";
+
+/// The resolved experiment: `reproduce --config` on it repeats the run.
+pub const EXPERIMENT_TOML: &str = "experiment.toml";
+/// One row per trial.
+pub const TRIALS_CSV: &str = "trials.csv";
+/// The statistics and every parameter and seed.
+pub const SUMMARY_JSON: &str = "summary.json";
+
+/// Which files a run writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outputs {
+    /// `experiment.toml` and `summary.json` (a sweep's cells, by default).
+    Summary,
+    /// Those and `trials.csv`.
+    Tables,
+    /// Those and the figures (what `reproduce` writes).
+    All,
+}
+
+/// The files a run of `conditions` writes, relative to its output folder, in the
+/// order they are moved into place.
+pub fn output_files(conditions: &[&dyn Condition], outputs: Outputs) -> Vec<&'static str> {
+    let mut files = vec![EXPERIMENT_TOML];
+    if outputs != Outputs::Summary {
+        files.push(TRIALS_CSV);
+    }
+    if outputs == Outputs::All {
+        files.extend([FIG2, FIG3A]);
+        files.extend(conditions.iter().map(|c| c.per_trial_figure()));
+        files.push(FIG4);
+    }
+    files.push(SUMMARY_JSON);
+    files
+}
+
+/// What the output phase is doing, for a progress display.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Writing `trials.csv` and `summary.json`.
+    Tables,
+    /// Drawing the figures.
+    Figures,
+    /// Moving the finished files into place.
+    Commit,
+}
+
+/// Runs the experiment and writes every output into `out`. `progress` is told of
+/// completed trials, `phase` of the output phases. Nothing lands in `out` unless
+/// everything was written: on any error, or an interrupt, `out` keeps what it held.
+pub fn reproduce(
+    experiment: &Experiment,
+    jobs: usize,
+    out: &Path,
+    progress: &(dyn Fn(u64) + Sync),
+    phase: &dyn Fn(Phase),
+) -> Result<Summary, SimError> {
+    experiment.spec.validate()?;
+    let staging = Staging::new(out)?;
+    let (summary, files) = run_staged(experiment, jobs, Outputs::All, &staging, progress, phase)?;
+    interrupt::check()?;
+    phase(Phase::Commit);
+    staging.commit(&files)?;
+    Ok(summary)
+}
+
+/// Runs the experiment and writes `outputs` into `staging`, returning the summary and
+/// the files written (for [`Staging::commit`]; the caller may add its own first).
+pub fn run_staged(
+    experiment: &Experiment,
+    jobs: usize,
+    outputs: Outputs,
+    staging: &Staging,
+    progress: &(dyn Fn(u64) + Sync),
+    phase: &dyn Fn(Phase),
+) -> Result<(Summary, Vec<&'static str>), SimError> {
+    let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
+    spec.validate()?;
+    let runs = run_conditions(spec, conditions, jobs, progress)?;
+    interrupt::check()?;
+    phase(Phase::Tables);
+    write_file(
+        &staging.path(EXPERIMENT_TOML),
+        experiment.to_toml().as_bytes(),
+    )?;
+    if outputs != Outputs::Summary {
+        summary::write_trials_csv(&staging.path(TRIALS_CSV), &runs)?;
+    }
+    let summary = summary::summarise(spec, conditions, &runs);
+    summary::write_summary_json(&staging.path(SUMMARY_JSON), &summary)?;
+    interrupt::check()?;
+    if outputs == Outputs::All {
+        phase(Phase::Figures);
+        draw_figures(spec, conditions, &runs, &summary, staging)?;
+        interrupt::check()?;
+    }
+    Ok((summary, output_files(conditions, outputs)))
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
+    std::fs::write(path, bytes).map_err(|source| SimError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The lifetime whose mean is nearest the median of `candidates`' means.
+fn typical(runs: &[&LifetimeRun], candidates: &[usize]) -> Option<usize> {
+    let mut means: Vec<(f64, usize)> = candidates
+        .iter()
+        .map(|&i| (runs[i].mean_reward(), i))
+        .collect();
+    means.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    means.get(means.len() / 2).map(|m| m.1)
+}
+
+/// The condition Fig. 2 and Fig. 4 show as "the learner": the first that is not
+/// the baseline (the paper's learner in the default run).
+pub fn main_learner<'a>(conditions: &[&'a dyn Condition]) -> Option<&'a dyn Condition> {
+    conditions.iter().copied().find(|c| c.name() != BASELINE)
+}
+
+/// The lifetime of `condition` that Fig. 2 and the trajectory command show by default:
+/// its typical good lifetime, else its best.
+pub fn showcase_lifetime(summary: &Summary, condition: &str) -> u32 {
+    let (Some(classes), Some(stats)) = (summary.classes(condition), summary.condition(condition))
+    else {
+        return 0;
+    };
+    let means = &stats.lifetime_means;
+    let good: Vec<(f64, u32)> = classes
+        .classes
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| **c == LearnerClass::Good)
+        .map(|(i, _)| (means[i], i as u32))
+        .collect();
+    let any_good = !good.is_empty();
+    let mut pool: Vec<(f64, u32)> = if any_good {
+        good
+    } else {
+        means
+            .iter()
+            .enumerate()
+            .map(|(i, &m)| (m, i as u32))
+            .collect()
+    };
+    pool.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    if any_good {
+        pool[pool.len() / 2].1
+    } else {
+        pool.last().map_or(0, |m| m.1)
+    }
+}
+
+fn draw_figures(
+    spec: &ExperimentSpec,
+    conditions: &[&dyn Condition],
+    runs: &[LifetimeRun],
+    summary: &Summary,
+    staging: &Staging,
+) -> Result<(), SimError> {
+    let of =
+        |name: &str| -> Vec<&LifetimeRun> { runs.iter().filter(|r| r.condition == name).collect() };
+    let series: Vec<(&str, &[f64])> = summary
+        .conditions
+        .iter()
+        .map(|c| (c.name, c.lifetime_means.as_slice()))
+        .collect();
+    figures::lifetime_means(&staging.path(FIG3A), &series)?;
+    let swap = spec.world.rewards.swap.first_trial(spec.trials);
+    for condition in conditions {
+        interrupt::check()?;
+        figures::reward_per_trial(
+            &staging.path(condition.per_trial_figure()),
+            &format!(
+                "Fig. 3{}: {}, reward per trial",
+                if condition.name() == BASELINE {
+                    "b"
+                } else {
+                    "c"
+                },
+                condition.name()
+            ),
+            &of(condition.name()),
+            swap,
+            condition.name() != BASELINE,
+        )?;
+    }
+
+    interrupt::check()?;
+    let learner = main_learner(conditions);
+    let learner_runs = learner.map(|c| of(c.name())).unwrap_or_default();
+    let baseline_runs = of(BASELINE);
+    let ideal = &summary.ideal_non_learner;
+    let mut panels = Vec::new();
+    let all_baseline: Vec<usize> = (0..baseline_runs.len()).collect();
+    if let Some(i) = typical(&baseline_runs, &all_baseline) {
+        panels.push(LifetimePanel {
+            title: format!(
+                "random control, typical lifetime {} (mean {:.3})",
+                i,
+                baseline_runs[i].mean_reward()
+            ),
+            run: Some(baseline_runs[i]),
+            ideal: Some(ideal.per_lifetime[i]),
+        });
+    }
+    if let Some(classes) = learner.and_then(|c| summary.classes(c.name())) {
+        for (class, name) in [
+            (LearnerClass::Good, "good"),
+            (LearnerClass::Moderate, "moderate"),
+            (LearnerClass::Poor, "poor"),
+        ] {
+            let members: Vec<usize> = (0..learner_runs.len())
+                .filter(|&i| classes.classes[i] == class)
+                .collect();
+            panels.push(match typical(&learner_runs, &members) {
+                Some(i) => LifetimePanel {
+                    title: format!(
+                        "{name} learner: lifetime {i} (mean {:.3}; {} of {} lifetimes are {name})",
+                        learner_runs[i].mean_reward(),
+                        members.len(),
+                        learner_runs.len()
+                    ),
+                    run: Some(learner_runs[i]),
+                    ideal: Some(ideal.per_lifetime[i]),
+                },
+                None => LifetimePanel {
+                    title: format!("{name} learner: no lifetime of this kind"),
+                    run: None,
+                    ideal: None,
+                },
+            });
+        }
+    }
+    figures::lifetimes(&staging.path(FIG4), &panels)?;
+
+    interrupt::check()?;
+    // Fig. 2: the first and last trial of the showcase lifetime, replayed.
+    let shown = learner.or_else(|| conditions.first().copied());
+    let Some(shown) = shown else {
+        return Err(SimError::ZeroLifetimes);
+    };
+    let lifetime = showcase_lifetime(summary, shown.name());
+    let late = spec.trials - 1;
+    let replay = run_lifetime(spec, shown, lifetime, &[0, late], &|_| {})?;
+    let panels: Vec<TrajectoryPanel<'_>> = replay
+        .recorded
+        .iter()
+        .map(|trial| TrajectoryPanel {
+            title: format!(
+                "{} lifetime {lifetime}, trial {}",
+                shown.name(),
+                trial.trial
+            ),
+            trial,
+        })
+        .collect();
+    figures::trajectories(
+        &staging.path(FIG2),
+        &spec.world.arena,
+        &replay.layout,
+        spec.world.body.radius,
+        &panels,
+    )
+}

@@ -1,0 +1,295 @@
+//! Sweeps: planning (order, names, errors with the sweep file's line), shards that
+//! partition the cells, byte-identical aggregates however the cells are split, reruns
+//! that skip finished cells and redo partial or stale ones, merges that name the
+//! missing cells. The CLI's plan, Slurm script, progress, bad input and Ctrl-C are
+//! sim-host's tests/sweep_cli.rs.
+
+use std::path::Path;
+
+use ssrl_lab::experiment_file::Source;
+use ssrl_lab::sweep::{AGGREGATE_FILES, CELL_JSON, CellStatus, Shard, Sweep};
+
+fn plan(text: &str) -> Result<Sweep, String> {
+    let source = Source {
+        name: "test-sweep.toml".into(),
+        text: text.into(),
+    };
+    Sweep::plan(source, Path::new(".")).map_err(|e| e.to_string())
+}
+
+/// 2 η × 2 σ bounds × 2 seeds on tiny lifetimes: 8 cells in well under a second.
+const SMALL: &str = r#"
+seeds = [3, 4]
+[set]
+lifetimes = 2
+trials = 40
+[[axis]]
+name = "eta"
+keys = ["learner.eta_mu", "learner.eta_sigma"]
+values = [0.25, 0.5]
+[[axis]]
+name = "sigma"
+keys = ["learner.sigma_min", "learner.sigma_max"]
+values = [[0.05, 1.0], [0.1, 0.9]]
+labels = ["paper", "narrow"]
+"#;
+
+fn read_aggregate(out: &Path) -> Vec<(String, Vec<u8>)> {
+    AGGREGATE_FILES
+        .iter()
+        .map(|f| (f.to_string(), std::fs::read(out.join(f)).unwrap()))
+        .collect()
+}
+
+#[test]
+fn a_grid_is_planned_in_order_with_every_cell_resolved() {
+    let sweep = plan(SMALL).unwrap();
+    assert_eq!(sweep.cells.len(), 8);
+    assert_eq!(sweep.tasks, 8);
+    let names: Vec<&str> = sweep.cells.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names[0], "0000-eta=0.25,sigma=0.05-1,seed=3");
+    assert_eq!(names[1], "0001-eta=0.25,sigma=0.05-1,seed=4");
+    assert_eq!(names[2], "0002-eta=0.25,sigma=0.1-0.9,seed=3");
+    assert_eq!(names[7], "0007-eta=0.5,sigma=0.1-0.9,seed=4");
+    let c = &sweep.cells[6].experiment.spec;
+    assert_eq!((c.config.eta_mu, c.config.eta_sigma), (0.5, 0.5));
+    assert_eq!((c.config.sigma_min, c.config.sigma_max), (0.1, 0.9));
+    assert_eq!((c.lifetimes, c.trials, c.master_seed), (2, 40, 3));
+    assert_eq!(c.window, 8, "20 % of the cell's 40 trials");
+    assert_eq!(sweep.dimensions[1].labels, ["paper", "narrow"]);
+    assert_eq!(sweep.cells[3].point, [0, 1]);
+}
+
+#[test]
+fn lists_of_cells_and_the_base_seed_work_too() {
+    let sweep = plan(
+        "tasks = 2\n[set]\ntrials = 20\n[[cell]]\nname = \"paper\"\n[[cell]]\nname = \"fast\"\nlearner.eta_mu = 1.0\n[[cell]]\narena = { side = 150.0 }\n",
+    )
+    .unwrap();
+    let names: Vec<&str> = sweep.cells.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "0000-cell=paper,seed=1",
+            "0001-cell=fast,seed=1",
+            "0002-cell=cell2,seed=1"
+        ]
+    );
+    assert_eq!(sweep.cells[1].experiment.spec.config.eta_mu, 1.0);
+    assert_eq!(sweep.cells[2].experiment.spec.world.arena.side, 150.0);
+    assert_eq!(sweep.tasks, 2);
+}
+
+#[test]
+fn bad_sweep_files_are_refused_with_the_line_before_anything_runs() {
+    for (text, expected) in [
+        (
+            "seed = [1]\n",
+            "test-sweep.toml line 1, column 1: seed: unknown field `seed`",
+        ),
+        (
+            "[[axis]]\nkey = \"learner.eta_mu\"\nvalues = [0.5, -1.0]\n",
+            "test-sweep.toml line 3 (axis `eta_mu`, value 2): learner.eta_mu = -1.0: must be finite and >= 0",
+        ),
+        (
+            "[[axis]]\nkey = \"learner.etamu\"\nvalues = [0.5]\n",
+            "line 3 (axis `etamu`, value 1): unknown key `learner.etamu`",
+        ),
+        (
+            "[set]\nlifetimes = 0\n",
+            "test-sweep.toml line 2 (set.lifetimes): lifetimes = 0: must be in 1..=10000",
+        ),
+        (
+            "[[axis]]\nvalues = [1]\n",
+            "needs `key = \"...\"` or `keys = [...]`",
+        ),
+        (
+            "[[axis]]\nkey = \"trials\"\nvalues = [10, 20]\nlabels = [\"a\"]\n",
+            "has 2 values and 1 labels",
+        ),
+        ("tasks = 0\n", "tasks must be at least 1"),
+        ("seeds = [-1]\n", "line 1"),
+        (
+            "[[axis]]\nkey = \"arena.lights\"\nvalues = [[0.3, 0.7]]\n",
+            "rewards.values",
+        ),
+    ] {
+        let message = plan(text).expect_err(text);
+        assert!(message.contains(expected), "{text:?}: {message}");
+    }
+}
+
+#[test]
+fn shards_partition_the_cells() {
+    for count in 1..=5 {
+        for cell in 0..12 {
+            let owners = (0..count)
+                .filter(|&index| Shard { index, count }.owns(cell))
+                .count();
+            assert_eq!(owners, 1, "cell {cell} of {count} shards");
+        }
+    }
+    assert_eq!("2/8".parse::<Shard>(), Ok(Shard { index: 2, count: 8 }));
+    for bad in ["8/8", "1/0", "x/2", "3", "-1/2"] {
+        assert!(bad.parse::<Shard>().is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn a_slurm_array_task_finds_its_shard() {
+    let env = |pairs: &'static [(&'static str, &'static str)]| {
+        move |name: &str| {
+            pairs
+                .iter()
+                .find(|(k, _)| *k == name)
+                .map(|(_, v)| v.to_string())
+        }
+    };
+    assert_eq!(Shard::from_slurm_env(env(&[])).unwrap(), None);
+    let shard = Shard::from_slurm_env(env(&[
+        ("SLURM_ARRAY_TASK_ID", "5"),
+        ("SLURM_ARRAY_TASK_MIN", "4"),
+        ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ("SLURM_ARRAY_TASK_STEP", "1"),
+    ]))
+    .unwrap();
+    assert_eq!(shard, Some(Shard { index: 1, count: 3 }));
+    for bad in [
+        &[("SLURM_ARRAY_TASK_ID", "2")][..],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "x"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ("SLURM_ARRAY_TASK_STEP", "2"),
+        ],
+    ] {
+        let pairs: &'static [(&'static str, &'static str)] = bad;
+        assert!(Shard::from_slurm_env(env(pairs)).is_err(), "{bad:?}");
+    }
+}
+
+fn run_all(sweep: &Sweep, out: &Path, shard: Option<Shard>, jobs: usize) -> usize {
+    let mut ran = 0;
+    for cell in sweep
+        .cells
+        .iter()
+        .filter(|c| shard.is_none_or(|s| s.owns(c.index)))
+    {
+        if matches!(sweep.status(out, cell), CellStatus::Done(_)) {
+            continue;
+        }
+        sweep.run_cell(out, cell, jobs, &|_| {}, &|_| {}).unwrap();
+        ran += 1;
+    }
+    ran
+}
+
+#[test]
+fn the_aggregate_is_byte_identical_however_the_cells_are_split() {
+    let sweep = plan(SMALL).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let (one, split) = (dir.path().join("one"), dir.path().join("split"));
+    assert_eq!(run_all(&sweep, &one, None, 2), 8);
+    let merged = sweep.merge(&one).unwrap();
+    assert!(merged.aggregate.complete && merged.missing.is_empty());
+    // Three shards, in an odd order, one thread each, each merged along the way.
+    for index in [2, 0, 1] {
+        run_all(&sweep, &split, Some(Shard { index, count: 3 }), 1);
+        sweep.merge(&split).unwrap();
+    }
+    assert_eq!(read_aggregate(&one), read_aggregate(&split));
+    let csv = std::fs::read_to_string(one.join("aggregate.csv")).unwrap();
+    assert!(
+        csv.starts_with("eta,sigma,seeds_done,learner_mean,random_mean,difference,ahead,lifetimes,t,df,p,good,moderate,poor\n"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 1 + 4, "one row per grid point");
+    assert_eq!(
+        std::fs::read_to_string(one.join("cells.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1 + 8
+    );
+    // Pooled over its two seeds: 2 × 2 lifetimes per point.
+    assert!(
+        merged
+            .aggregate
+            .points
+            .iter()
+            .all(|p| p.lifetimes == 4 && p.seeds_done == 2)
+    );
+    let md = std::fs::read_to_string(one.join("aggregate.md")).unwrap();
+    assert!(md.contains("| 0.5 | narrow |"), "{md}");
+    // Two seeds: a per-seed table per point, each cell a row, then mean ± sd.
+    assert!(md.contains("Per master seed"), "{md}");
+    assert_eq!(md.matches("| mean ± sd (2 seeds) |").count(), 4, "{md}");
+    for cell in &merged.aggregate.cells {
+        let learner = cell.means.iter().find(|m| m.0 == "learner").unwrap().1;
+        let row = format!("| {} | {learner:.3} |", cell.seed);
+        assert!(md.contains(&row), "{row} in {md}");
+    }
+    assert!(one.join("timing.json").is_file());
+}
+
+#[test]
+fn a_rerun_skips_finished_cells_and_redoes_partial_and_stale_ones() {
+    let sweep = plan(SMALL).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    assert_eq!(run_all(&sweep, out, None, 2), 8);
+    sweep.merge(out).unwrap();
+    let before = read_aggregate(out);
+    assert_eq!(run_all(&sweep, out, None, 2), 0, "everything was finished");
+
+    // A cell killed before its record was written, with a staging folder left behind.
+    let partial = sweep.cell_dir(out, &sweep.cells[1]);
+    std::fs::remove_file(partial.join(CELL_JSON)).unwrap();
+    std::fs::create_dir(partial.join(".sim-host-staging-999999")).unwrap();
+    assert_eq!(sweep.status(out, &sweep.cells[1]), CellStatus::Partial);
+    // A cell made by another sweep file (its experiment differs).
+    let stale = sweep.cell_dir(out, &sweep.cells[5]);
+    let toml = std::fs::read_to_string(stale.join("experiment.toml")).unwrap();
+    std::fs::write(
+        stale.join("experiment.toml"),
+        toml.replace("trials = 40", "trials = 41"),
+    )
+    .unwrap();
+    assert_eq!(sweep.status(out, &sweep.cells[5]), CellStatus::Stale);
+
+    let merged = sweep.merge(out).unwrap();
+    let missing: Vec<(&str, &str)> = merged
+        .missing
+        .iter()
+        .map(|m| (m.cell.as_str(), m.status))
+        .collect();
+    assert_eq!(
+        missing,
+        [
+            ("0001-eta=0.25,sigma=0.05-1,seed=4", "partial"),
+            ("0005-eta=0.5,sigma=0.05-1,seed=4", "stale")
+        ]
+    );
+    assert!(!merged.aggregate.complete);
+    let md = std::fs::read_to_string(out.join("aggregate.md")).unwrap();
+    assert!(
+        md.contains("2 of 8 cells missing: 0001-eta=0.25,sigma=0.05-1,seed=4 (partial)"),
+        "{md}"
+    );
+
+    assert_eq!(
+        run_all(&sweep, out, None, 1),
+        2,
+        "only the two unfinished cells"
+    );
+    assert!(!partial.join(".sim-host-staging-999999").exists());
+    sweep.merge(out).unwrap();
+    assert_eq!(read_aggregate(out), before);
+}
