@@ -1,7 +1,7 @@
 //! The per-unit stochastic learners SSRL is set against (issue 9, part 2;
 //! `docs/variants.md`): Gullapalli's stochastic real-valued units ([`Srv`]) and
 //! Williams' REINFORCE with a baseline ([`Reinforce`]), host-only, on the paper's
-//! 19 × 2 network, each a named condition of the registry ([`crate::conditions`]).
+//! 19 × 2 network, each a named condition of the registry (the `conditions` module).
 //!
 //! Both put the noise on the *output units*, not on the synapses: unit j computes a
 //! mean μ_j = Σ_i w_ij x_i, draws its activation a_j ~ N(μ_j, σ_j), and drives its
@@ -35,7 +35,7 @@ use ssrl_nostd::{
     TrialReport,
 };
 
-use crate::conditions::{Build, HOST_WINDOW_CAPACITY};
+use crate::controller::{Build, HOST_WINDOW_CAPACITY};
 
 const I: usize = PAPER_INPUTS;
 const O: usize = PAPER_OUTPUTS;

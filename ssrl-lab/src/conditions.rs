@@ -14,39 +14,17 @@
 //! capacity of its storage, so with the paper's 800-trial window it gives exactly the
 //! lifetimes [`ssrl_nostd::paper::PaperLearner`] gives (tested in `tests/experiment_file.rs`).
 
-use rand_core::Rng;
-use ssrl_nostd::network::StepObserver;
 use ssrl_nostd::paper::{PaperRandomControl, vision::PAPER_INPUTS, vision::PAPER_OUTPUTS};
-use ssrl_nostd::{
-    Config, Controller, DefaultRng, Inputs, Learner, LearnerOptions, SigmaEligibility, TrialReport,
-};
+use ssrl_nostd::{Controller, DefaultRng, LearnerOptions, SigmaEligibility};
 
 use crate::baselines::{Reinforce, Srv, build_reinforce, build_srv};
 use crate::error::SimError;
-use crate::experiment::{ExperimentSpec, LifetimeRun, run_controller_lifetime};
+use crate::experiment::run_controller_lifetime;
+use crate::spec::{ExperimentSpec, LifetimeRun};
 use crate::variants::{ExpectationKind, MU_LIMIT, Variant, VariantLearner};
 
-/// One way to control the robot through a lifetime (the paper: its learner and its
-/// random control).
-pub trait Condition: Sync {
-    /// The name used on the command line and in the outputs.
-    fn name(&self) -> &'static str;
-    /// One line on what it is.
-    fn description(&self) -> &'static str;
-    /// Its seed stream: its controller's and its world's generators are seeded from
-    /// the lifetime's seed and this number (see [`crate::experiment::LifetimeSeeds`]).
-    fn seed_stream(&self) -> u64;
-    /// The file name of its reward-per-trial figure (paper Fig. 3b/3c).
-    fn per_trial_figure(&self) -> &'static str;
-    /// Runs one lifetime, recording the poses of the trials in `record`.
-    fn run_lifetime(
-        &self,
-        spec: &ExperimentSpec,
-        lifetime: u32,
-        record: &[u32],
-        progress: &(dyn Fn(u64) + Sync),
-    ) -> Result<LifetimeRun, SimError>;
-}
+pub use crate::condition::Condition;
+pub use crate::controller::{Boxed, Build, HOST_WINDOW_CAPACITY, HostLearner};
 
 /// A condition from a controller type and how to build one for a lifetime.
 pub struct ControllerCondition<C> {
@@ -61,49 +39,6 @@ pub struct ControllerCondition<C> {
     /// Builds the lifetime's controller from the learner parameters and the window
     /// length, drawing its initial state from the controller's generator.
     pub build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
-}
-
-/// What a condition's controller is built from: the experiment's learner parameters
-/// and its reward window's length.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Build {
-    /// The learner's (and the random control's) parameters.
-    pub config: Config,
-    /// The reward window's length, trials (1..=[`HOST_WINDOW_CAPACITY`]).
-    pub window: usize,
-    /// A snapshot the learner starts from instead of fresh (`learner.start`).
-    pub start: Option<&'static [u8]>,
-}
-
-/// The most trials a learner's reward window holds on the host: the paper's 20 % of
-/// lifetimes up to 500,000 trials. A window of this capacity takes 400 KB, so the
-/// learner is boxed ([`Boxed`]).
-pub const HOST_WINDOW_CAPACITY: usize = 100_000;
-
-/// The learner the host runs: the paper's network with a window of up to
-/// [`HOST_WINDOW_CAPACITY`] trials.
-pub type HostLearner = Learner<PAPER_INPUTS, PAPER_OUTPUTS, HOST_WINDOW_CAPACITY>;
-
-/// A controller on the heap: a large one (a [`HostLearner`]) moves as a pointer, not
-/// as 400 KB of stack.
-#[derive(Clone, Debug)]
-pub struct Boxed<C>(pub Box<C>);
-
-impl<C: Controller<I, O>, const I: usize, const O: usize> Controller<I, O> for Boxed<C> {
-    fn begin_trial<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        self.0.begin_trial(rng);
-    }
-    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
-        &mut self,
-        inputs: &X,
-        rng: &mut R,
-        observer: &mut Obs,
-    ) -> [f32; O] {
-        self.0.step(inputs, rng, observer)
-    }
-    fn end_trial(&mut self, reward: f32) -> Result<TrialReport, ssrl_nostd::Error> {
-        self.0.end_trial(reward)
-    }
 }
 
 impl<C> Condition for ControllerCondition<C>
@@ -148,7 +83,7 @@ pub static LEARNER: ControllerCondition<Boxed<HostLearner>> = ControllerConditio
             };
             HostLearner::new(options, rng).map(|l| Boxed(Box::new(l)))
         }
-        Some(bytes) => crate::snapshots::learner_from(bytes).map_err(|e| {
+        Some(bytes) => crate::controller::learner_from(bytes).map_err(|e| {
             // Checked when the experiment was resolved: only a changed file gets here.
             let _ = e;
             ssrl_nostd::Error::InvalidSynapses

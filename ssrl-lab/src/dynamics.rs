@@ -24,7 +24,8 @@ use ssrl_nostd::paper::vision::{BIAS_INPUT, PAPER_INPUTS, PAPER_OUTPUTS};
 use ssrl_nostd::rand_core::Rng;
 use ssrl_nostd::{Controller, DefaultRng, Inputs, StepObserver, Synapses, TrialReport};
 
-use crate::conditions::{self, Boxed, Build, HostLearner};
+use crate::conditions;
+use crate::controller::{Boxed, Build, HostLearner};
 use crate::error::SimError;
 use crate::experiment::{ExperimentSpec, LifetimeRun, TrialRecord, run_built_lifetime};
 

@@ -34,7 +34,9 @@
 pub mod baselines;
 pub mod calibration;
 pub mod compare;
+pub mod condition;
 pub mod conditions;
+pub mod controller;
 pub mod dynamics;
 pub mod dynamics_figures;
 pub mod error;
@@ -47,6 +49,7 @@ pub mod output;
 pub mod plot;
 pub mod reproduce;
 pub mod snapshots;
+pub mod spec;
 pub mod stats;
 pub mod summary;
 pub mod sweep;

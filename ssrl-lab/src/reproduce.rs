@@ -6,7 +6,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::conditions::{BASELINE, Condition};
+use crate::condition::Condition;
+use crate::conditions::BASELINE;
 use crate::error::SimError;
 use crate::experiment::{ExperimentSpec, LifetimeRun, run_conditions, run_lifetime};
 use crate::experiment_file::Experiment;

@@ -5,28 +5,17 @@
 //! with, so a policy trained here continues on the robot.
 
 use ssrl_nostd::rand_core::SeedableRng;
-use ssrl_nostd::snapshot::{self, SnapshotError, Summary};
+use ssrl_nostd::snapshot;
 use ssrl_nostd::{DefaultRng, TrialRng};
 
-use crate::conditions::{Boxed, Build, HOST_WINDOW_CAPACITY, HostLearner, LEARNER};
+use crate::conditions::LEARNER;
+use crate::controller::{Build, HOST_WINDOW_CAPACITY};
 use crate::error::SimError;
-use crate::experiment::{ExperimentSpec, run_trials_until};
+use crate::experiment::run_trials_until;
+use crate::spec::ExperimentSpec;
 use ssrl_arena::world::SimWorld;
 
-/// What a snapshot of the paper's network holds (any window up to the host's
-/// capacity), checked as a restore would check it.
-pub fn summarise(bytes: &[u8]) -> Result<Summary, SnapshotError> {
-    snapshot::summarise::<19, 2, HOST_WINDOW_CAPACITY>(bytes)
-}
-
-/// A host learner restored from `bytes` (its seed is not used: each lifetime draws
-/// from streams of its own).
-pub fn learner_from(bytes: &[u8]) -> Result<Boxed<HostLearner>, SnapshotError> {
-    let mut learner = Box::new(HostLearner::blank());
-    let mut unused = 0;
-    snapshot::restore::<19, 2, HOST_WINDOW_CAPACITY, DefaultRng>(&mut learner, &mut unused, bytes)?;
-    Ok(Boxed(learner))
-}
+pub use crate::controller::{learner_from, summarise};
 
 /// The snapshot of learner lifetime `lifetime` of `spec` after its first `trial`
 /// trials: the learner and its lifetime's seed, from which trial `trial`'s stream and
@@ -47,7 +36,7 @@ pub fn export(spec: &ExperimentSpec, lifetime: u32, trial: u32) -> Result<Vec<u8
     }
     let seeds = spec
         .seeds(lifetime)
-        .condition(crate::conditions::Condition::seed_stream(&LEARNER));
+        .condition(crate::condition::Condition::seed_stream(&LEARNER));
     let mut world = SimWorld::new(
         spec.world,
         spec.layout(lifetime),

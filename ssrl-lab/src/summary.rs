@@ -10,7 +10,8 @@ use std::collections::BTreeMap;
 
 use serde::Serialize;
 
-use crate::conditions::{BASELINE, Condition};
+use crate::condition::Condition;
+use crate::conditions::BASELINE;
 use crate::error::SimError;
 use crate::experiment::{ConditionSeeds, ExperimentSpec, LifetimeRun, LifetimeSeeds};
 use crate::ideal::{self, IdealHalves, LearnerClass};

@@ -1,6 +1,6 @@
 //! SSRL variants beyond the paper (issue 9, part 2; `docs/variants.md`): the paper's
 //! learner with another expected reward r̄, a zero-mean σ eligibility, or bounded
-//! means, each a named condition of the registry ([`crate::conditions`]).
+//! means, each a named condition of the registry (the `conditions` module).
 //!
 //! One mechanism: every variant is a [`HostLearner`] whose end-of-trial update is
 //! [`Learner::learn`](ssrl_nostd::Learner::learn) with an r̄ the variant's
@@ -18,7 +18,7 @@ use ssrl_nostd::{
     TrialReport,
 };
 
-use crate::conditions::{Build, HOST_WINDOW_CAPACITY, HostLearner};
+use crate::controller::{Build, HOST_WINDOW_CAPACITY, HostLearner};
 
 /// Where a variant's expected reward r̄ comes from (paper fn. 2 names the first four).
 #[derive(Clone, Debug)]
@@ -222,7 +222,7 @@ mod tests {
     use ssrl_nostd::Config;
 
     use super::*;
-    use crate::conditions::Boxed;
+    use crate::controller::Boxed;
 
     /// Runs `test` on a thread with a large stack: a test build moves the 400 KB
     /// host learners and windows through stack temporaries that an optimised build

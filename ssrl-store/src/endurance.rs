@@ -46,6 +46,8 @@
 //! inside one (a stall would stop the motors' step interrupts, which also run from
 //! flash).
 
+pub use crate::layout::frames_per_sector;
+
 /// The save period the crate recommends: one save every 10 trials (module docs).
 pub const DEFAULT_SAVE_PERIOD: u32 = 10;
 
@@ -57,28 +59,6 @@ pub const F407_ENDURANCE_CYCLES: u32 = 10_000;
 
 /// Snapshot length assumed for the paper's 19 × 2 learner with its 800-slot window.
 pub const PAPER_SNAPSHOT_LEN: usize = 3700;
-
-/// How many frames holding a `blob_len`-byte blob fit in one sector of `erase_size`
-/// bytes when sequential-storage works in `word_size`-byte words (the larger of the
-/// flash's read and write sizes): the sector loses a word at each end to its
-/// page-state markers, each item is its header (8 bytes) plus the frame (store header
-/// plus blob), each rounded up to a word, and an item is placed only where header and
-/// frame fit. 0 if none fits, or for a word size sequential-storage does not take
-/// (0 or over 32 bytes).
-pub const fn frames_per_sector(erase_size: usize, word_size: usize, blob_len: usize) -> usize {
-    // sequential-storage takes words of 1 to 32 bytes and items of up to u16::MAX.
-    if word_size == 0 || word_size > 32 || blob_len > u16::MAX as usize {
-        return 0;
-    }
-    let frame = crate::store::FRAME_HEADER_LEN + blob_len;
-    let header = crate::store::ITEM_HEADER_LEN.next_multiple_of(word_size);
-    let item = header + frame.next_multiple_of(word_size);
-    let room = erase_size.saturating_sub(2 * word_size);
-    if frame > u16::MAX as usize || room < header + frame {
-        return 0;
-    }
-    (room - header - frame) / item + 1
-}
 
 /// Erases each sector of the region takes over `saves` saves in one boot, given
 /// `frames` frames per sector: `ceil(ceil(saves / 2) / frames)` (the first save into

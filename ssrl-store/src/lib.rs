@@ -56,6 +56,7 @@
 //! | [`fault`] | [`PowerCutFlash`](fault::PowerCutFlash): NOR flash that loses power on cue |
 //! | [`stm32f407`] | the F407's sector map, the store's region, its `memory.x` |
 //! | `stm32f4` (feature `stm32f4`) | `Stm32f4Flash`: stm32f4xx-hal 0.23's flash under the store |
+//! | [`layout`] | a frame in flash: the store's header, sequential-storage's, frames per sector |
 //! | [`endurance`] | erases per sector and the recommended save period |
 //!
 //! ## Example
@@ -81,6 +82,7 @@
 pub mod blocking;
 pub mod endurance;
 pub mod fault;
+pub mod layout;
 pub mod ram;
 #[cfg(feature = "stm32f4")]
 pub mod stm32f4;

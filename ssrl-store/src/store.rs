@@ -10,16 +10,10 @@ use sequential_storage::queue::{QueueConfig, QueueStorage};
 
 use crate::blocking::BlockingAsync;
 
-/// Bytes the store puts in front of each blob in flash: a 4-byte format magic and
-/// the save's 4-byte sequence number.
-pub const FRAME_HEADER_LEN: usize = 8;
+pub use crate::layout::{FRAME_HEADER_LEN, ITEM_HEADER_LEN};
 
 /// Marks a sequential-storage item as one of this store's frames, format 1.
 const MAGIC: [u8; 4] = *b"SST1";
-
-/// Bytes sequential-storage 8 adds to every item (its header: data CRC, length,
-/// length CRC), before rounding to the flash's word size.
-pub const ITEM_HEADER_LEN: usize = 8;
 
 /// The largest word sequential-storage supports (its `MAX_WORD_SIZE`).
 const MAX_WORD_SIZE: usize = 32;
@@ -493,7 +487,7 @@ impl<'s, F: NorFlash> SnapshotStore<'s, F> {
         if blob_len > self.max_blob {
             return 0;
         }
-        crate::endurance::frames_per_sector(F::ERASE_SIZE, Self::word_size(), blob_len)
+        crate::layout::frames_per_sector(F::ERASE_SIZE, Self::word_size(), blob_len)
     }
 
     /// Takes the flash back (for a simulated reset: build a new store over it).

@@ -1,7 +1,9 @@
 //! Fixtures shared by the integration tests in `tests/tests/`: a scripted robot that
 //! implements the `ssrl-nostd` HAL traits without any physics, and a controller wrapper
-//! that counts what the loop asked of it; [`qemu`]: the firmware tests' prerequisites.
+//! that counts what the loop asked of it; [`qemu`]: the firmware tests' prerequisites;
+//! [`layering`]: the module graph the layering test (`tests/tests/layering.rs`) checks.
 
+pub mod layering;
 pub mod qemu;
 
 use rand_core::Rng;

@@ -1,0 +1,354 @@
+//! An experiment file resolved: every key checked and turned into the
+//! [`ExperimentSpec`] and the conditions it runs, or refused naming the key.
+
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::{Config, ConfigField, TrialLimits};
+
+use crate::condition::Condition;
+use crate::conditions;
+use crate::controller::HOST_WINDOW_CAPACITY;
+use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS};
+use ssrl_arena::body::{self, Body};
+use ssrl_arena::geometry::{ArenaGeometry, MAX_LIGHTS, MAX_SIDE, MIN_LIGHT_WIDTH, PerLight};
+use ssrl_arena::lifetime::Rewards;
+use ssrl_arena::world::WorldConfig;
+
+use super::sections::Window;
+use super::{Experiment, ExperimentFile, Invalid, invalid};
+
+/// The dotted key of a learner or loop field that `ssrl-nostd` refused, and its rule.
+fn config_field(field: ConfigField) -> (&'static str, &'static str) {
+    match field {
+        ConfigField::EtaMu => ("learner.eta_mu", "must be finite and >= 0"),
+        ConfigField::EtaSigma => ("learner.eta_sigma", "must be finite and >= 0"),
+        ConfigField::DiscountMu => ("learner.discount_mu", "must lie in [0, 1]"),
+        ConfigField::DiscountSigma => ("learner.discount_sigma", "must lie in [0, 1]"),
+        ConfigField::SigmaMin => ("learner.sigma_min", "must be finite and > 0"),
+        ConfigField::SigmaMax => (
+            "learner.sigma_max",
+            "must be finite and >= learner.sigma_min",
+        ),
+        ConfigField::SigmaInit => (
+            "learner.sigma_init",
+            "must lie in [learner.sigma_min, learner.sigma_max]",
+        ),
+        ConfigField::MuInitMin => ("learner.mu_init_min", "must be finite"),
+        ConfigField::MuInitMax => (
+            "learner.mu_init_max",
+            "must be finite and >= learner.mu_init_min",
+        ),
+        ConfigField::WheelScale => ("task.wheel_scale", "must be finite and > 0"),
+        ConfigField::WindowLength => ("learner.window", "must be 1 or more trials"),
+        ConfigField::MaxSteps => ("limits.max_steps", "must be at least 1"),
+        ConfigField::TimeoutPenalty => (
+            "limits.timeout_penalty",
+            "must be finite and within ±1e6 (MAX_ABS_REWARD)",
+        ),
+        // Set by a condition of the registry, not by a key.
+        ConfigField::MuLimit => ("a condition's mu limit", "must be > 0"),
+        // A field this version of the file does not set.
+        _ => ("a learner or loop field", "is out of range"),
+    }
+}
+
+/// Reads the snapshot `learner.start` names and checks it: a snapshot of the paper's
+/// network, whose configuration and window are the experiment's. Its bytes are kept
+/// for the run's lifetime (a run reads one such file once).
+fn check_start(path: &str, config: &Config, window: usize) -> Result<&'static [u8], Invalid> {
+    let bytes = match std::fs::read(path) {
+        Ok(bytes) => bytes,
+        Err(e) => return invalid("learner.start", format!("cannot read {path}: {e}")),
+    };
+    let summary = match crate::snapshots::summarise(&bytes) {
+        Ok(summary) => summary,
+        Err(e) => return invalid("learner.start", format!("{path} is refused: {e}")),
+    };
+    if summary.config != *config {
+        return invalid(
+            "learner.start",
+            format!(
+                "{path} holds a learner of another configuration ({:?}); give [learner] its values",
+                summary.config
+            ),
+        );
+    }
+    if summary.sizes.2 as usize != window {
+        return invalid(
+            "learner.start",
+            format!(
+                "{path} holds a reward window of {} trials, this experiment's learner.window is {window}",
+                summary.sizes.2
+            ),
+        );
+    }
+    Ok(Box::leak(bytes.into_boxed_slice()))
+}
+
+impl ExperimentFile {
+    /// Checks every key and builds the experiment; the first problem found names its
+    /// key. Every spec this accepts also passes [`ExperimentSpec::validate`].
+    pub fn resolve(&self) -> Result<Experiment, Invalid> {
+        let conditions = self.check_conditions()?;
+        if !(1..=MAX_LIFETIMES).contains(&self.lifetimes) {
+            return invalid("lifetimes", format!("must be in 1..={MAX_LIFETIMES}"));
+        }
+        if !(1..=MAX_TRIALS).contains(&self.trials) {
+            return invalid("trials", format!("must be in 1..={MAX_TRIALS}"));
+        }
+        if i64::try_from(self.seed).is_err() {
+            return invalid(
+                "seed",
+                format!("must be in 0..={} (a TOML integer)", i64::MAX),
+            );
+        }
+        let l = &self.learner;
+        let config = Config {
+            eta_mu: l.eta_mu as f32,
+            eta_sigma: l.eta_sigma as f32,
+            discount_mu: l.discount_mu as f32,
+            discount_sigma: l.discount_sigma as f32,
+            sigma_min: l.sigma_min as f32,
+            sigma_max: l.sigma_max as f32,
+            sigma_init: l.sigma_init as f32,
+            mu_init_min: l.mu_init_min as f32,
+            mu_init_max: l.mu_init_max as f32,
+        };
+        config.validate().map_err(refused)?;
+        let window = l.window.resolve(self.trials);
+        if let Window::Trials(0) = l.window {
+            return invalid("learner.window", "must be 1 or more trials");
+        }
+        if window > HOST_WINDOW_CAPACITY {
+            let given = match l.window {
+                Window::Trials(_) => String::new(),
+                Window::Percent(p) => format!(" ({p}% of {} trials)", self.trials),
+            };
+            return invalid(
+                "learner.window",
+                format!(
+                    "a window of {window} trials{given} is more than the host learner holds: give at most {HOST_WINDOW_CAPACITY} trials"
+                ),
+            );
+        }
+        let learner_start = match &l.start {
+            None => None,
+            Some(path) => Some(check_start(path, &config, window)?),
+        };
+        let limits = TrialLimits::new(self.limits.max_steps).map_err(refused)?;
+        let task = PaperTask::new(
+            self.task.wheel_scale as f32,
+            self.limits.timeout_penalty as f32,
+        )
+        .map_err(refused)?;
+        let body = self.check_robot()?;
+        let arena = self.check_arena(body.radius)?;
+        let rewards = self.check_rewards(arena.light_count())?;
+        let spec = ExperimentSpec {
+            lifetimes: self.lifetimes,
+            trials: self.trials,
+            master_seed: self.seed,
+            world: WorldConfig {
+                arena,
+                body,
+                start_heading: self.arena.start_facing.facing(),
+                rewards,
+            },
+            limits,
+            task,
+            config,
+            window,
+            learner_start,
+        };
+        // A backstop: every rule of the simulator, whether or not checked above.
+        if let Err(e) = spec.validate() {
+            return invalid("", e.to_string());
+        }
+        let mut file = self.clone();
+        file.learner.window = Window::Trials(window as u32);
+        Ok(Experiment {
+            spec,
+            conditions,
+            file,
+        })
+    }
+
+    fn check_conditions(&self) -> Result<Vec<&'static dyn Condition>, Invalid> {
+        if self.conditions.is_empty() {
+            return invalid(
+                "conditions",
+                format!(
+                    "name at least one condition (known: {})",
+                    conditions::names().join(", ")
+                ),
+            );
+        }
+        let mut chosen: Vec<&'static dyn Condition> = Vec::new();
+        for name in &self.conditions {
+            let Some(c) = conditions::by_name(name) else {
+                return invalid(
+                    "conditions",
+                    format!(
+                        "unknown condition `{name}` (known: {})",
+                        conditions::names().join(", ")
+                    ),
+                );
+            };
+            if chosen.iter().any(|d| d.name() == c.name()) {
+                return invalid("conditions", format!("condition `{name}` is named twice"));
+            }
+            chosen.push(c);
+        }
+        Ok(chosen)
+    }
+
+    fn check_robot(&self) -> Result<Body, Invalid> {
+        let r = &self.robot;
+        let positive = |x: f32| x.is_finite() && x > 0.0;
+        let time_step = r.time_step as f32;
+        if !(positive(time_step)
+            && (body::MIN_TIME_STEP..=body::MAX_TIME_STEP).contains(&time_step))
+        {
+            return invalid(
+                "robot.time_step",
+                "time step must lie in [0.001, 1] s: a control period of an e-puck-class robot",
+            );
+        }
+        let motor_noise = r.motor_noise as f32;
+        if !(motor_noise.is_finite() && (0.0..1.0).contains(&motor_noise)) {
+            return invalid("robot.motor_noise", "motor noise must be in [0, 1)");
+        }
+        for (key, value) in [
+            ("robot.max_wheel_speed", r.max_wheel_speed),
+            ("robot.radius", r.radius),
+            ("robot.wheel_distance", r.wheel_distance),
+        ] {
+            if !positive(value as f32) {
+                return invalid(key, "must be finite and > 0");
+            }
+        }
+        Ok(Body {
+            time_step,
+            motor_noise,
+            max_wheel_speed: r.max_wheel_speed as f32,
+            radius: r.radius as f32,
+            wheel_distance: r.wheel_distance as f32,
+        })
+    }
+
+    fn check_arena(&self, radius: f32) -> Result<ArenaGeometry, Invalid> {
+        let a = &self.arena;
+        let side = a.side as f32;
+        if !(side.is_finite() && side > 4.0 * radius) {
+            return invalid(
+                "arena.side",
+                format!(
+                    "arena side must exceed four body radii ({} cm)",
+                    4.0 * radius
+                ),
+            );
+        }
+        if side > MAX_SIDE {
+            return invalid(
+                "arena.side",
+                "arena side must be at most 1000 cm (10 m): an e-puck's camera sees nothing across more",
+            );
+        }
+        let light_width = a.light_width as f32;
+        if !(light_width.is_finite() && light_width >= MIN_LIGHT_WIDTH) {
+            return invalid(
+                "arena.light_width",
+                "light width must be at least 1 cm: a thinner light is never reached",
+            );
+        }
+        if a.lights.is_empty() || a.lights.len() > MAX_LIGHTS {
+            return invalid(
+                "arena.lights",
+                format!(
+                    "an arena holds one to {MAX_LIGHTS} lights: give one to {MAX_LIGHTS} positions"
+                ),
+            );
+        }
+        let lights: Vec<f32> = a.lights.iter().map(|&x| x as f32).collect();
+        if !lights.iter().all(|x| x.is_finite() && *x > 0.0 && *x < 1.0) {
+            return invalid(
+                "arena.lights",
+                "light positions are fractions of the side, strictly inside (0, 1)",
+            );
+        }
+        if lights.windows(2).any(|w| w[0] >= w[1]) {
+            return invalid(
+                "arena.lights",
+                "light positions must increase along the wall",
+            );
+        }
+        let arena = ArenaGeometry {
+            side,
+            light_width,
+            light_wall: a.light_wall,
+            lights: PerLight::new(&lights).map_err(|e| Invalid {
+                key: "arena.lights",
+                message: e.to_string(),
+            })?,
+        };
+        let spans: Vec<(f32, f32)> = (0..arena.light_count())
+            .map(|p| arena.light_span(p))
+            .collect();
+        if spans.iter().any(|&(l, r)| l <= 0.0 || r >= side) {
+            return invalid(
+                "arena.light_width",
+                "every light must lie inside its wall, clear of the corners (arena.lights, arena.light_width)",
+            );
+        }
+        if spans.windows(2).any(|w| w[0].1 >= w[1].0) {
+            return invalid(
+                "arena.light_width",
+                "lights may not touch or overlap (arena.lights, arena.light_width)",
+            );
+        }
+        Ok(arena)
+    }
+
+    fn check_rewards(&self, lights: usize) -> Result<Rewards, Invalid> {
+        let r = &self.rewards;
+        if r.values.len() != lights {
+            return invalid(
+                "rewards.values",
+                format!(
+                    "give one raw value per light: {lights} in arena.lights, {} here",
+                    r.values.len()
+                ),
+            );
+        }
+        let values: Vec<f32> = r.values.iter().map(|&v| v as f32).collect();
+        if !values
+            .iter()
+            .all(|v| v.is_finite() && v.abs() <= ssrl_nostd::MAX_ABS_REWARD)
+        {
+            return invalid(
+                "rewards.values",
+                format!(
+                    "raw values must be finite and within ±{}",
+                    ssrl_nostd::MAX_ABS_REWARD
+                ),
+            );
+        }
+        Ok(Rewards {
+            values: PerLight::new(&values).map_err(|e| Invalid {
+                key: "rewards.values",
+                message: e.to_string(),
+            })?,
+            swap: r.swap.swap(),
+        })
+    }
+}
+
+fn refused(e: ssrl_nostd::Error) -> Invalid {
+    let (key, message) = match e {
+        ssrl_nostd::Error::InvalidConfig(field) => {
+            let (key, rule) = config_field(field);
+            (key, rule.to_string())
+        }
+        other => ("", other.to_string()),
+    };
+    Invalid { key, message }
+}

@@ -1,0 +1,223 @@
+//! What an experiment is: its sizes, seeds, world and learner parameters
+//! ([`ExperimentSpec`]), how every seed derives from the master seed, and the records a
+//! run gives ([`TrialRecord`], [`LifetimeRun`]). The runner is the `experiment`
+//! module's; these types are below it, and below the `condition` trait, so that a
+//! condition can name them.
+
+use rand_core::{Rng, SeedableRng};
+use rand_xoshiro::SplitMix64;
+use serde::Serialize;
+use ssrl_nostd::paper::PaperTask;
+use ssrl_nostd::paper::vision::LightColour;
+use ssrl_nostd::{Config, DefaultRng, TrialLimits};
+
+use crate::controller::HOST_WINDOW_CAPACITY;
+use crate::error::SimError;
+use ssrl_arena::geometry::Pose;
+use ssrl_arena::lifetime::LightLayout;
+use ssrl_arena::world::WorldConfig;
+
+/// The `index`-th output (0-based) of a SplitMix64 stream started at `seed`: how a
+/// lifetime's seed comes from the master seed, and each generator's seed from the
+/// lifetime's.
+pub fn derive_seed(seed: u64, index: u64) -> u64 {
+    let mut stream = SplitMix64::seed_from_u64(seed);
+    for _ in 0..index {
+        stream.next_u64();
+    }
+    stream.next_u64()
+}
+
+/// The seeds of one lifetime: its own, its layout's, and each condition's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct LifetimeSeeds {
+    /// `derive_seed(master, lifetime)`.
+    pub lifetime: u64,
+    /// `derive_seed(lifetime, 0)`: the light layout, shared by every condition.
+    pub layout: u64,
+}
+
+/// The two generators' seeds of one condition in one lifetime.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct ConditionSeeds {
+    /// `derive_seed(lifetime, 1 + 2·stream)`: the controller (its initial state, its
+    /// weight samples).
+    pub controller: u64,
+    /// `derive_seed(lifetime, 2 + 2·stream)`: the world (motor noise).
+    pub world: u64,
+}
+
+impl LifetimeSeeds {
+    /// Derives lifetime `lifetime`'s seeds from the master seed.
+    pub fn derive(master_seed: u64, lifetime: u32) -> LifetimeSeeds {
+        let seed = derive_seed(master_seed, u64::from(lifetime));
+        LifetimeSeeds {
+            lifetime: seed,
+            layout: derive_seed(seed, 0),
+        }
+    }
+
+    /// The seeds of the condition drawing from `stream` (the paper's learner: 0, its
+    /// random control: 1).
+    pub fn condition(&self, stream: u64) -> ConditionSeeds {
+        ConditionSeeds {
+            controller: derive_seed(self.lifetime, 1 + 2 * stream),
+            world: derive_seed(self.lifetime, 2 + 2 * stream),
+        }
+    }
+}
+
+/// The most lifetimes per condition an experiment takes.
+pub const MAX_LIFETIMES: u32 = 10_000;
+/// The most trials per lifetime an experiment takes.
+pub const MAX_TRIALS: u32 = 1_000_000;
+
+/// What the experiment is: sizes, seed, world, task and learner parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExperimentSpec {
+    /// Lifetimes per condition (paper: 30).
+    pub lifetimes: u32,
+    /// Trials per lifetime (paper: 4000).
+    pub trials: u32,
+    /// The seed every other seed derives from.
+    pub master_seed: u64,
+    /// The simulated world.
+    pub world: WorldConfig,
+    /// t_m and the timeout penalty (paper: 1000, −0.25).
+    pub limits: TrialLimits,
+    /// What the camera line and the activations mean (paper: wheel speeds ±15 cm/s).
+    pub task: PaperTask,
+    /// The learner's and the random control's parameters (paper values).
+    pub config: Config,
+    /// The learner's reward window, trials (the paper: 20 % of the lifetime, 800 of
+    /// 4000); at most [`HOST_WINDOW_CAPACITY`].
+    pub window: usize,
+    /// A snapshot every learner lifetime starts from (`learner.start`), instead of a
+    /// fresh learner; checked when the experiment was resolved.
+    pub learner_start: Option<&'static [u8]>,
+}
+
+impl ExperimentSpec {
+    /// The paper's experiment in the calibrated world, with master seed `seed`.
+    pub fn paper(seed: u64) -> ExperimentSpec {
+        ExperimentSpec {
+            lifetimes: 30,
+            trials: 4000,
+            master_seed: seed,
+            world: WorldConfig::CALIBRATED,
+            limits: TrialLimits::PAPER,
+            task: PaperTask::PAPER,
+            config: Config::PAPER,
+            window: ssrl_nostd::paper::PAPER_WINDOW,
+            learner_start: None,
+        }
+    }
+
+    /// The paper's window for a lifetime of `trials` trials: 20 % of it, rounded to
+    /// the nearest trial (halves up), at least 1 (see [`window_for`]).
+    pub fn paper_window(trials: u32) -> usize {
+        window_for(trials, 20.0)
+    }
+
+    /// Checks every part; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if self.lifetimes == 0 {
+            return Err(SimError::ZeroLifetimes);
+        }
+        if self.trials == 0 {
+            return Err(SimError::ZeroTrials);
+        }
+        self.world.validate()?;
+        self.config.validate().map_err(SimError::Controller)?;
+        if !(1..=HOST_WINDOW_CAPACITY).contains(&self.window) {
+            return Err(SimError::WindowLength {
+                window: self.window,
+                max: HOST_WINDOW_CAPACITY,
+            });
+        }
+        Ok(())
+    }
+
+    /// The seeds of lifetime `lifetime`.
+    pub fn seeds(&self, lifetime: u32) -> LifetimeSeeds {
+        LifetimeSeeds::derive(self.master_seed, lifetime)
+    }
+
+    /// The light layout of lifetime `lifetime` (the same for both conditions).
+    pub fn layout(&self, lifetime: u32) -> LightLayout {
+        let mut rng = DefaultRng::seed_from_u64(self.seeds(lifetime).layout);
+        LightLayout::random(&mut rng, &self.world.rewards, self.trials)
+    }
+}
+
+/// A reward window of `percent` % of a lifetime of `trials` trials: `trials · percent
+/// / 100` rounded to the nearest whole trial, halves up, and at least 1 (the paper's
+/// 20 %: 4000 → 800, 2000 → 400, 30 → 6, 2 → 1). Computed in `f64`, which holds every
+/// product exactly enough that the rounding is the same on every machine.
+pub fn window_for(trials: u32, percent: f64) -> usize {
+    let exact = f64::from(trials) * percent / 100.0;
+    let rounded = (exact + 0.5).floor();
+    if rounded.is_finite() && rounded >= 1.0 {
+        rounded.min(usize::MAX as f64) as usize
+    } else {
+        1
+    }
+}
+
+/// One trial's outcome, as written to `trials.csv`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrialRecord {
+    /// The reward of Eq. 8, or the timeout penalty.
+    pub reward: f32,
+    /// The light reached and its raw value, `None` on timeout.
+    pub reached: Option<(LightColour, f32)>,
+    /// Control steps taken.
+    pub steps: u32,
+}
+
+/// A trial whose poses were recorded (paper Fig. 2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedTrial {
+    /// 0-based trial index.
+    pub trial: u32,
+    /// Start pose, then the pose after every step.
+    pub poses: Vec<Pose>,
+    /// How it ended.
+    pub outcome: TrialRecord,
+    /// The learner's expected reward r̄ before this trial (None for the random control).
+    pub expected_reward: Option<f32>,
+}
+
+/// One lifetime of one condition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LifetimeRun {
+    /// Which condition (its `name`).
+    pub condition: &'static str,
+    /// 0-based lifetime index.
+    pub lifetime: u32,
+    /// Its lights.
+    pub layout: LightLayout,
+    /// One record per trial, in order.
+    pub trials: Vec<TrialRecord>,
+    /// The trials asked to be recorded, in order.
+    pub recorded: Vec<RecordedTrial>,
+}
+
+impl LifetimeRun {
+    /// Mean reward over the lifetime.
+    pub fn mean_reward(&self) -> f64 {
+        mean_of(self.trials.iter().map(|t| f64::from(t.reward)))
+    }
+    /// Mean reward over trials `[from, to)`.
+    pub fn mean_reward_in(&self, from: usize, to: usize) -> f64 {
+        mean_of(self.trials[from..to].iter().map(|t| f64::from(t.reward)))
+    }
+}
+
+fn mean_of(values: impl ExactSizeIterator<Item = f64>) -> f64 {
+    let n = values.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    values.sum::<f64>() / n as f64
+}

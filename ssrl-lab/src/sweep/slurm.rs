@@ -1,0 +1,105 @@
+//! A sweep as a Slurm job array: the array's batch script and its merge job's.
+
+use std::path::{Path, PathBuf};
+
+use super::Sweep;
+impl Sweep {
+    /// The Slurm batch script that runs this sweep as a job array of `tasks` tasks:
+    /// task `i` runs shard `i/tasks` with `cpus_per_task` threads. `binary`, `config`
+    /// and `out` are absolute paths; `cwd` is the job's working folder.
+    pub fn slurm_script(&self, paths: &SlurmPaths, tasks: usize) -> String {
+        let cpus = self.slurm.cpus_per_task.unwrap_or(1);
+        let mut s = String::new();
+        s.push_str("#!/bin/bash\n");
+        s.push_str(&format!(
+            "# Written by `sim-host sweep slurm`: the sweep {} ({} cells) as a Slurm job\n\
+             # array of {tasks} tasks; task i runs the cells whose index is i modulo {tasks}.\n\
+             # Submit with `sbatch {}`; when every task is done, `sim-host sweep merge` (or\n\
+             # merge.sbatch) builds the aggregate. Rerunning a task skips its finished cells.\n",
+            self.source.name,
+            self.cells.len(),
+            paths.script.display()
+        ));
+        s.push_str(&format!("#SBATCH --job-name=sweep-{}\n", self.name));
+        s.push_str(&format!("#SBATCH --array=0-{}\n", tasks.saturating_sub(1)));
+        s.push_str("#SBATCH --ntasks=1\n");
+        s.push_str(&format!("#SBATCH --cpus-per-task={cpus}\n"));
+        s.push_str(&format!(
+            "#SBATCH --output={}/task-%a.log\n",
+            paths.logs.display()
+        ));
+        s.push_str(&format!("#SBATCH --chdir={}\n", paths.cwd.display()));
+        if let Some(t) = &self.slurm.time {
+            s.push_str(&format!("#SBATCH --time={t}\n"));
+        }
+        if let Some(p) = &self.slurm.partition {
+            s.push_str(&format!("#SBATCH --partition={p}\n"));
+        }
+        for o in &self.slurm.options {
+            s.push_str(&format!("#SBATCH {o}\n"));
+        }
+        s.push_str("set -euo pipefail\n");
+        let nice = match self.slurm.nice {
+            Some(n) => format!("nice -n {n} "),
+            None => String::new(),
+        };
+        s.push_str(&format!(
+            "exec {nice}{} sweep --config {} --out {} --shard slurm --jobs \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\"\n",
+            shell_quote(&paths.binary),
+            shell_quote(&paths.config),
+            shell_quote(&paths.out),
+        ));
+        s
+    }
+
+    /// The script of the job that merges the cells once the array is done.
+    pub fn merge_script(&self, paths: &SlurmPaths) -> String {
+        format!(
+            "#!/bin/bash\n\
+             # Written by `sim-host sweep slurm`: builds the aggregate of the sweep {} from\n\
+             # the cells that exist (submit it with --dependency=afterany:<array job id>).\n\
+             #SBATCH --job-name=merge-{}\n\
+             #SBATCH --ntasks=1\n\
+             #SBATCH --cpus-per-task=1\n\
+             #SBATCH --output={}/merge.log\n\
+             #SBATCH --chdir={}\n\
+             set -euo pipefail\n\
+             exec {} sweep merge --config {} --out {}\n",
+            self.source.name,
+            self.name,
+            paths.logs.display(),
+            paths.cwd.display(),
+            shell_quote(&paths.binary),
+            shell_quote(&paths.config),
+            shell_quote(&paths.out),
+        )
+    }
+}
+
+/// The absolute paths a batch script names.
+#[derive(Clone, Debug)]
+pub struct SlurmPaths {
+    /// The `sim-host` binary.
+    pub binary: PathBuf,
+    /// The sweep file.
+    pub config: PathBuf,
+    /// The sweep's output folder.
+    pub out: PathBuf,
+    /// The job's working folder.
+    pub cwd: PathBuf,
+    /// Where the array script goes.
+    pub script: PathBuf,
+    /// Where the tasks' logs go (it must exist before the job starts).
+    pub logs: PathBuf,
+}
+
+fn shell_quote(path: &Path) -> String {
+    let s = path.display().to_string();
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,".contains(c))
+    {
+        s
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
