@@ -12,7 +12,8 @@
 //! statistics and figures built on this arena are `ssrl-lab`'s.
 //!
 //! Enki-style, each piece is small and knows nothing of the others' insides; the
-//! modules, lowest first (a module imports only from modules above it in this table):
+//! modules, lowest first (a module imports, and doc-links, only modules above it in
+//! this table; checked by `tests/tests/layering.rs`):
 //!
 //! | module | what |
 //! |---|---|

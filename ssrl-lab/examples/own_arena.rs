@@ -1,7 +1,7 @@
 //! Your own arena experiment: two lights on the east wall, worth 1.0 and 0.2, that
 //! swap after 150 trials, the SSRL learner against the random control.
 //!
-//! `cargo run --release -p sim-host --example own_arena`
+//! `cargo run --release -p ssrl-lab --example own_arena`
 //!
 //! The world, the conditions and the statistics are the library's; what differs from
 //! the paper's experiment is a few fields of [`WorldConfig`].

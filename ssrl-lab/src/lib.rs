@@ -10,26 +10,33 @@
 //! command line) nor on `clap`, terminal progress bars, signal handlers or serial I/O:
 //! those belong to the crates above it.
 //!
+//! The modules, lowest first: a module imports (and doc-links) only modules above it
+//! in this table, never one below (checked by `tests/tests/layering.rs`).
+//!
 //! | module | what |
 //! |---|---|
-//! | [`conditions`] | the conditions by name: any `Controller` behind one trait |
-//! | [`experiment`] | seeds, lifetimes, the parallel runner |
-//! | [`dynamics`] | `sim-host diagnose`: the learner's updates trial by trial, absorbing state and lock-in |
-//! | [`dynamics_figures`] | the three figures `diagnose` draws for `docs/dynamics.md` |
-//! | [`experiment_file`] | experiments as TOML files, overrides, errors with key and line |
-//! | [`ideal`] | the ideal non-learner and the good / moderate / poor classes |
+//! | [`error`] | [`SimError`]: why a run could not run, and its exit status |
 //! | [`stats`] | mean, sd, Welch's t-test |
-//! | [`summary`] | `trials.csv` and `summary.json` |
-//! | [`figures`], [`plot`] | the paper's Fig. 2, 3 and 4 as PNG; their text and axes |
-//! | [`calibration`] | the sweep that chose the geometry the paper does not give |
-//! | [`reproduce`] | the whole run: experiment, files, figures |
-//! | [`snapshots`] | learners as files: export at any trial, inspect, start from one |
-//! | [`sweep`] | grids and lists of experiments × seeds, sharded for Slurm, merged into an aggregate |
-//! | [`compare`] | `sweep compare`: every condition against the random control, seed by seed, and issue 9's goal |
+//! | [`ideal`] | the ideal non-learner and the good / moderate / poor classes |
+//! | [`controller`] | what a condition's controller is built from; the host's learner, boxed; it read from a snapshot |
 //! | [`baselines`] | other learners on the paper's network: Gullapalli's SRV, Williams' REINFORCE |
 //! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
+//! | [`spec`] | what an experiment is: sizes, seeds, world, learner parameters; the records a run gives |
 //! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
-//! | [`error`] | [`SimError`]: why a run could not run, and its exit status |
+//! | [`plot`] | the figures' text, axes and legends |
+//! | [`condition`] | the one trait every condition is behind |
+//! | [`experiment`] | the runner: lifetimes of any condition, in parallel, from one master seed |
+//! | [`conditions`] | the conditions by name: the registry |
+//! | [`calibration`] | the sweep that chose the geometry the paper does not give |
+//! | [`dynamics`] | `sim-host diagnose`: the learner's updates trial by trial, absorbing state and lock-in |
+//! | [`figures`] | the paper's Fig. 2, 3 and 4 as PNG |
+//! | [`snapshots`] | learners as files: export at any trial, inspect, start from one |
+//! | [`summary`] | `trials.csv` and `summary.json` |
+//! | [`dynamics_figures`] | the three figures `diagnose` draws for `docs/dynamics.md` |
+//! | [`experiment_file`] | experiments as TOML files, overrides, errors with key and line |
+//! | [`reproduce`] | the whole run: experiment, files, figures |
+//! | [`sweep`] | grids and lists of experiments × seeds, sharded for Slurm, merged into an aggregate, its heat maps |
+//! | [`compare`] | `sweep compare`: every condition against the random control, seed by seed, and issue 9's goal |
 
 pub mod baselines;
 pub mod calibration;

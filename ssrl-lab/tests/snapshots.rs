@@ -1,6 +1,6 @@
 //! Learners as files: export a lifetime's learner at a trial, inspect it, start an
 //! experiment's learners from it; the file is the one the firmware takes. The CLI's
-//! export and inspect are sim-host's tests/snapshots_cli.rs.
+//! export and inspect are tested in `sim-host/tests/snapshots.rs`.
 
 use ssrl_lab::conditions::LEARNER;
 use ssrl_lab::experiment::{ExperimentSpec, run_lifetime};

@@ -2,7 +2,7 @@
 //! partition the cells, byte-identical aggregates however the cells are split, reruns
 //! that skip finished cells and redo partial or stale ones, merges that name the
 //! missing cells. The CLI's plan, Slurm script, progress, bad input and Ctrl-C are
-//! sim-host's tests/sweep_cli.rs.
+//! tested in `sim-host/tests/sweep.rs`.
 
 use std::path::Path;
 

@@ -13,6 +13,9 @@
 //! on `clap`: options arrive as plain structs ([`fil::FilOptions`],
 //! [`operator::PortOptions`]). Nothing in `ssrl-arena` or `ssrl-lab` may depend on it.
 //!
+//! The modules, lowest first (`operator` uses `fil`'s errors and helpers, never the
+//! other way round):
+//!
 //! | module | what |
 //! |---|---|
 //! | [`fil`] | firmware in the loop: the real firmware in QEMU as the brain, the arena as its body |

@@ -8,7 +8,7 @@
 //! (layout per lifetime from the master seed, swapped at halfway). The robot's log
 //! lines are interleaved with its frames (each ends with a NUL, as the e-puck2's do)
 //! and taken out by `LogLines`; a variant injects faults into the link. The command
-//! itself, over TCP with a terminal operator, is sim-host's tests/operator_cli.rs.
+//! itself, over TCP with a terminal operator, is tested in `sim-host/tests/operator.rs`.
 
 use std::io::Write;
 use std::os::unix::net::UnixStream;

@@ -2,7 +2,7 @@
 //! link, `ssrl_link::Brain::serve_operated`, in a thread, its body a simulated world
 //! that places itself after a stop), a terminal operator answering every prompt with
 //! Enter: the files are byte-identical to `reproduce`'s for the same experiment. The
-//! runner's other tests are ssrl-remote's tests/operator.rs.
+//! runner's other tests are `ssrl-remote/tests/operator.rs`.
 
 use std::io::Write;
 use std::path::Path;

@@ -1,5 +1,5 @@
 //! The sweep CLI: plan, Slurm script, progress, bad input and Ctrl-C (the library's
-//! sweeps are ssrl-lab's tests/sweep.rs).
+//! sweeps are tested in `ssrl-lab/tests/sweep.rs`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

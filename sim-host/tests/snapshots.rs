@@ -1,5 +1,5 @@
 //! The snapshot CLI: `sim-host export` and `inspect`, and a damaged file refused (the
-//! library's snapshots are ssrl-lab's tests/snapshots.rs).
+//! library's snapshots are tested in `ssrl-lab/tests/snapshots.rs`).
 
 use std::process::Command;
 
