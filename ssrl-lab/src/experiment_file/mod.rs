@@ -33,6 +33,11 @@
 //! assert!(message.contains("bad.toml line 2") && message.contains("learner.eta_mu"), "{message}");
 //! # Ok::<(), ssrl_lab::SimError>(())
 //! ```
+//!
+//! Its pieces: `sections` (the file's sections and their defaults), `resolve` (a file
+//! checked and turned into an [`Experiment`]), `source` (where a file comes from and
+//! its overrides: [`Source`], [`Loaded`]); this module holds the file, the resolved
+//! experiment and the built-in paper's.
 
 use std::fmt;
 

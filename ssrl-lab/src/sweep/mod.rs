@@ -30,6 +30,12 @@
 //!   of lifetimes won; `timing.json` (wall time and core-hours, which differ from run
 //!   to run) is kept apart, so the aggregate itself is byte-identical however the cells
 //!   were run.
+//!
+//! Its pieces, lowest first: `plan` (the file's text, axes and lists, every cell
+//! resolved), `slurm` (the job array's scripts), `record` (a finished cell's
+//! `cell.json`), `aggregate` (the merged tables and `timing.json`), `heatmaps` (the
+//! two figures); this module holds the sweep, its cells and shards, and runs and
+//! merges them.
 
 use std::fmt;
 use std::fs;

@@ -36,6 +36,10 @@
 //! killed by the kernel; failing that, the firmware exits by itself once its host
 //! has been silent for 2²⁷ SysTick ticks (0.8 s of virtual time, minutes of real
 //! time: QEMU polls the UART at a few million instructions a second).
+//!
+//! Its pieces: `qemu` (the firmware's build, QEMU's process and the transport to it),
+//! `report` (what a run measured, and `fil.json`); this module checks the experiment,
+//! runs the lifetimes and writes the files.
 
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
