@@ -42,14 +42,28 @@ fn no_crate_has_an_import_cycle_between_its_modules() {
     let mut cycles = Vec::new();
     for (name, reading) in CRATES {
         let src = root().join(name).join("src");
-        let graph = read_crate(&src, reading).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(
-            graph.modules.len() > 1 || name == "firmware-epuck2",
-            "{name}: no modules found under {}",
-            src.display()
-        );
-        if let Some(cycle) = graph.cycle() {
-            cycles.push(format!("{name}: {cycle}"));
+        // The library (or the binary at src/main.rs), and each binary in a folder of
+        // its own under src/bin/ (a crate of its own).
+        let mut roots = vec![(name.to_string(), src.clone())];
+        if let Ok(bins) = std::fs::read_dir(src.join("bin")) {
+            for bin in bins {
+                let path = bin.unwrap().path();
+                if path.is_dir() {
+                    let bin_name = path.file_name().unwrap().to_string_lossy().into_owned();
+                    roots.push((format!("{name} (bin {bin_name})"), path));
+                }
+            }
+        }
+        for (label, src) in roots {
+            let graph = read_crate(&src, reading).unwrap_or_else(|e| panic!("{label}: {e}"));
+            assert!(
+                !graph.modules.is_empty(),
+                "{label}: no sources found under {}",
+                src.display()
+            );
+            if let Some(cycle) = graph.cycle() {
+                cycles.push(format!("{label}: {cycle}"));
+            }
         }
     }
     assert!(
