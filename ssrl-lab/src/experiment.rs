@@ -1,0 +1,194 @@
+//! The paper's experiment (§III): lifetimes of trials for each condition (the SSRL
+//! learner and the random control, or any [`Condition`]), with every seed derived
+//! from one master seed.
+//!
+//! Lifetime `i` of every condition shares one light layout (drawn from the lifetime's
+//! layout stream), so the learner's lifetime `i` and the random control's lifetime `i`
+//! are a fair pair. Each condition's controller and world (motor noise) have their
+//! own generators, seeded from the lifetime's seed and the condition's seed stream.
+//! A lifetime depends on nothing but its seeds, so the results are the same for any
+//! number of threads.
+
+use rand_core::SeedableRng;
+use rayon::prelude::*;
+use ssrl_nostd::paper::vision::{LightColour, PAPER_INPUTS, PAPER_OUTPUTS};
+use ssrl_nostd::{Controller, DefaultRng, LoopError, TrialOutcome, TrialRng, run_trial};
+
+use crate::condition::Condition;
+use crate::controller::Build;
+use crate::error::SimError;
+use ssrl_arena::world::SimWorld;
+
+pub use crate::spec::{
+    ConditionSeeds, ExperimentSpec, LifetimeRun, LifetimeSeeds, MAX_LIFETIMES, MAX_TRIALS,
+    RecordedTrial, TrialRecord, derive_seed, window_for,
+};
+
+/// How often a long run reports progress, in trials.
+const PROGRESS_EVERY: u32 = 50;
+
+/// Runs one lifetime of `condition`, recording the poses of the trials in `record`
+/// (0-based indices). `progress` is told how many trials were completed since its
+/// last call.
+pub fn run_lifetime(
+    spec: &ExperimentSpec,
+    condition: &dyn Condition,
+    lifetime: u32,
+    record: &[u32],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<LifetimeRun, SimError> {
+    spec.validate()?;
+    condition.run_lifetime(spec, lifetime, record, progress)
+}
+
+/// One lifetime of a controller built by `build`: what every [`Condition`] made of a
+/// controller runs. The condition's controller seed seeds the lifetime's streams
+/// ([`TrialRng`]): the controller's initial state is drawn from the start stream, trial
+/// t from the stream of trial t.
+pub fn run_controller_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
+    spec: &ExperimentSpec,
+    condition: &dyn Condition,
+    build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
+    lifetime: u32,
+    record: &[u32],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<LifetimeRun, SimError> {
+    run_built_lifetime(spec, condition, build, lifetime, record, progress).map(|(run, _)| run)
+}
+
+/// [`run_controller_lifetime`], also handing back the controller at the lifetime's end
+/// (`sim-host diagnose` reads what its watching controller recorded).
+pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
+    spec: &ExperimentSpec,
+    condition: &dyn Condition,
+    build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
+    lifetime: u32,
+    record: &[u32],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(LifetimeRun, C), SimError> {
+    let seeds = spec.seeds(lifetime).condition(condition.seed_stream());
+    let layout = spec.layout(lifetime);
+    let mut world = SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world));
+    let context = Build {
+        config: spec.config,
+        window: spec.window,
+        start: spec.learner_start,
+    };
+    let mut start = DefaultRng::lifetime_start(seeds.controller);
+    let mut controller = build(&context, &mut start).map_err(SimError::Controller)?;
+    let (trials, recorded) = run_trials(
+        &mut controller,
+        &mut world,
+        seeds.controller,
+        spec,
+        record,
+        progress,
+    )?;
+    let run = LifetimeRun {
+        condition: condition.name(),
+        lifetime,
+        layout,
+        trials,
+        recorded,
+    };
+    Ok((run, controller))
+}
+
+/// The lifetime loop, the same for any controller: trial t draws from
+/// `DefaultRng::for_trial(seed, t)`.
+pub(crate) fn run_trials<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
+    controller: &mut C,
+    world: &mut SimWorld,
+    seed: u64,
+    spec: &ExperimentSpec,
+    record: &[u32],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Vec<TrialRecord>, Vec<RecordedTrial>), SimError> {
+    run_trials_until(controller, world, seed, spec, spec.trials, record, progress)
+}
+
+/// [`run_trials`] for trials `0..end` of the lifetime (`end` ≤ its trials).
+pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
+    controller: &mut C,
+    world: &mut SimWorld,
+    seed: u64,
+    spec: &ExperimentSpec,
+    end: u32,
+    record: &[u32],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Vec<TrialRecord>, Vec<RecordedTrial>), SimError> {
+    let mut trials = Vec::with_capacity(end as usize);
+    let mut recorded = Vec::new();
+    let mut unreported = 0;
+    let mut task = spec.task;
+    for trial in 0..end.min(spec.trials) {
+        crate::interrupt::check()?;
+        let recording = record.contains(&trial);
+        world.set_recording(recording);
+        let mut rng = DefaultRng::for_trial(seed, trial);
+        let outcome: TrialOutcome<LightColour, f32> =
+            run_trial(&mut task, &spec.limits, controller, world, &mut rng).map_err(
+                |e| match e {
+                    LoopError::Controller(e) => SimError::Controller(e),
+                    other => SimError::Loop(other.to_string()),
+                },
+            )?;
+        let record = TrialRecord {
+            reward: outcome.reward,
+            reached: outcome.reached,
+            steps: outcome.steps,
+        };
+        if recording {
+            recorded.push(RecordedTrial {
+                trial,
+                poses: world.trajectory().to_vec(),
+                outcome: record,
+                expected_reward: outcome.expected_reward,
+            });
+        }
+        trials.push(record);
+        unreported += 1;
+        if unreported == PROGRESS_EVERY {
+            progress(u64::from(unreported));
+            unreported = 0;
+        }
+    }
+    progress(u64::from(unreported));
+    world.set_recording(false);
+    Ok((trials, recorded))
+}
+
+/// The stack of each experiment thread. The host's learners and windows are 400 KB
+/// values (a window of capacity 100,000); an unoptimised build moves them through
+/// stack temporaries on their way into their boxes, which overflows rayon's default
+/// 2 MiB stack for the variants' conditions (`cargo run` without `--release`). Only
+/// the pages a thread touches are committed.
+const WORKER_STACK_BYTES: usize = 64 << 20;
+
+/// Runs `lifetimes` lifetimes of every condition in `conditions` on `jobs` threads.
+/// The result is ordered by condition (as given), then lifetime, whatever `jobs` is.
+pub fn run_conditions(
+    spec: &ExperimentSpec,
+    conditions: &[&dyn Condition],
+    jobs: usize,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Vec<LifetimeRun>, SimError> {
+    spec.validate()?;
+    if jobs == 0 {
+        return Err(SimError::ZeroJobs);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .stack_size(WORKER_STACK_BYTES)
+        .build()
+        .map_err(|e| SimError::ThreadPool(e.to_string()))?;
+    let work: Vec<(&dyn Condition, u32)> = conditions
+        .iter()
+        .flat_map(|&c| (0..spec.lifetimes).map(move |l| (c, l)))
+        .collect();
+    pool.install(|| {
+        work.par_iter()
+            .map(|&(condition, lifetime)| condition.run_lifetime(spec, lifetime, &[], progress))
+            .collect()
+    })
+}

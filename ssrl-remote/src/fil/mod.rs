@@ -1,0 +1,595 @@
+//! Firmware in the loop: the real firmware image runs in QEMU as the robot's brain,
+//! this simulator is its body and arena, and they talk over the emulated UART — the
+//! link a robot uses over its USB/UART passthrough or radio.
+//!
+//! [`run`] builds (or takes) `firmware-example`'s `fil` binary, starts
+//! `qemu-system-arm` (`-machine netduinoplus2 -icount shift=0`, semihosting for the
+//! firmware's log and exit status), with USART1 on a TCP chardev that QEMU connects
+//! to a port this process listens on, and runs whole lifetimes through it:
+//!
+//! - each lifetime begins with [`Host::begin_lifetime`] and the controller seed the
+//!   host-only run uses ([`LifetimeSeeds::derive`]`(master, lifetime).condition(stream)`);
+//!   the firmware builds the controller itself and the host checks the digest of its
+//!   initial μ and σ against its own build of it;
+//! - the world (light layout, motor noise) stays here: [`SimWorld`], driven through
+//!   the robot's answers by [`ssrl_link::remote`] in the order the host-only control
+//!   loop drives it, so a firmware that computes the same bits gives the same
+//!   trials;
+//! - the outputs are `reproduce`'s `experiment.toml`, `trials.csv` and
+//!   `summary.json` (byte-identical to `reproduce`'s for the same experiment), plus
+//!   `fil.json`: the link's counters, the fault injector's, the firmware's measured
+//!   link cost, and the speed of the run.
+//!
+//! The experiment is any experiment file's (the world — arena, lights, rewards, robot
+//! — stays on the host), but the firmware runs the paper's learner parameters,
+//! limits and wheel scale (`Config::PAPER`, `TrialLimits::PAPER`, `PaperTask::PAPER`)
+//! with a reward window of at most 800 trials, and starts every lifetime fresh: an
+//! experiment that asks for other values, or for `learner.start`, is refused before
+//! QEMU starts. The firmware's conditions are the learner and the random control.
+//!
+//! QEMU is stopped on every path: a [`Qemu`] kills and reaps its child when dropped
+//! (success, error, panic), and the run checks [`interrupt`] on every read timeout,
+//! so a first Ctrl-C (or SIGTERM) ends it within milliseconds. A terminal's Ctrl-C
+//! also reaches QEMU itself (it shares the terminal's process group). Should this
+//! process die without its cleanup (SIGKILL, a second Ctrl-C), QEMU started through
+//! util-linux's `setpriv --pdeathsig KILL` (on Linux, when `setpriv` is installed) is
+//! killed by the kernel; failing that, the firmware exits by itself once its host
+//! has been silent for 2²⁷ SysTick ticks (0.8 s of virtual time, minutes of real
+//! time: QEMU polls the UART at a few million instructions a second).
+//!
+//! Its pieces: `qemu` (the firmware's build, QEMU's process and the transport to it),
+//! `report` (what a run measured, and `fil.json`); this module checks the experiment,
+//! runs the lifetimes and writes the files.
+
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use rand_core::SeedableRng;
+use ssrl_link::ControllerKind;
+use ssrl_link::brain::digest;
+use ssrl_link::fault::{FaultRates, Faulty};
+use ssrl_link::host::{Host, HostConfig, HostError};
+use ssrl_link::remote::{self, Recovery, RemoteError};
+use ssrl_nostd::drive::WheelSpeeds;
+use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
+use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
+use ssrl_nostd::{Config, DefaultRng, LearnerOptions, TrialLimits, TrialRng};
+
+use ssrl_arena::SimWorld;
+use ssrl_lab::conditions::{self, Condition};
+use ssrl_lab::error::SimError;
+use ssrl_lab::experiment::{ExperimentSpec, LifetimeRun, LifetimeSeeds, TrialRecord};
+use ssrl_lab::experiment_file::Experiment;
+use ssrl_lab::output::Staging;
+use ssrl_lab::reproduce::{EXPERIMENT_TOML, SUMMARY_JSON, TRIALS_CSV};
+use ssrl_lab::{interrupt, summary};
+
+mod qemu;
+mod report;
+
+pub use qemu::{FIRMWARE_TARGET_DIR, Qemu, Transport, build_firmware, clean_command, firmware_dir};
+pub use report::{FilLifetime, FilReport};
+
+use qemu::connect;
+use report::{parse_firmware_log, write_report};
+
+/// The files a run writes into its output folder: `reproduce`'s tables, and the
+/// link's report.
+pub const OUTPUT_FILES: [&str; 4] = [EXPERIMENT_TOML, TRIALS_CSV, SUMMARY_JSON, FIL_JSON];
+/// The link's report.
+pub const FIL_JSON: &str = "fil.json";
+
+/// How long QEMU may take to connect its serial port, and the firmware to say it is
+/// ready.
+const START_TIMEOUT: Duration = Duration::from_secs(30);
+/// How long QEMU may take to exit after the firmware answered `Stop`.
+const EXIT_TIMEOUT: Duration = Duration::from_secs(10);
+/// The host transport's read timeout: how often a waiting host checks its deadlines
+/// and the interrupt flag.
+const READ_TIMEOUT: Duration = Duration::from_millis(2);
+
+/// Why a firmware-in-the-loop run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FilError {
+    /// The simulator refused the experiment, could not write, or was interrupted.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The experiment is not the one the firmware runs.
+    #[error(
+        "the firmware runs the paper's {what} (Config::PAPER, TrialLimits::PAPER, PaperTask::PAPER); this experiment's differs, so its trials could not match: run it with `reproduce` instead"
+    )]
+    NotThePaper {
+        /// Which part differs.
+        what: &'static str,
+    },
+    /// A condition the firmware does not run.
+    #[error("the firmware runs the conditions `learner` and `random`; `{0}` is not one of them")]
+    Condition(String),
+    /// A bad option.
+    #[error("{0}")]
+    Option(String),
+    /// The firmware could not be built, or the ELF given is missing.
+    #[error("{0}")]
+    Firmware(String),
+    /// QEMU could not start, connect or be waited for.
+    #[error("{what}{}", log_tail(log))]
+    Qemu {
+        /// What went wrong.
+        what: String,
+        /// The end of QEMU's output.
+        log: String,
+    },
+    /// The link to the firmware failed (the run stops; QEMU is stopped).
+    #[error("{condition} lifetime {lifetime}: {error}{}", log_tail(log))]
+    Link {
+        /// The condition.
+        condition: &'static str,
+        /// The lifetime.
+        lifetime: u32,
+        /// What failed.
+        error: RemoteError,
+        /// The end of QEMU's output (the firmware's log).
+        log: String,
+    },
+    /// The firmware's state contradicts the run.
+    #[error("{condition} lifetime {lifetime}: {what}")]
+    Robot {
+        /// The condition.
+        condition: &'static str,
+        /// The lifetime.
+        lifetime: u32,
+        /// What differs.
+        what: String,
+    },
+}
+
+impl FilError {
+    /// The exit status: 2 refused before anything ran, 130 interrupted, 1 failed.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            FilError::Sim(e) => e.exit_code(),
+            FilError::NotThePaper { .. } | FilError::Condition(_) | FilError::Option(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// The last lines of a process's output, for an error message.
+fn log_tail(log: &str) -> String {
+    let lines: Vec<&str> = log.lines().collect();
+    if lines.is_empty() {
+        return String::new();
+    }
+    let tail = &lines[lines.len().saturating_sub(12)..];
+    format!(
+        "\nQEMU's output (last {} lines):\n  {}",
+        tail.len(),
+        tail.join("\n  ")
+    )
+}
+
+/// Faults the runner's link layer injects, both ways.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Faults {
+    /// The byte error rate ([`FaultRates::byte_error_rate`]).
+    pub rate: f64,
+    /// The injector's seed.
+    pub seed: u64,
+}
+
+/// A trial to abandon on purpose (a test of the firmware's guarantee that an
+/// abandoned trial is not learned from).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Abandon {
+    /// The condition's name.
+    pub condition: &'static str,
+    /// The lifetime.
+    pub lifetime: u32,
+    /// The trial.
+    pub trial: u32,
+    /// The step its first attempt is abandoned at.
+    pub step: u32,
+}
+
+/// How to run the firmware.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilOptions {
+    /// The firmware ELF; `None` builds `firmware-example`'s `fil` binary.
+    pub elf: Option<PathBuf>,
+    /// The QEMU program.
+    pub qemu: String,
+    /// Faults to inject, if any.
+    pub faults: Option<Faults>,
+    /// The host's timeouts and tries.
+    pub host: HostConfig,
+    /// How often a trial is retried.
+    pub recovery: Recovery,
+    /// Trials to abandon on purpose.
+    pub abandon: Vec<Abandon>,
+    /// Progress lines on stderr.
+    pub progress: bool,
+}
+
+impl Default for FilOptions {
+    /// Build the firmware, `qemu-system-arm`, no faults, 250 ms × 40 tries (a clean
+    /// line never times out; a long stall of a loaded machine must not give a
+    /// request up), the default recovery.
+    fn default() -> Self {
+        FilOptions {
+            elf: None,
+            qemu: "qemu-system-arm".to_string(),
+            faults: None,
+            host: HostConfig {
+                reply_timeout: Duration::from_millis(250),
+                tries: 40,
+                ..HostConfig::default()
+            },
+            recovery: Recovery::default(),
+            abandon: Vec::new(),
+            progress: false,
+        }
+    }
+}
+
+/// One lifetime's world, with the trial under way: the raw value of a light is the
+/// layout's for *this* trial index, whatever attempts it took (`SimWorld`'s own
+/// `raw_value` counts trials begun, which a retried trial would advance).
+struct TrialWorld {
+    world: SimWorld,
+    trial: u32,
+}
+
+impl Sensor for TrialWorld {
+    type Observation = CameraLine;
+    type Error = std::convert::Infallible;
+    fn sense(&mut self) -> Result<CameraLine, Self::Error> {
+        self.world.sense()
+    }
+}
+
+impl Actuator for TrialWorld {
+    type Command = WheelSpeeds;
+    type Error = std::convert::Infallible;
+    fn actuate(&mut self, speeds: WheelSpeeds) -> Result<(), Self::Error> {
+        self.world.actuate(speeds)
+    }
+    fn stop(&mut self) -> Result<(), Self::Error> {
+        self.world.stop()
+    }
+}
+
+impl ControlClock for TrialWorld {
+    type Error = std::convert::Infallible;
+    fn wait_for_tick(&mut self) -> Result<(), Self::Error> {
+        self.world.wait_for_tick()
+    }
+}
+
+impl Arena for TrialWorld {
+    type Event = LightColour;
+    type Value = f32;
+    type Error = std::convert::Infallible;
+    fn begin_trial(&mut self) -> Result<(), Self::Error> {
+        self.world.begin_trial()
+    }
+    fn raw_value(&mut self, colour: LightColour) -> Result<f32, Self::Error> {
+        Ok(self.world.layout().value(colour, self.trial))
+    }
+}
+
+/// The controller the firmware runs for `condition`.
+pub(crate) fn controller_kind(condition: &dyn Condition) -> Result<ControllerKind, FilError> {
+    match condition.name() {
+        n if n == conditions::LEARNER.name => Ok(ControllerKind::Learner),
+        n if n == conditions::RANDOM.name => Ok(ControllerKind::RandomControl),
+        other => Err(FilError::Condition(other.to_string())),
+    }
+}
+
+/// The learner's reward-window length: the experiment's (`learner.window`, by
+/// default 20 % of the lifetime), as the host-only run builds its learner.
+pub fn reward_window(spec: &ExperimentSpec) -> u32 {
+    u32::try_from(spec.window).unwrap_or(u32::MAX)
+}
+
+/// The digest of the controller the host-only run builds for this lifetime: what the
+/// firmware's [`LifetimeAck::digest`] must be.
+pub(crate) fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
+    let mut rng = DefaultRng::lifetime_start(seed);
+    match kind {
+        ControllerKind::Learner => {
+            let c = PaperLearner::new(
+                LearnerOptions {
+                    window: Some(window as usize),
+                    ..Config::PAPER.into()
+                },
+                &mut rng,
+            )
+            .ok()?;
+            Some(digest(c.mu(), c.sigma()))
+        }
+        ControllerKind::RandomControl => {
+            let c = PaperRandomControl::new(Config::PAPER).ok()?;
+            Some(digest(c.mu(), c.sigma()))
+        }
+    }
+}
+
+/// Refuses an experiment the firmware does not run.
+pub(crate) fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
+    if spec.config != Config::PAPER {
+        return Err(FilError::NotThePaper {
+            what: "learner parameters",
+        });
+    }
+    if spec.limits != TrialLimits::PAPER {
+        return Err(FilError::NotThePaper {
+            what: "trial limits",
+        });
+    }
+    if spec.task != PaperTask::PAPER {
+        return Err(FilError::NotThePaper {
+            what: "wheel scale",
+        });
+    }
+    if spec.window > PAPER_WINDOW {
+        return Err(FilError::Option(format!(
+            "the firmware's learner holds a reward window of at most {PAPER_WINDOW} trials; this experiment's is {} (learner.window)",
+            spec.window
+        )));
+    }
+    if spec.learner_start.is_some() {
+        return Err(FilError::Option(
+            "the firmware starts every lifetime fresh: learner.start (a snapshot to start from) cannot be sent over the link yet"
+                .to_string(),
+        ));
+    }
+    Ok(())
+}
+
+/// Runs `experiment`'s lifetimes through the firmware in QEMU, and writes
+/// `experiment.toml`, `trials.csv`, `summary.json` and `fil.json` into `out` (all or
+/// nothing, as `reproduce` does).
+pub fn run(
+    experiment: &Experiment,
+    options: &FilOptions,
+    out: &Path,
+) -> Result<FilReport, FilError> {
+    let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
+    spec.validate()?;
+    check_paper(spec)?;
+    let kinds = conditions
+        .iter()
+        .map(|&c| controller_kind(c))
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(f) = options.faults
+        && !(0.0..=0.5).contains(&f.rate)
+    {
+        return Err(FilError::Option(format!(
+            "the fault rate must be in [0, 0.5], not {}",
+            f.rate
+        )));
+    }
+    let staging = Staging::new(out)?;
+    let elf = match &options.elf {
+        Some(elf) if elf.is_file() => elf.clone(),
+        Some(elf) => {
+            return Err(FilError::Firmware(format!(
+                "the firmware ELF {} does not exist",
+                elf.display()
+            )));
+        }
+        None => build_firmware(Path::new(FIRMWARE_TARGET_DIR))?,
+    };
+    interrupt::check()?;
+
+    let no_port = |e: std::io::Error| FilError::Qemu {
+        what: format!("cannot listen on 127.0.0.1 for QEMU's serial port: {e}"),
+        log: String::new(),
+    };
+    let listener = TcpListener::bind(("127.0.0.1", 0)).map_err(no_port)?;
+    let port = listener.local_addr().map_err(no_port)?.port();
+    let mut qemu = Qemu::start(&options.qemu, &elf, port)?;
+    let stream = connect(&listener, &mut qemu)?;
+    let rates = options
+        .faults
+        .map_or(FaultRates::NONE, |f| FaultRates::byte_error_rate(f.rate));
+    let fault_seed = options.faults.map_or(0, |f| f.seed);
+    let transport = Transport {
+        inner: Faulty::new(stream, fault_seed, rates, rates),
+    };
+    let mut host = Host::new(transport, options.host);
+    let started = Instant::now();
+    let (runs, lifetimes) = session(spec, conditions, &kinds, options, &mut host, &mut qemu)?;
+    // The last exchange over a clean line, so every counter is exact.
+    host.transport_mut()
+        .inner
+        .set_rates(FaultRates::NONE, FaultRates::NONE);
+    let link_failed = |error: HostError, qemu: &mut Qemu| FilError::Link {
+        condition: "session",
+        lifetime: 0,
+        error: RemoteError::Host(error),
+        log: qemu.log.text(),
+    };
+    host.drain_input().map_err(|e| link_failed(e, &mut qemu))?;
+    let final_status = host.status().map_err(|e| link_failed(e, &mut qemu))?;
+    let seconds = started.elapsed().as_secs_f64();
+    // Everything up to the status reply, and any late repeat behind it.
+    host.drain_input().map_err(|e| link_failed(e, &mut qemu))?;
+    let faults = (
+        *host.transport().inner.to_peer(),
+        *host.transport().inner.from_peer(),
+    );
+    let host_stats = *host.stats();
+    host.stop().map_err(|e| link_failed(e, &mut qemu))?;
+    let qemu_command = qemu.command_line.clone();
+    drop(host);
+    let (status, log) = qemu.wait(EXIT_TIMEOUT)?;
+    if !status.success() {
+        return Err(FilError::Qemu {
+            what: format!("the firmware did not exit cleanly after Stop ({status})"),
+            log,
+        });
+    }
+    let report = FilReport {
+        lifetimes,
+        runs,
+        host: host_stats,
+        faults,
+        final_status,
+        host_frames_ok: host_stats.frames_ok,
+        seconds,
+        firmware: parse_firmware_log(&log),
+        qemu_command,
+        qemu_log: log,
+        elf,
+    };
+    interrupt::check()?;
+    let toml = staging.path(EXPERIMENT_TOML);
+    std::fs::write(&toml, experiment.to_toml())
+        .map_err(|source| SimError::Write { path: toml, source })?;
+    summary::write_trials_csv(&staging.path(TRIALS_CSV), &report.runs)?;
+    let summary = summary::summarise(spec, conditions, &report.runs);
+    summary::write_summary_json(&staging.path(SUMMARY_JSON), &summary)?;
+    write_report(&staging.path(FIL_JSON), spec, conditions, options, &report)?;
+    interrupt::check()?;
+    staging.commit(&OUTPUT_FILES)?;
+    Ok(report)
+}
+
+/// The session: Hello, every lifetime, in `run_conditions`' order (condition, then
+/// lifetime).
+fn session(
+    spec: &ExperimentSpec,
+    conditions: &[&dyn Condition],
+    kinds: &[ControllerKind],
+    options: &FilOptions,
+    host: &mut Host<Transport>,
+    qemu: &mut Qemu,
+) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
+    let link = |condition: &'static str, lifetime: u32, error: RemoteError, qemu: &mut Qemu| {
+        if interrupt::requested() {
+            return FilError::Sim(SimError::Interrupted);
+        }
+        FilError::Link {
+            condition,
+            lifetime,
+            error,
+            log: qemu.log.text(),
+        }
+    };
+    host.hello()
+        .map_err(|e| link("session", 0, e.into(), qemu))?;
+    let total = u64::from(spec.lifetimes) * u64::from(spec.trials) * conditions.len() as u64;
+    let mut done = 0u64;
+    let mut last_progress = Instant::now();
+    let started = Instant::now();
+    let mut runs = Vec::new();
+    let mut lifetimes = Vec::new();
+    for (&condition, &kind) in conditions.iter().zip(kinds) {
+        for lifetime in 0..spec.lifetimes {
+            let name = condition.name();
+            let seeds = LifetimeSeeds::derive(spec.master_seed, lifetime)
+                .condition(condition.seed_stream());
+            let layout = spec.layout(lifetime);
+            let mut world = TrialWorld {
+                world: SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world)),
+                trial: 0,
+            };
+            let window = reward_window(spec);
+            let begun = host
+                .begin_lifetime(kind, seeds.controller, window)
+                .map_err(|e| link(name, lifetime, e.into(), qemu))?;
+            if Some(begun.digest) != expected_initial_digest(kind, seeds.controller, window) {
+                return Err(FilError::Robot {
+                    condition: name,
+                    lifetime,
+                    what: format!(
+                        "the firmware's initial μ/σ digest {:#018x} is not the host's build of the same controller",
+                        begun.digest
+                    ),
+                });
+            }
+            let mut trials = Vec::with_capacity(spec.trials as usize);
+            let mut failed_attempts = 0;
+            let mut forced = Vec::new();
+            for trial in 0..spec.trials {
+                interrupt::check()?;
+                world.trial = trial;
+                let abandon_at = options
+                    .abandon
+                    .iter()
+                    .find(|a| a.condition == name && a.lifetime == lifetime && a.trial == trial)
+                    .map(|a| a.step);
+                let completed = remote::drive_trial_recovering(
+                    host,
+                    &mut world,
+                    trial,
+                    &spec.limits,
+                    &spec.task,
+                    &options.recovery,
+                    abandon_at,
+                    kind,
+                )
+                .map_err(|e| link(name, lifetime, e, qemu))?;
+                failed_attempts += completed.failed_attempts;
+                forced.extend(completed.forced);
+                trials.push(TrialRecord {
+                    reward: completed.outcome.reward,
+                    reached: completed.outcome.reached,
+                    steps: completed.outcome.steps,
+                });
+                done += 1;
+                if options.progress && last_progress.elapsed() >= Duration::from_secs(5) {
+                    last_progress = Instant::now();
+                    eprintln!(
+                        "progress: {done} / {total} trials through the firmware, {:.0} requests/s",
+                        host.stats().requests as f64 / started.elapsed().as_secs_f64().max(1e-9)
+                    );
+                }
+            }
+            let status = host
+                .status()
+                .map_err(|e| link(name, lifetime, e.into(), qemu))?;
+            let robot = |what: String| FilError::Robot {
+                condition: name,
+                lifetime,
+                what,
+            };
+            if status.trials != spec.trials || status.refused != 0 {
+                return Err(robot(format!(
+                    "the firmware updated {} trials and refused {}; the host completed {}",
+                    status.trials, status.refused, spec.trials
+                )));
+            }
+            if status.abandoned > failed_attempts + forced.len() as u32 {
+                return Err(robot(format!(
+                    "the firmware abandoned {} trials; the host gave up {} attempts",
+                    status.abandoned,
+                    failed_attempts + forced.len() as u32
+                )));
+            }
+            if !status.healthy {
+                return Err(robot("μ is not finite or σ is out of bounds".to_string()));
+            }
+            runs.push(LifetimeRun {
+                condition: name,
+                lifetime,
+                layout,
+                trials,
+                recorded: Vec::new(),
+            });
+            lifetimes.push(FilLifetime {
+                condition: name,
+                lifetime,
+                begun,
+                failed_attempts,
+                forced,
+                status,
+            });
+        }
+    }
+    Ok((runs, lifetimes))
+}
