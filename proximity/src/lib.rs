@@ -36,6 +36,7 @@
 //! Only `nalgebra`, `rand_core` and `libm`: not `sim-host`, nor the lab, CLI or
 //! firmware crates, nor serde (the obstacles are plain data for now).
 
+pub mod obstacle;
 pub mod response;
 
 /// A point of the arena plane, cm (as `sim-host`'s `geometry::Point`).
