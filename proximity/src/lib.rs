@@ -37,6 +37,7 @@
 //! firmware crates, nor serde (the obstacles are plain data for now).
 
 pub mod obstacle;
+pub mod random;
 pub mod response;
 
 /// A point of the arena plane, cm (as `sim-host`'s `geometry::Point`).
