@@ -36,6 +36,7 @@
 //! Only `nalgebra`, `rand_core` and `libm`: not `sim-host`, nor the lab, CLI or
 //! firmware crates, nor serde (the obstacles are plain data for now).
 
+pub mod layout;
 pub mod obstacle;
 pub mod random;
 pub mod response;
@@ -68,3 +69,6 @@ impl Pose {
         }
     }
 }
+
+pub use layout::{Layout, LayoutError};
+pub use obstacle::{BoxObstacle, Cylinder, Obstacle, Ray, Segment};

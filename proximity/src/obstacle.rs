@@ -339,6 +339,115 @@ impl Obstacle {
     }
 }
 
+/// Distance along `ray` at which it enters the disc of `radius` at `centre`, for an
+/// origin outside the disc.
+fn entry_circle(ray: &Ray, centre: Point, radius: f32) -> Option<f32> {
+    ray_circle(ray, centre, radius).filter(|_| (ray.origin - centre).norm() > radius)
+}
+
+impl Obstacle {
+    /// The point of the obstacle nearest to `p` (`p` itself inside a box or a
+    /// cylinder).
+    pub fn nearest_point(&self, p: Point) -> Point {
+        match self {
+            Obstacle::Wall(s) => s.nearest_point(p),
+            Obstacle::Box(b) => {
+                let q = b.local(p);
+                let h = b.half_extents;
+                let clamped = Vector::new(q.x.clamp(-h.x, h.x), q.y.clamp(-h.y, h.y));
+                let [u, v] = b.axes();
+                b.centre + u * clamped.x + v * clamped.y
+            }
+            Obstacle::Cylinder(c) => {
+                let v = p - c.centre;
+                let n = v.norm();
+                if n <= c.radius {
+                    p
+                } else {
+                    c.centre + v * (c.radius / n)
+                }
+            }
+        }
+    }
+
+    /// How far a disc of `radius` centred at `from` can move along the unit vector
+    /// `direction` before it touches the obstacle: the ray's entry into the obstacle
+    /// grown by `radius` (a capsule for a wall, a rounded box, a larger disc), exact.
+    /// `None` if it never does.
+    ///
+    /// A disc already within `touch` of touching (its centre at `radius ± touch` from
+    /// the obstacle) gives `Some(0.0)` if it moves towards the obstacle and `None`
+    /// if it moves away or along it, so that a body stopped against an obstacle can
+    /// leave it. The caller checks beforehand that the disc is not deeper.
+    pub fn swept_contact(
+        &self,
+        from: Point,
+        direction: Vector,
+        radius: f32,
+        touch: f32,
+    ) -> Option<f32> {
+        let nearest = self.nearest_point(from);
+        let offset = from - nearest;
+        let gap = offset.norm();
+        if gap <= radius + touch {
+            // Touching: contact now if moving towards the obstacle (for a convex
+            // obstacle, the disc leaves it or slides along it otherwise).
+            return (offset.dot(&direction) < 0.0 || gap == 0.0).then_some(0.0);
+        }
+        let ray = Ray {
+            origin: from,
+            direction,
+        };
+        let pieces: [Option<f32>; 6] = match self {
+            Obstacle::Cylinder(c) => [
+                entry_circle(&ray, c.centre, c.radius + radius),
+                None,
+                None,
+                None,
+                None,
+                None,
+            ],
+            Obstacle::Wall(s) => {
+                let along = s.b - s.a;
+                let core = BoxObstacle {
+                    centre: s.a + along * 0.5,
+                    half_extents: Vector::new(0.5 * along.norm(), radius),
+                    angle: libm::atan2f(along.y, along.x),
+                    height: 0.0,
+                };
+                [
+                    core.ray_distance(&ray),
+                    entry_circle(&ray, s.a, radius),
+                    entry_circle(&ray, s.b, radius),
+                    None,
+                    None,
+                    None,
+                ]
+            }
+            Obstacle::Box(b) => {
+                let wide = BoxObstacle {
+                    half_extents: b.half_extents + Vector::new(radius, 0.0),
+                    ..*b
+                };
+                let tall = BoxObstacle {
+                    half_extents: b.half_extents + Vector::new(0.0, radius),
+                    ..*b
+                };
+                let [c0, c1, c2, c3] = b.corners();
+                [
+                    wide.ray_distance(&ray),
+                    tall.ray_distance(&ray),
+                    entry_circle(&ray, c0, radius),
+                    entry_circle(&ray, c1, radius),
+                    entry_circle(&ray, c2, radius),
+                    entry_circle(&ray, c3, radius),
+                ]
+            }
+        };
+        pieces.into_iter().flatten().reduce(f32::min)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
