@@ -40,6 +40,7 @@ pub mod layout;
 pub mod obstacle;
 pub mod random;
 pub mod response;
+pub mod sensor;
 
 /// A point of the arena plane, cm (as `sim-host`'s `geometry::Point`).
 pub type Point = nalgebra::Point2<f32>;
@@ -72,3 +73,4 @@ impl Pose {
 
 pub use layout::{Layout, LayoutError};
 pub use obstacle::{BoxObstacle, Cylinder, Obstacle, Ray, Segment};
+pub use sensor::{EPUCK_IR, IrSensor, ProximitySensors, SENSOR_COUNT};
