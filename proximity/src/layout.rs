@@ -16,7 +16,8 @@
 //! its disc reaches into an obstacle or past the boundary (its [`clearance`] is
 //! negative) and is *free* where it touches nothing (clearance positive); obstacles
 //! of every height stop it — height matters to the sensors only, as in Enki, whose
-//! physics ignores heights (`PhysicalEngine.cpp:1054–1081`).
+//! physics ignores heights (`World::collideObjects` and `collideWithSquareWalls`,
+//! `PhysicalEngine.cpp:796–1040`, never read one).
 //!
 //! [`clearance`]: Layout::clearance
 
@@ -24,7 +25,7 @@ use core::fmt;
 
 use rand_core::Rng;
 
-use crate::obstacle::{BoxObstacle, Cylinder, Obstacle, Ray, Segment};
+use crate::obstacle::{Obstacle, Ray, Segment};
 use crate::random::uniform;
 use crate::{BODY_RADIUS, Point, Pose, Vector};
 
@@ -549,19 +550,4 @@ fn walls_overlap(s: &Segment, t: &Segment) -> f32 {
         }
     };
     reach(t_a, t_b).min(reach(s_a, s_b))
-}
-
-/// A box, for the examples and tests: [`BoxObstacle::new`] wrapped in [`Obstacle`].
-pub fn boxed(x: f32, y: f32, hx: f32, hy: f32, angle: f32, height: f32) -> Obstacle {
-    Obstacle::Box(BoxObstacle::new(x, y, hx, hy, angle, height))
-}
-
-/// A cylinder: [`Cylinder::new`] wrapped in [`Obstacle`].
-pub fn cylinder(x: f32, y: f32, radius: f32, height: f32) -> Obstacle {
-    Obstacle::Cylinder(Cylinder::new(x, y, radius, height))
-}
-
-/// A wall: [`Segment::new`] wrapped in [`Obstacle`].
-pub fn wall(ax: f32, ay: f32, bx: f32, by: f32) -> Obstacle {
-    Obstacle::Wall(Segment::new(ax, ay, bx, by))
 }

@@ -30,7 +30,9 @@ pub struct Segment {
 
 /// A box: a rectangle of half-extents `half_extents` (along its own x and y axes)
 /// centred at `centre`, its x axis at `angle` rad from the world's x axis
-/// (counter-clockwise), `height` cm high.
+/// (counter-clockwise), `height` cm high. Enki's `setRectangular(l1, l2, height, …)`
+/// (`PhysicalEngine.cpp:281–285`, the part built at lines 94–103) at the object's
+/// position and angle, with `half_extents = (l1/2, l2/2)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoxObstacle {
     /// The centre, cm.
@@ -43,7 +45,8 @@ pub struct BoxObstacle {
     pub height: f32,
 }
 
-/// A cylinder of `radius` standing at `centre`, `height` cm high.
+/// A cylinder of `radius` standing at `centre`, `height` cm high: Enki's
+/// `setCylindric(radius, height, …)` (`PhysicalEngine.cpp:263–267`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cylinder {
     /// The centre, cm.
@@ -279,6 +282,22 @@ fn ray_circle(ray: &Ray, centre: Point, radius: f32) -> Option<f32> {
 }
 
 impl Obstacle {
+    /// A wall from `(ax, ay)` to `(bx, by)`.
+    pub fn wall(ax: f32, ay: f32, bx: f32, by: f32) -> Obstacle {
+        Obstacle::Wall(Segment::new(ax, ay, bx, by))
+    }
+
+    /// A box of half-extents `(hx, hy)` at `(x, y)`, rotated by `angle` rad,
+    /// `height` high.
+    pub fn boxed(x: f32, y: f32, hx: f32, hy: f32, angle: f32, height: f32) -> Obstacle {
+        Obstacle::Box(BoxObstacle::new(x, y, hx, hy, angle, height))
+    }
+
+    /// A cylinder of `radius` at `(x, y)`, `height` high.
+    pub fn cylinder(x: f32, y: f32, radius: f32, height: f32) -> Obstacle {
+        Obstacle::Cylinder(Cylinder::new(x, y, radius, height))
+    }
+
     /// Its height, cm; `None` for a wall, which is seen at any height.
     pub fn height(&self) -> Option<f32> {
         match self {

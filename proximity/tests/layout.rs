@@ -4,7 +4,6 @@ use core::f32::consts::{FRAC_PI_4, SQRT_2};
 
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use ssrl_proximity::layout::{boxed, cylinder, wall};
 use ssrl_proximity::{BODY_RADIUS, Layout, LayoutError, Obstacle, Point};
 
 const SIDE: f32 = 74.0;
@@ -40,13 +39,22 @@ fn the_robot_must_fit() {
 #[test]
 fn non_finite_numbers_are_refused() {
     let cases = [
-        (boxed(f32::NAN, 10.0, 1.0, 1.0, 0.0, 5.0), "centre's x"),
-        (boxed(10.0, 10.0, 1.0, 1.0, f32::INFINITY, 5.0), "angle"),
-        (cylinder(10.0, 10.0, f32::INFINITY, 5.0), "radius"),
-        (wall(10.0, 10.0, 20.0, f32::NEG_INFINITY), "second end's y"),
+        (
+            Obstacle::boxed(f32::NAN, 10.0, 1.0, 1.0, 0.0, 5.0),
+            "centre's x",
+        ),
+        (
+            Obstacle::boxed(10.0, 10.0, 1.0, 1.0, f32::INFINITY, 5.0),
+            "angle",
+        ),
+        (Obstacle::cylinder(10.0, 10.0, f32::INFINITY, 5.0), "radius"),
+        (
+            Obstacle::wall(10.0, 10.0, 20.0, f32::NEG_INFINITY),
+            "second end's y",
+        ),
     ];
     for (obstacle, expected) in cases {
-        match layout(vec![cylinder(60.0, 60.0, 1.0, 5.0), obstacle]) {
+        match layout(vec![Obstacle::cylinder(60.0, 60.0, 1.0, 5.0), obstacle]) {
             Err(LayoutError::NonFinite { index, field, .. }) => {
                 assert_eq!((index, field), (1, expected));
             }
@@ -58,20 +66,24 @@ fn non_finite_numbers_are_refused() {
 #[test]
 fn sizes_must_be_positive_and_the_smallest_positive_is_accepted() {
     let refused = [
-        (cylinder(10.0, 10.0, 0.0, 5.0), "radius", 0.0),
-        (cylinder(10.0, 10.0, 1.0, 0.0), "height", 0.0),
+        (Obstacle::cylinder(10.0, 10.0, 0.0, 5.0), "radius", 0.0),
+        (Obstacle::cylinder(10.0, 10.0, 1.0, 0.0), "height", 0.0),
         (
-            boxed(10.0, 10.0, -1.0, 1.0, 0.0, 5.0),
+            Obstacle::boxed(10.0, 10.0, -1.0, 1.0, 0.0, 5.0),
             "half-extent along its x axis",
             -1.0,
         ),
         (
-            boxed(10.0, 10.0, 1.0, 0.0, 0.0, 5.0),
+            Obstacle::boxed(10.0, 10.0, 1.0, 0.0, 0.0, 5.0),
             "half-extent along its y axis",
             0.0,
         ),
-        (boxed(10.0, 10.0, 1.0, 1.0, 0.0, -2.0), "height", -2.0),
-        (wall(10.0, 10.0, 10.0, 10.0), "length", 0.0),
+        (
+            Obstacle::boxed(10.0, 10.0, 1.0, 1.0, 0.0, -2.0),
+            "height",
+            -2.0,
+        ),
+        (Obstacle::wall(10.0, 10.0, 10.0, 10.0), "length", 0.0),
     ];
     for (obstacle, expected, value) in refused {
         match layout(vec![obstacle]) {
@@ -85,9 +97,9 @@ fn sizes_must_be_positive_and_the_smallest_positive_is_accepted() {
         }
     }
     let accepted = [
-        cylinder(10.0, 10.0, 0.001, 0.001),
-        boxed(10.0, 10.0, 0.001, 0.001, 0.0, 0.001),
-        wall(10.0, 10.0, 10.001, 10.0),
+        Obstacle::cylinder(10.0, 10.0, 0.001, 0.001),
+        Obstacle::boxed(10.0, 10.0, 0.001, 0.001, 0.0, 0.001),
+        Obstacle::wall(10.0, 10.0, 10.001, 10.0),
     ];
     for obstacle in accepted {
         assert!(layout(vec![obstacle]).is_ok(), "{obstacle:?}");
@@ -100,23 +112,26 @@ fn an_obstacle_exactly_at_the_wall_is_accepted_past_it_refused() {
     // one, a wall along the east boundary, a 45° box whose corner touches the south
     // wall (rounded in f32), a box in the south-west corner.
     let at_the_wall = [
-        boxed(2.0, 30.0, 2.0, 1.0, 0.0, 5.0),
-        cylinder(30.0, SIDE - 3.0, 3.0, 5.0),
-        wall(SIDE, 10.0, SIDE, 20.0),
-        boxed(50.0, SQRT_2, 1.0, 1.0, FRAC_PI_4, 5.0),
-        boxed(1.0, 1.0, 1.0, 1.0, 0.0, 5.0),
+        Obstacle::boxed(2.0, 30.0, 2.0, 1.0, 0.0, 5.0),
+        Obstacle::cylinder(30.0, SIDE - 3.0, 3.0, 5.0),
+        Obstacle::wall(SIDE, 10.0, SIDE, 20.0),
+        Obstacle::boxed(50.0, SQRT_2, 1.0, 1.0, FRAC_PI_4, 5.0),
+        Obstacle::boxed(1.0, 1.0, 1.0, 1.0, 0.0, 5.0),
     ];
     assert!(layout(at_the_wall.to_vec()).is_ok());
     let past = [
-        (boxed(1.99, 30.0, 2.0, 1.0, 0.0, 5.0), false),
-        (cylinder(30.0, SIDE - 2.99, 3.0, 5.0), false),
-        (wall(SIDE + 0.01, 10.0, SIDE + 0.01, 20.0), true),
-        (wall(SIDE - 1.0, 10.0, SIDE + 0.01, 20.0), false),
-        (boxed(50.0, SQRT_2 - 0.01, 1.0, 1.0, FRAC_PI_4, 5.0), false),
-        (cylinder(-10.0, 30.0, 1.0, 5.0), true),
+        (Obstacle::boxed(1.99, 30.0, 2.0, 1.0, 0.0, 5.0), false),
+        (Obstacle::cylinder(30.0, SIDE - 2.99, 3.0, 5.0), false),
+        (Obstacle::wall(SIDE + 0.01, 10.0, SIDE + 0.01, 20.0), true),
+        (Obstacle::wall(SIDE - 1.0, 10.0, SIDE + 0.01, 20.0), false),
+        (
+            Obstacle::boxed(50.0, SQRT_2 - 0.01, 1.0, 1.0, FRAC_PI_4, 5.0),
+            false,
+        ),
+        (Obstacle::cylinder(-10.0, 30.0, 1.0, 5.0), true),
     ];
     for (obstacle, whole) in past {
-        match layout(vec![cylinder(60.0, 60.0, 1.0, 5.0), obstacle]) {
+        match layout(vec![Obstacle::cylinder(60.0, 60.0, 1.0, 5.0), obstacle]) {
             Err(LayoutError::OutOfArena {
                 index: 1,
                 wholly,
@@ -133,17 +148,17 @@ fn touching_obstacles_are_accepted_overlapping_ones_refused() {
     let pairs = [
         // Boxes side by side; then 0.01 cm into each other.
         (
-            boxed(10.0, 10.0, 2.0, 2.0, 0.0, 5.0),
-            boxed(14.0, 10.0, 2.0, 2.0, 0.0, 5.0),
-            boxed(13.99, 10.0, 2.0, 2.0, 0.0, 5.0),
+            Obstacle::boxed(10.0, 10.0, 2.0, 2.0, 0.0, 5.0),
+            Obstacle::boxed(14.0, 10.0, 2.0, 2.0, 0.0, 5.0),
+            Obstacle::boxed(13.99, 10.0, 2.0, 2.0, 0.0, 5.0),
             0.01,
         ),
         // Rotated boxes: two 45° squares touching along an edge (the second moved
         // by 2·half = 2 along the first one's x axis).
         (
-            boxed(30.0, 30.0, 1.0, 1.0, FRAC_PI_4, 5.0),
-            boxed(30.0 + SQRT_2, 30.0 + SQRT_2, 1.0, 1.0, FRAC_PI_4, 5.0),
-            boxed(
+            Obstacle::boxed(30.0, 30.0, 1.0, 1.0, FRAC_PI_4, 5.0),
+            Obstacle::boxed(30.0 + SQRT_2, 30.0 + SQRT_2, 1.0, 1.0, FRAC_PI_4, 5.0),
+            Obstacle::boxed(
                 30.0 + 0.99 * SQRT_2,
                 30.0 + 0.99 * SQRT_2,
                 1.0,
@@ -155,49 +170,49 @@ fn touching_obstacles_are_accepted_overlapping_ones_refused() {
         ),
         // Tangent cylinders.
         (
-            cylinder(10.0, 40.0, 2.0, 5.0),
-            cylinder(14.0, 40.0, 2.0, 5.0),
-            cylinder(13.99, 40.0, 2.0, 5.0),
+            Obstacle::cylinder(10.0, 40.0, 2.0, 5.0),
+            Obstacle::cylinder(14.0, 40.0, 2.0, 5.0),
+            Obstacle::cylinder(13.99, 40.0, 2.0, 5.0),
             0.01,
         ),
         // A cylinder against a box's edge.
         (
-            boxed(40.0, 10.0, 2.0, 2.0, 0.0, 5.0),
-            cylinder(45.0, 10.0, 3.0, 5.0),
-            cylinder(44.99, 10.0, 3.0, 5.0),
+            Obstacle::boxed(40.0, 10.0, 2.0, 2.0, 0.0, 5.0),
+            Obstacle::cylinder(45.0, 10.0, 3.0, 5.0),
+            Obstacle::cylinder(44.99, 10.0, 3.0, 5.0),
             0.01,
         ),
         // A cylinder against a wall.
         (
-            wall(50.0, 40.0, 60.0, 40.0),
-            cylinder(55.0, 42.0, 2.0, 5.0),
-            cylinder(55.0, 41.99, 2.0, 5.0),
+            Obstacle::wall(50.0, 40.0, 60.0, 40.0),
+            Obstacle::cylinder(55.0, 42.0, 2.0, 5.0),
+            Obstacle::cylinder(55.0, 41.99, 2.0, 5.0),
             0.01,
         ),
         // A wall along a box's edge; then 0.01 cm inside it.
         (
-            boxed(20.0, 60.0, 2.0, 2.0, 0.0, 5.0),
-            wall(22.0, 55.0, 22.0, 65.0),
-            wall(21.99, 55.0, 21.99, 65.0),
+            Obstacle::boxed(20.0, 60.0, 2.0, 2.0, 0.0, 5.0),
+            Obstacle::wall(22.0, 55.0, 22.0, 65.0),
+            Obstacle::wall(21.99, 55.0, 21.99, 65.0),
             0.01,
         ),
         // Walls: a T-junction; then one end 0.01 cm past the other's line.
         (
-            wall(40.0, 60.0, 50.0, 60.0),
-            wall(45.0, 60.0, 45.0, 70.0),
-            wall(45.0, 59.99, 45.0, 70.0),
+            Obstacle::wall(40.0, 60.0, 50.0, 60.0),
+            Obstacle::wall(45.0, 60.0, 45.0, 70.0),
+            Obstacle::wall(45.0, 59.99, 45.0, 70.0),
             0.01,
         ),
         // Walls along one line: end to end; then sharing 0.5 cm.
         (
-            wall(5.0, 70.0, 10.0, 70.0),
-            wall(10.0, 70.0, 15.0, 70.0),
-            wall(9.5, 70.0, 15.0, 70.0),
+            Obstacle::wall(5.0, 70.0, 10.0, 70.0),
+            Obstacle::wall(10.0, 70.0, 15.0, 70.0),
+            Obstacle::wall(9.5, 70.0, 15.0, 70.0),
             0.5,
         ),
     ];
     for (a, touching, overlapping, depth) in pairs {
-        let free = cylinder(60.0, 20.0, 1.0, 5.0);
+        let free = Obstacle::cylinder(60.0, 20.0, 1.0, 5.0);
         assert!(
             layout(vec![free, a, touching]).is_ok(),
             "{a:?} and {touching:?}"
@@ -215,8 +230,8 @@ fn touching_obstacles_are_accepted_overlapping_ones_refused() {
     // Crossing walls.
     assert!(matches!(
         layout(vec![
-            wall(10.0, 10.0, 20.0, 20.0),
-            wall(10.0, 20.0, 20.0, 10.0)
+            Obstacle::wall(10.0, 10.0, 20.0, 20.0),
+            Obstacle::wall(10.0, 20.0, 20.0, 10.0)
         ]),
         Err(LayoutError::Overlap {
             first: 0,
@@ -229,8 +244,8 @@ fn touching_obstacles_are_accepted_overlapping_ones_refused() {
 #[test]
 fn messages_name_the_obstacle_and_the_values() {
     let e = layout(vec![
-        cylinder(10.0, 10.0, 1.0, 5.0),
-        boxed(-3.0, 20.0, 2.0, 1.0, 0.0, 5.0),
+        Obstacle::cylinder(10.0, 10.0, 1.0, 5.0),
+        Obstacle::boxed(-3.0, 20.0, 2.0, 1.0, 0.0, 5.0),
     ])
     .unwrap_err();
     assert_eq!(
@@ -238,20 +253,20 @@ fn messages_name_the_obstacle_and_the_values() {
         "obstacle 1 (box) spans x -5..-1, y 19..21 cm: wholly outside the arena [0, 74]²"
     );
     let e = layout(vec![
-        cylinder(10.0, 10.0, 2.0, 5.0),
-        cylinder(13.0, 10.0, 2.0, 5.0),
+        Obstacle::cylinder(10.0, 10.0, 2.0, 5.0),
+        Obstacle::cylinder(13.0, 10.0, 2.0, 5.0),
     ])
     .unwrap_err();
     assert_eq!(
         e.to_string(),
         "obstacles 0 (cylinder) and 1 (cylinder) overlap by 1 cm (touching is accepted, overlapping is not)"
     );
-    let e = layout(vec![cylinder(10.0, 10.0, -2.0, 5.0)]).unwrap_err();
+    let e = layout(vec![Obstacle::cylinder(10.0, 10.0, -2.0, 5.0)]).unwrap_err();
     assert_eq!(
         e.to_string(),
         "obstacle 0 (cylinder): radius is -2 cm, it must be positive"
     );
-    let e = layout(vec![boxed(10.0, f32::NAN, 1.0, 1.0, 0.0, 5.0)]).unwrap_err();
+    let e = layout(vec![Obstacle::boxed(10.0, f32::NAN, 1.0, 1.0, 0.0, 5.0)]).unwrap_err();
     assert_eq!(
         e.to_string(),
         "obstacle 0 (box): centre's y is NaN, not a finite number"
@@ -265,7 +280,7 @@ fn messages_name_the_obstacle_and_the_values() {
 /// corner point is 3.7 + 12.6/512 from each wall, √2·(10 − 3.7246) = 8.8745 from
 /// the centre.
 fn corner_pockets(radius: f32) -> Result<Layout, LayoutError> {
-    Layout::new(20.0, vec![cylinder(10.0, 10.0, radius, 5.0)])
+    Layout::new(20.0, vec![Obstacle::cylinder(10.0, 10.0, radius, 5.0)])
 }
 
 #[test]
@@ -291,7 +306,7 @@ fn sampled_poses_on_a_crowded_layout_touch_nothing() {
     // A 4 × 4 grid of cylinders of radius 4, 15 cm apart, and two boxes.
     let mut obstacles: Vec<Obstacle> = (0..16)
         .map(|k| {
-            cylinder(
+            Obstacle::cylinder(
                 14.5 + 15.0 * (k % 4) as f32,
                 14.5 + 15.0 * (k / 4) as f32,
                 4.0,
@@ -299,8 +314,8 @@ fn sampled_poses_on_a_crowded_layout_touch_nothing() {
             )
         })
         .collect();
-    obstacles.push(boxed(22.0, 37.0, 2.0, 3.0, 0.3, 3.0));
-    obstacles.push(boxed(52.0, 22.0, 3.0, 1.0, -1.0, 1.0));
+    obstacles.push(Obstacle::boxed(22.0, 37.0, 2.0, 3.0, 0.3, 3.0));
+    obstacles.push(Obstacle::boxed(52.0, 22.0, 3.0, 1.0, -1.0, 1.0));
     let layout = Layout::new(SIDE, obstacles.clone()).unwrap();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(42);
     for _ in 0..200 {
@@ -341,9 +356,9 @@ fn sampling_gives_up_with_a_typed_error() {
 #[test]
 fn collisions_and_first_contact() {
     let layout = layout(vec![
-        boxed(25.0, 20.0, 2.0, 2.0, 0.0, 5.0),
-        wall(40.0, 5.0, 40.0, 35.0),
-        cylinder(20.0, 50.0, 3.0, 1.0),
+        Obstacle::boxed(25.0, 20.0, 2.0, 2.0, 0.0, 5.0),
+        Obstacle::wall(40.0, 5.0, 40.0, 35.0),
+        Obstacle::cylinder(20.0, 50.0, 3.0, 1.0),
     ])
     .unwrap();
     // The box's west edge is at x = 23: the disc touches it with its centre at 19.3.
@@ -391,9 +406,9 @@ fn collisions_and_first_contact() {
 #[test]
 fn a_body_stopped_at_an_obstacle_can_leave_it() {
     let layout = layout(vec![
-        boxed(30.0, 30.0, 3.0, 2.0, 0.5, 5.0),
-        wall(10.0, 50.0, 30.0, 60.0),
-        cylinder(55.0, 55.0, 2.0, 5.0),
+        Obstacle::boxed(30.0, 30.0, 3.0, 2.0, 0.5, 5.0),
+        Obstacle::wall(10.0, 50.0, 30.0, 60.0),
+        Obstacle::cylinder(55.0, 55.0, 2.0, 5.0),
     ])
     .unwrap();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);

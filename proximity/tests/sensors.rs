@@ -6,7 +6,6 @@ use core::f32::consts::{FRAC_PI_2, PI};
 use proptest::prelude::*;
 use rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use ssrl_proximity::layout::{boxed, cylinder, wall};
 use ssrl_proximity::response::M;
 use ssrl_proximity::{EPUCK_IR, Layout, Obstacle, Pose, ProximitySensors};
 
@@ -76,8 +75,8 @@ fn close(got: f32, expected: f64) -> bool {
 fn ir0_square_on_to_a_flat_wall_reads_f_of_d() {
     let empty = Layout::empty(SIDE).unwrap();
     // The arena's east wall, an inner wall and a box's west face, each square on.
-    let inner = Layout::new(SIDE, vec![wall(50.0, 20.0, 50.0, 60.0)]).unwrap();
-    let block = Layout::new(SIDE, vec![boxed(55.0, 37.0, 5.0, 15.0, 0.0, 5.0)]).unwrap();
+    let inner = Layout::new(SIDE, vec![Obstacle::wall(50.0, 20.0, 50.0, 60.0)]).unwrap();
+    let block = Layout::new(SIDE, vec![Obstacle::boxed(55.0, 37.0, 5.0, 15.0, 0.0, 5.0)]).unwrap();
     for (layout, wall_x) in [(&empty, SIDE), (&inner, 50.0), (&block, 50.0)] {
         for d in [0.1_f32, 0.5, 1.0, 2.0, 4.0, 6.0, 8.0, 11.0, 11.9] {
             let pose = pose_for_ir0(wall_x - d, 37.0, 0.0);
@@ -131,7 +130,7 @@ fn ir0_at_an_angle_to_a_flat_wall() {
 fn a_thin_cylinder_seen_by_the_centre_ray_alone_reads_zero() {
     // IR0 at (40, 37) facing east; a 0.5 mm cylinder 5 cm ahead. The side rays pass
     // it 5·sin 15° = 1.3 cm off.
-    let layout = Layout::new(SIDE, vec![cylinder(45.0, 37.0, 0.05, 5.0)]).unwrap();
+    let layout = Layout::new(SIDE, vec![Obstacle::cylinder(45.0, 37.0, 0.05, 5.0)]).unwrap();
     let pose = pose_for_ir0(40.0, 37.0, 0.0);
     let [right, centre, left] = EPUCK_IR[0].ray_distances(pose, &layout);
     assert_eq!((right, left), (None, None));
@@ -145,7 +144,11 @@ fn a_thin_cylinder_seen_by_the_centre_ray_alone_reads_zero() {
 #[test]
 fn obstacles_lower_than_the_sensor_are_not_seen() {
     let at = |height| {
-        let layout = Layout::new(SIDE, vec![boxed(44.0, 37.0, 1.0, 5.0, 0.0, height)]).unwrap();
+        let layout = Layout::new(
+            SIDE,
+            vec![Obstacle::boxed(44.0, 37.0, 1.0, 5.0, 0.0, height)],
+        )
+        .unwrap();
         noiseless(pose_for_ir0(40.0, 37.0, 0.0), &layout)[0]
     };
     // The box's face is 3 cm ahead.
@@ -157,8 +160,8 @@ fn obstacles_lower_than_the_sensor_are_not_seen() {
     );
     assert!(close(at(3.0), f(3.0)));
     // A low cylinder, likewise.
-    let low = Layout::new(SIDE, vec![cylinder(45.0, 37.0, 2.0, 2.0)]).unwrap();
-    let high = Layout::new(SIDE, vec![cylinder(45.0, 37.0, 2.0, 3.0)]).unwrap();
+    let low = Layout::new(SIDE, vec![Obstacle::cylinder(45.0, 37.0, 2.0, 2.0)]).unwrap();
+    let high = Layout::new(SIDE, vec![Obstacle::cylinder(45.0, 37.0, 2.0, 3.0)]).unwrap();
     let pose = pose_for_ir0(40.0, 37.0, 0.0);
     assert_eq!(noiseless(pose, &low)[0], 0.0);
     // Its near face 3 cm ahead on the axis; the side rays, whose lines pass the
@@ -200,10 +203,10 @@ fn a_sensor_outside_the_arena_reads_zero() {
 #[test]
 fn a_sensor_inside_a_box_reads_m() {
     let pose = pose_for_ir0(40.0, 37.0, 0.0);
-    let layout = Layout::new(SIDE, vec![boxed(40.5, 37.0, 1.0, 1.0, 0.3, 5.0)]).unwrap();
+    let layout = Layout::new(SIDE, vec![Obstacle::boxed(40.5, 37.0, 1.0, 1.0, 0.3, 5.0)]).unwrap();
     assert_eq!(EPUCK_IR[0].ray_distances(pose, &layout), [Some(0.0); 3]);
     assert_eq!(noiseless(pose, &layout)[0], M);
-    let cyl = Layout::new(SIDE, vec![cylinder(40.2, 37.0, 1.0, 5.0)]).unwrap();
+    let cyl = Layout::new(SIDE, vec![Obstacle::cylinder(40.2, 37.0, 1.0, 5.0)]).unwrap();
     assert_eq!(noiseless(pose, &cyl)[0], M);
 }
 
@@ -245,7 +248,8 @@ fn readings_are_clamped_at_zero_and_m() {
     assert!((zeros as f64 / f64::from(count) - 0.5).abs() < 0.01);
     assert!((total / f64::from(count) - 10.0 / (2.0 * core::f64::consts::PI).sqrt()).abs() < 0.15);
     // Inside a box: the sum is M; about half the draws are clamped to M.
-    let boxed_in = Layout::new(SIDE, vec![boxed(40.5, 37.0, 1.0, 1.0, 0.0, 5.0)]).unwrap();
+    let boxed_in =
+        Layout::new(SIDE, vec![Obstacle::boxed(40.5, 37.0, 1.0, 1.0, 0.0, 5.0)]).unwrap();
     let pose = pose_for_ir0(40.0, 37.0, 0.0);
     let readings: Vec<f32> = (0..4000)
         .map(|_| ProximitySensors::EPUCK.read(pose, &boxed_in, &mut rng)[0])
@@ -257,7 +261,7 @@ fn readings_are_clamped_at_zero_and_m() {
 
 #[test]
 fn readings_are_deterministic_for_a_seed_and_take_one_normal_a_sensor() {
-    let layout = Layout::new(SIDE, vec![cylinder(45.0, 40.0, 3.0, 5.0)]).unwrap();
+    let layout = Layout::new(SIDE, vec![Obstacle::cylinder(45.0, 40.0, 3.0, 5.0)]).unwrap();
     let pose = Pose::new(40.0, 37.0, 0.3);
     let run = |seed| {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -318,7 +322,8 @@ fn the_index_order_is_enki_s() {
 fn obstacle() -> impl Strategy<Value = Obstacle> {
     let at = 0.0_f32..80.0;
     prop_oneof![
-        (at.clone(), at.clone(), at.clone(), at.clone()).prop_map(|(a, b, c, d)| wall(a, b, c, d)),
+        (at.clone(), at.clone(), at.clone(), at.clone())
+            .prop_map(|(a, b, c, d)| Obstacle::wall(a, b, c, d)),
         (
             at.clone(),
             at.clone(),
@@ -327,8 +332,9 @@ fn obstacle() -> impl Strategy<Value = Obstacle> {
             -4.0_f32..4.0,
             0.5_f32..5.0
         )
-            .prop_map(|(x, y, hx, hy, angle, h)| boxed(x, y, hx, hy, angle, h)),
-        (at.clone(), at, 0.05_f32..8.0, 0.5_f32..5.0).prop_map(|(x, y, r, h)| cylinder(x, y, r, h)),
+            .prop_map(|(x, y, hx, hy, angle, h)| Obstacle::boxed(x, y, hx, hy, angle, h)),
+        (at.clone(), at, 0.05_f32..8.0, 0.5_f32..5.0)
+            .prop_map(|(x, y, r, h)| Obstacle::cylinder(x, y, r, h)),
     ]
 }
 
