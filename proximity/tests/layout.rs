@@ -446,3 +446,65 @@ fn a_body_stopped_at_an_obstacle_can_leave_it() {
     }
     assert!(stops > 50, "{stops}");
 }
+
+fn solid() -> impl proptest::strategy::Strategy<Value = Obstacle> {
+    use proptest::prelude::*;
+    let at = 8.0_f32..32.0;
+    prop_oneof![
+        (
+            at.clone(),
+            at.clone(),
+            0.2_f32..5.0,
+            0.2_f32..5.0,
+            -4.0_f32..4.0
+        )
+            .prop_map(|(x, y, hx, hy, angle)| Obstacle::boxed(x, y, hx, hy, angle, 5.0)),
+        (at.clone(), at, 0.2_f32..5.0).prop_map(|(x, y, r)| Obstacle::cylinder(x, y, r, 5.0)),
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+
+    /// The overlap test against sampling the plane every 0.05 cm: two obstacles the
+    /// layout accepts share no point 0.01 cm inside both; two it refuses come within
+    /// 0.05 cm of a common point.
+    #[test]
+    fn overlap_agrees_with_sampling(a in solid(), b in solid()) {
+        let (a_min, a_max) = a.bounds();
+        let (b_min, b_max) = b.bounds();
+        let (min, max) = (a_min.sup(&b_min), a_max.inf(&b_max));
+        let samples = || {
+            let nx = ((max.x - min.x) / 0.05).ceil().max(0.0) as usize;
+            let ny = ((max.y - min.y) / 0.05).ceil().max(0.0) as usize;
+            (0..=nx).flat_map(move |i| {
+                (0..=ny).map(move |j| Point::new(min.x + 0.05 * i as f32, min.y + 0.05 * j as f32))
+            })
+        };
+        match Layout::new(40.0, vec![a, b]) {
+            Ok(_) => {
+                if min.x <= max.x && min.y <= max.y {
+                    let inside = |o: &Obstacle, p: Point| match *o {
+                        Obstacle::Box(q) => {
+                            let mut s = q;
+                            s.half_extents -= ssrl_proximity::Vector::new(0.01, 0.01);
+                            s.contains(p)
+                        }
+                        Obstacle::Cylinder(c) => (p - c.centre).norm() < c.radius - 0.01,
+                        Obstacle::Wall(_) => false,
+                    };
+                    for p in samples() {
+                        proptest::prop_assert!(!(inside(&a, p) && inside(&b, p)), "common point {}", p);
+                    }
+                }
+            }
+            Err(LayoutError::Overlap { depth, .. }) => {
+                proptest::prop_assert!(depth > 0.0);
+                proptest::prop_assert!(min.x <= max.x + 0.05 && min.y <= max.y + 0.05);
+                let near = samples().any(|p| a.distance_to(p) < 0.05 && b.distance_to(p) < 0.05);
+                proptest::prop_assert!(near, "refused with depth {} but no common point", depth);
+            }
+            Err(e) => proptest::prop_assert!(false, "{}", e),
+        }
+    }
+}
