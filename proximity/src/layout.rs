@@ -257,7 +257,9 @@ impl Layout {
     }
 
     /// Whether `p` is inside the arena or on its boundary. A sensor outside reads
-    /// nothing (`IRSensor.cpp:190–196`, whose test is strict, as this one).
+    /// nothing (`IRSensor.cpp:190–196`); Enki's test for outside is strict
+    /// (`absPos.x < 0 || absPos.x > w || …`, line 191), so a sensor on the boundary is
+    /// inside, here too.
     pub fn contains(&self, p: Point) -> bool {
         (0.0..=self.side).contains(&p.x) && (0.0..=self.side).contains(&p.y)
     }
@@ -341,6 +343,16 @@ impl Layout {
             .reduce(f32::min)
             .filter(|&t| t <= length)
             .map(|t| t / length)
+    }
+
+    /// Where the body stops on the straight move from `from` to `to`: at the first
+    /// contact ([`first_contact`](Self::first_contact)), or at `to` if the move is
+    /// clear. The distance it was pushed back along the move is `(to − result).norm()`.
+    pub fn move_until_contact(&self, from: Point, to: Point) -> Point {
+        match self.first_contact(from, to) {
+            Some(t) => from + (to - from) * t,
+            None => to,
+        }
     }
 
     /// A position where the robot touches nothing, found deterministically: the
