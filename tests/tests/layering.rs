@@ -17,7 +17,8 @@ fn root() -> PathBuf {
 /// documentation still links from lower modules to higher ones (e.g. `hal` to
 /// `paper`, `robot` to `brain`), which their own owners will reword; their code is
 /// acyclic like every other crate's.
-const CRATES: [(&str, Reading); 11] = [
+const CRATES: [(&str, Reading); 12] = [
+    ("ssrl-proximity", Reading::CodeAndDocs),
     ("ssrl-arena", Reading::CodeAndDocs),
     ("ssrl-lab", Reading::CodeAndDocs),
     ("ssrl-remote", Reading::CodeAndDocs),
@@ -31,8 +32,15 @@ const CRATES: [(&str, Reading); 11] = [
     ("ssrl-link", Reading::CodeOnly),
 ];
 
-/// The host crates: the simulator, the lab, the robots' link and the command line.
-const HOST_CRATES: [&str; 4] = ["ssrl-arena", "ssrl-lab", "ssrl-remote", "sim-host"];
+/// The host crates: the sensor model, the simulator, the lab, the robots' link and the
+/// command line.
+const HOST_CRATES: [&str; 5] = [
+    "ssrl-proximity",
+    "ssrl-arena",
+    "ssrl-lab",
+    "ssrl-remote",
+    "sim-host",
+];
 
 /// The most lines a host source file may have.
 const MAX_LINES: usize = 800;
@@ -174,5 +182,17 @@ fn each_host_crate_depends_only_on_what_its_lib_rs_allows() {
                 "{name} may not depend on {dep} (see its src/lib.rs)"
             );
         }
+    }
+}
+
+#[test]
+fn the_proximity_model_depends_on_no_crate_of_this_repository() {
+    let deps = dependencies("ssrl-proximity");
+    assert!(deps.iter().any(|d| d == "nalgebra"), "{deps:?}");
+    for dep in &deps {
+        assert!(
+            ["nalgebra", "rand_core", "libm"].contains(&dep.as_str()),
+            "ssrl-proximity may depend on nalgebra, rand_core and libm only (its src/lib.rs), not {dep}"
+        );
     }
 }
