@@ -27,7 +27,11 @@
 //! | [`stepper`] | phase table, sequencer, cm/s → step rate, the timer-tick state machine (power save, release on stop), a driver over four `OutputPin`s |
 //! | [`camera::po8030`] | the PO8030's I²C address, registers and set-up sequence for a band of rows; a driver over `I2c` |
 //! | [`camera::line`] | a DCMI band of RGB565 rows → 60 classified pixels (bins, orientation, white balance, thresholds) |
+//! | [`camera::capture`] | the DMA flags' verdicts (FEIF), the double-buffered capture's frame accounting, the band's timing arithmetic |
 //! | [`clocks`] | HSE 24 MHz → 168 MHz PLL checks, flash wait states, timer and UART dividers |
+//! | [`safety`] | the IWDG's registers and feeding policy, the dead-man (steps, operator) |
+//! | [`selector`] | the 16-position switch: settle, read twice, agree |
+//! | [`bringup`] | the bring-up report: per-device checks, figures against healthy ranges, the band dump, chip IDs |
 //!
 //! ## Example
 //!
@@ -43,6 +47,9 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
+pub mod bringup;
 pub mod camera;
 pub mod clocks;
+pub mod safety;
+pub mod selector;
 pub mod stepper;

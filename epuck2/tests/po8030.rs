@@ -24,9 +24,11 @@ fn the_line_band_is_160_columns_by_8_rows_in_2560_bytes() {
     assert_eq!((c.columns(), c.rows(), c.bytes()), (160, 8, 2560));
     let s = c.sensor_window().unwrap();
     // ×4 horizontally: 1-based sub-sampled columns 1–160, centre window at 1 + 640/12
-    // and 1 + 1280/12; ×1 vertically: rows 236–243, centre at 236 + 8/3 and 236 + 16/3.
-    assert_eq!(s.window, [1, 160, 236, 243]);
-    assert_eq!(s.centre, [54, 107, 238, 241]);
+    // and 1 + 1280/12; ×4 vertically: rows 224–255 are sub-sampled rows 224/4 + 1 = 57
+    // to 57 + 32/4 − 1 = 64, centre at 57 + 32/12 and 57 + 64/12.
+    assert_eq!((c.y, c.height), (224, 32));
+    assert_eq!(s.window, [1, 160, 57, 64]);
+    assert_eq!(s.centre, [54, 107, 59, 62]);
     // GCtronic's constant for a 160-column colour window (po8030_set_scale_buffer_size,
     // QQVGA, non-greyscale) is 0x00F5: the formula gives the same.
     assert_eq!(s.scale_threshold, 0xF5);
@@ -72,19 +74,19 @@ fn the_sequence_writes_rgb565_the_window_scale_gains_and_auto_exposure() {
         (Bank::B, 0x4E, 0x30), // RGB565
         (Bank::B, 0xB7, 0x00), // sync control for colour
         (Bank::A, 0x11, 0x0A), // VSYNC start row for colour
-        // Window X1 = 1, Y1 = 236, X2 = 160, Y2 = 243 at 0x08–0x0F.
+        // Window X1 = 1, Y1 = 57, X2 = 160, Y2 = 64 at 0x08–0x0F.
         (Bank::A, 0x08, 0x00),
         (Bank::A, 0x09, 0x01),
         (Bank::A, 0x0A, 0x00),
-        (Bank::A, 0x0B, 236),
+        (Bank::A, 0x0B, 57),
         (Bank::A, 0x0C, 0x00),
         (Bank::A, 0x0D, 160),
         (Bank::A, 0x0E, 0x00),
-        (Bank::A, 0x0F, 243),
+        (Bank::A, 0x0F, 64),
     ];
     assert_eq!(&w[..expect.len()], &expect);
     assert!(w.contains(&(Bank::B, REG_SCALE_X, 0x80)));
-    assert!(w.contains(&(Bank::B, REG_SCALE_Y, 0x20)));
+    assert!(w.contains(&(Bank::B, REG_SCALE_Y, 0x80)));
     assert!(w.contains(&(Bank::B, REG_SCALE_TH_H, 0x00)));
     assert!(w.contains(&(Bank::B, REG_SCALE_TH_H + 1, 0xF5)));
     // GCtronic's start-up gains, R 70, G 64, B 80, at 0x23–0x25.

@@ -20,7 +20,7 @@ use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::rcc::Rcc;
 use stm32f4xx_hal::timer::PwmHzManager;
 
-/// The capture: the whole width, ×4 to 160 columns, rows 236–243 (see
+/// The capture: the whole width and rows 224–255, ×4 both ways to 160 × 8 (see
 /// `CaptureConfig::LINE_BAND`).
 pub const CAPTURE: CaptureConfig = CaptureConfig::LINE_BAND;
 /// The band's size in 32-bit DMA words: 160 × 8 × 2 B / 4 = 640 (2,560 B of RAM).

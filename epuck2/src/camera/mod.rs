@@ -10,5 +10,6 @@
 //! | DCMI settings | `DCMI_CR_PCKPOL` only (rising-edge pixel clock, HSYNC/VSYNC polarity 0, 8-bit, every frame) | `dcmicfg` in `src/camera/dcmi_camera.c` |
 //! | DMA | DMA2, channel 1, peripheral → memory, 32-bit words, FIFO on | `dcmi_lld_init`/`dcmi_lld_prepare` in `ChibiOS_ext/os/hal/ports/STM32/STM32F4xx/dcmi_lld.c` (GCtronic uses stream 7; stream 1 carries the same request, RM0090 Table 43) |
 
+pub mod capture;
 pub mod line;
 pub mod po8030;

@@ -173,16 +173,39 @@ pub struct CaptureConfig {
 
 impl CaptureConfig {
     /// The camera line's band: the whole 640-pixel width (the whole horizontal field)
-    /// sub-sampled ×4 to 160 columns, and the 8 full-resolution rows 236–243 around the
-    /// optical centre (row 240), where a light at the camera's height appears.
-    /// 160 × 8 × 2 B = 2,560 B per capture.
+    /// and the 32 rows 224–255 around the optical centre (row 240), where a light at
+    /// the camera's height appears, both sub-sampled ×4: 160 columns × 8 rows,
+    /// 160 × 8 × 2 B = 2,560 B per frame. The factors are the ones GCtronic runs the
+    /// sensor at (below); the rows are centred on the optical axis. Chosen because:
+    ///
+    /// - **The 60-pixel line** needs at least 60 columns across the whole width: ×4
+    ///   gives 160 (bins of 2–3 columns); ×1 and ×2 only add bytes (640, 320), and the
+    ///   sensor has no ×8 (`Subsampling`).
+    /// - **DCMI bandwidth**: the DCMI and the DMA move only the window's output, 2,560 B
+    ///   a frame — the same as the earlier 8 full-resolution rows at ×4/×1 — so the
+    ///   vertical ×4 costs nothing: ≈ 77 KB/s at 30 frames/s, a rounding error for the
+    ///   DMA (its bursts follow the 21 MHz pixel clock).
+    /// - **Frame period**: the sensor scans its whole array every frame whatever the
+    ///   window (GCtronic fixes the exposure, not the window, "to have a stable
+    ///   framerate", demo 15 in `src/main.c`), so the window's height decides only how
+    ///   long the band's rows take to pass: 32 sensor rows, a few hundred µs, against a
+    ///   frame period of tens of ms. The capture into two buffers
+    ///   (`camera::capture`) means the control loop never waits for either.
+    /// - **What the lens sees**: 8 rows are ≈ 0.6° of the vertical field (48° over 640
+    ///   square pixels), so a camera tilted by a third of a degree loses a thin light;
+    ///   32 rows averaged ×4 by the sensor are ≈ 2.4° for the same bytes.
+    /// - **Known to work**: GCtronic only runs the PO8030's scaler with both axes
+    ///   equal (`po8030_config`'s default `SCALE_X = SCALE_Y = 0x80`, ×4/×4, and demo
+    ///   15's `cam_advanced_config(FORMAT_COLOR, 0, 0, 640, 480, SUBSAMPLING_X4,
+    ///   SUBSAMPLING_X4)`, `src/camera/po8030.c` and `src/main.c`,
+    ///   e-puck2/e-puck2_main-processor); ×4/×1 has not run on this sensor.
     pub const LINE_BAND: CaptureConfig = CaptureConfig {
         x: 0,
-        y: 236,
+        y: 224,
         width: 640,
-        height: 8,
+        height: 32,
         subsample_x: Subsampling::X4,
-        subsample_y: Subsampling::X1,
+        subsample_y: Subsampling::X4,
         exposure: Exposure::Auto,
     };
 
