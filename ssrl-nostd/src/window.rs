@@ -161,6 +161,10 @@ impl<const W: usize> RewardWindow<W> {
     /// all checked by the caller) written in, their exact sum `sum` given by the caller
     /// (a restore computes it while checking them): the window a snapshot describes, in
     /// one pass with no per-reward summing.
+    #[cfg_attr(
+        not(feature = "serde"),
+        allow(dead_code, reason = "only snapshot restore (feature serde) refills")
+    )]
     pub(crate) fn refill(&mut self, len: usize, rewards: impl Iterator<Item = f32>, sum: ExactSum) {
         self.set_len(len);
         for r in rewards {
