@@ -81,10 +81,13 @@ impl<W: Write> Runner<W> {
 
     /// Runs `check`, which writes its details to the line (after `bringup.NAME=ok `)
     /// and says how it ended. A check that fails or is skipped does not stop the next.
+    // Not inlined: a bring-up report calls these a dozen times each, and every copy
+    // would carry its own formatting code (flash the firmware pays for).
+    #[inline(never)]
     pub fn check(
         &mut self,
         name: &str,
-        check: impl FnOnce(&mut Details<'_, W>) -> Outcome,
+        check: &mut dyn FnMut(&mut Details<'_, W>) -> Outcome,
     ) -> Outcome {
         let mut details = Details {
             out: &mut self.out,
@@ -106,6 +109,7 @@ impl<W: Write> Runner<W> {
 
     /// Reports a measured figure against its healthy range: `bringup.NAME=VALUE
     /// expect=MIN..MAX ok|FAIL`; `None` (not measured) is a failure.
+    #[inline(never)]
     pub fn figure(&mut self, name: &str, value: Option<u32>, expect: Expect) -> Outcome {
         let outcome = match value {
             Some(v) if expect.holds(v) => Outcome::Ok,

@@ -184,6 +184,15 @@ impl DeadMan {
         }
     }
 
+    /// Nothing to guard on this tick (both wheels already stopped): counts as a kick,
+    /// so a stall is measured from the first tick the wheels are commanded to move
+    /// and a loop that legitimately idles with the wheels stopped never trips.
+    pub fn rest(&mut self, now: u32, kicks: u32) {
+        self.kicks_seen = kicks;
+        self.kicked_at = now;
+        self.tripped = false;
+    }
+
     /// Stalls caught so far.
     pub const fn trips(&self) -> u32 {
         self.trips

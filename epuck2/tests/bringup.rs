@@ -15,21 +15,21 @@ fn lines(s: &str) -> Vec<&str> {
 fn a_failed_device_does_not_stop_the_next_and_the_summary_counts_each() {
     let mut r = Runner::new(String::new());
     let mut ran = Vec::new();
-    r.check("mcu", |d| {
+    r.check("mcu", &mut |d| {
         ran.push("mcu");
         let _ = write!(d, "dev_id=0x{:03x}", 0x413);
         Outcome::Ok
     });
-    r.check("camera", |d| {
+    r.check("camera", &mut |d| {
         ran.push("camera");
         let _ = write!(d, "Sensor(Bus)");
         Outcome::Failed
     });
-    r.check("wheels", |_| {
+    r.check("wheels", &mut |_| {
         ran.push("wheels");
         Outcome::Ok
     });
-    r.check("proximity", |_| {
+    r.check("proximity", &mut |_| {
         ran.push("proximity");
         Outcome::Skipped("not_in_this_firmware")
     });
@@ -71,7 +71,7 @@ fn figures_are_healthy_at_their_range_s_ends_and_fail_one_past_them() {
 #[test]
 fn long_details_are_cut_not_overflowed() {
     let mut r = Runner::new(String::new());
-    r.check("x", |d| {
+    r.check("x", &mut |d| {
         for _ in 0..50 {
             let _ = d.write_str("0123456789");
         }
@@ -85,7 +85,7 @@ fn long_details_are_cut_not_overflowed() {
 #[test]
 fn a_check_s_own_lines_come_before_its_result_line() {
     let mut r = Runner::new(String::new());
-    r.check("band", |d| {
+    r.check("band", &mut |d| {
         let _ = d.log().write_str("band=begin\r\n\0");
         Outcome::Ok
     });

@@ -214,3 +214,20 @@ fn a_switch_that_never_settles_is_an_error_after_the_last_attempt() {
     );
     assert_eq!(n.get(), 2 * ATTEMPTS);
 }
+
+#[test]
+fn resting_with_the_wheels_stopped_never_trips_and_a_stall_counts_from_the_last_rest() {
+    let mut dm = DeadMan::new(100, 0, 0).unwrap();
+    for now in 0..1_000 {
+        dm.rest(now, 0);
+    }
+    assert_eq!(dm.trips(), 0);
+    // The wheels were commanded at tick 999 (the last rest); no kick since.
+    assert_eq!(dm.on_tick(1_099, 0), Verdict::Alive);
+    assert_eq!(dm.on_tick(1_100, 0), Verdict::Tripped);
+    // A rest after a trip clears it.
+    dm.rest(1_200, 0);
+    assert_eq!(dm.on_tick(1_300, 0), Verdict::Alive);
+    assert_eq!(dm.on_tick(1_301, 0), Verdict::Tripped);
+    assert_eq!(dm.trips(), 2);
+}

@@ -90,3 +90,129 @@ pub fn check_clocks(frozen: &Clocks, rcc: &RCC, flash: &FLASH) -> Result<(), Clo
     }
     Ok(())
 }
+
+/// The pins GCtronic's board file drives at reset and this firmware otherwise leaves
+/// floating, set to the same level (`VAL_GPIOx_MODER`/`VAL_GPIOx_ODR` in
+/// `ChibiOS_ext/os/hal/boards/epuck2/board.h`, e-puck2/e-puck2_main-processor): push-pull
+/// outputs at
+///
+/// | pin | what | level |
+/// |---|---|---|
+/// | PD5, PD6, PD10, PD11 | LED1, LED3, LED5, LED7 (red, active low: `set_led` in `src/leds.c` clears the pad to light one) | high: off |
+/// | PB2, PD14 | body LED, front LED (active high) | low: off |
+/// | PB12, PB14, PE2, PE3 | PULSE_0–3, the IR emitters' drive | low: off |
+/// | PD7 | AUDIO_PWR, the amplifier's enable | low: off |
+/// | PA15, PB10, PD12 | SPI1 chip-selects of the ESP32 and the two encoders' ports | high: deselected |
+///
+/// PA15 leaves its reset function (JTDI, AF0): SWD, on PA13/PA14, is unaffected.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one argument per pin, named as board.h"
+)]
+pub fn safe_pins(
+    led1: stm32f4xx_hal::gpio::PD5,
+    led3: stm32f4xx_hal::gpio::PD6,
+    led5: stm32f4xx_hal::gpio::PD10,
+    led7: stm32f4xx_hal::gpio::PD11,
+    body: stm32f4xx_hal::gpio::PB2,
+    front: stm32f4xx_hal::gpio::PD14,
+    pulses: (
+        stm32f4xx_hal::gpio::PB12,
+        stm32f4xx_hal::gpio::PB14,
+        stm32f4xx_hal::gpio::PE2,
+        stm32f4xx_hal::gpio::PE3,
+    ),
+    audio_pwr: stm32f4xx_hal::gpio::PD7,
+    cs: (
+        stm32f4xx_hal::gpio::PA15<stm32f4xx_hal::gpio::Alternate<0>>,
+        stm32f4xx_hal::gpio::PB10,
+        stm32f4xx_hal::gpio::PD12,
+    ),
+) {
+    use stm32f4xx_hal::gpio::PinState::{High, Low};
+    let _ = body.into_push_pull_output_in_state(Low);
+    let _ = front.into_push_pull_output_in_state(Low);
+    let _ = pulses.0.into_push_pull_output_in_state(Low);
+    let _ = pulses.1.into_push_pull_output_in_state(Low);
+    let _ = pulses.2.into_push_pull_output_in_state(Low);
+    let _ = pulses.3.into_push_pull_output_in_state(Low);
+    let _ = audio_pwr.into_push_pull_output_in_state(Low);
+    let _ = cs.0.into_push_pull_output_in_state(High);
+    let _ = cs.1.into_push_pull_output_in_state(High);
+    let _ = cs.2.into_push_pull_output_in_state(High);
+    let _ = led1.into_push_pull_output_in_state(High);
+    let _ = led3.into_push_pull_output_in_state(High);
+    let _ = led5.into_push_pull_output_in_state(High);
+    let _ = led7.into_push_pull_output_in_state(High);
+}
+
+/// The independent watchdog (IWDG), started with `epuck2::safety`'s registers and fed
+/// only through [`feed`] with an event the policy accepts.
+pub struct Watchdog;
+
+impl Watchdog {
+    /// Starts the IWDG at `epuck2::safety::WATCHDOG_TIMEOUT_MS` (it cannot be stopped
+    /// until reset), and freezes it while a debugger halts the core (DBGMCU_APB1_FZ).
+    pub fn start(
+        iwdg: stm32f4xx_hal::pac::IWDG,
+        dbgmcu: &stm32f4xx_hal::pac::DBGMCU,
+    ) -> Result<Watchdog, epuck2::safety::WatchdogError> {
+        let setup = epuck2::safety::IwdgSetup::for_timeout_ms(epuck2::safety::WATCHDOG_TIMEOUT_MS)?;
+        dbgmcu.apb1_fz().modify(|_, w| w.dbg_iwdg_stop().set_bit());
+        // RM0090 §21.3.2: 0x5555 unlocks PR and RLR, 0xAAAA reloads, 0xCCCC starts.
+        iwdg.kr().write(|w| w.key().unlock());
+        iwdg.pr().write(|w| w.pr().set(setup.pr));
+        iwdg.rlr().write(|w| w.rl().set(setup.rlr));
+        // The new values take effect once PVU/RVU clear (a few LSI cycles).
+        while iwdg.sr().read().bits() != 0 {}
+        iwdg.kr().write(|w| w.key().feed());
+        iwdg.kr().write(|w| w.key().start());
+        Ok(Watchdog)
+    }
+}
+
+/// Feeds the watchdog if `event` is one `epuck2::safety::feeds_watchdog` accepts.
+/// Callable from anywhere (the control loop, the link's idle wait): the reload key is a
+/// single write with no other effect.
+pub fn feed(event: epuck2::safety::LoopEvent) {
+    if epuck2::safety::feeds_watchdog(event) {
+        // SAFETY: IWDG_KR is write-only; writing 0xAAAA only reloads the counter, and
+        // it is the only register touched after `Watchdog::start`, so no owner's state
+        // can be broken by the write.
+        let iwdg = unsafe { stm32f4xx_hal::pac::IWDG::steal() };
+        iwdg.kr().write(|w| w.key().feed());
+    }
+}
+
+/// DBGMCU_IDCODE: the chip's DEV_ID and REV_ID (RM0090 §38.6.1).
+pub fn idcode(dbgmcu: &stm32f4xx_hal::pac::DBGMCU) -> u32 {
+    dbgmcu.idcode().read().bits()
+}
+
+/// What reset the chip last, from RCC_CSR's flags (RM0090 §7.3.21), then clears them
+/// (RMVF) so the next boot reports its own: `iwdg` (the watchdog: the control loop
+/// stalled), `wwdg`, `software` (GDB's `kill`, a reset request), `brown_out`,
+/// `power_on`, `pin` (the reset button, the programmer), `low_power`, or `unknown`.
+pub fn reset_cause(rcc: &stm32f4xx_hal::pac::RCC) -> &'static str {
+    let csr = rcc.csr().read();
+    // Most specific first: a power-on also sets PINRSTF and BORRSTF.
+    let cause = if csr.wdgrstf().bit_is_set() {
+        "iwdg"
+    } else if csr.wwdgrstf().bit_is_set() {
+        "wwdg"
+    } else if csr.lpwrrstf().bit_is_set() {
+        "low_power"
+    } else if csr.sftrstf().bit_is_set() {
+        "software"
+    } else if csr.porrstf().bit_is_set() {
+        "power_on"
+    } else if csr.borrstf().bit_is_set() {
+        "brown_out"
+    } else if csr.padrstf().bit_is_set() {
+        "pin"
+    } else {
+        "unknown"
+    };
+    rcc.csr().modify(|_, w| w.rmvf().set_bit());
+    cause
+}

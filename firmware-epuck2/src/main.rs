@@ -9,6 +9,11 @@
 //! | 0 (and 3–15) | camera monitor: the classified line and capture timings every control tick, wheels off |
 //! | 1 | wheel check: 1 s each of forward, backward, spin left, spin right at 5 cm/s, then the monitor |
 //! | 2 | trials: lifetimes of the paper's learner (or the random control) through `ssrl_nostd::run_trial` on this body, the arena (placing the robot, the light's worth) the operator's over USART3: run `sim-host operator --serial PORT` on the host (`robot.rs`) |
+//! | 3 | bring-up: chip IDs, the camera's frame period and counters, the step interrupt's cycles, the stack's high-water mark, a wheel move's step counts, the dead-man, one camera band dumped for `band2png.py` (`bringup.rs`), then the monitor |
+//!
+//! The independent watchdog runs in every mode once the boot is over (500 ms, fed only
+//! by a healthy control step or an idle wait with the wheels stopped), and the step
+//! interrupt's dead-man stops the wheels 100 ms after the loop last commanded them.
 //!
 //! Nothing here has run on a real robot: it builds and passes clippy; its logic is
 //! tested on the host in the `epuck2` crate.
@@ -16,6 +21,7 @@
 #![no_main]
 
 mod board;
+mod bringup;
 mod camera;
 mod log;
 mod motors;
@@ -35,16 +41,22 @@ use stm32f4xx_hal::pac;
 use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::rcc::Config as RccConfig;
 
-use crate::camera::{BAND_WORDS, Camera, CameraPins};
+use epuck2::safety::LoopEvent;
+
+use crate::camera::{Camera, CameraPins};
 use crate::log::Log;
 use crate::motors::Wheels;
 use crate::tick::ControlTick;
 
 #[entry]
 fn main() -> ! {
+    // Before anything uses the stack below main's frame: mark it, so bring-up can
+    // report how deep it ever went.
+    bringup::paint_stack();
     let (Some(dp), Some(mut cp)) = (pac::Peripherals::take(), cortex_m::Peripherals::take()) else {
         panic!("peripherals taken twice");
     };
+    let reset_cause = board::reset_cause(&dp.RCC);
     cp.DCB.enable_trace();
     cp.DWT.enable_cycle_counter();
 
@@ -79,6 +91,19 @@ fn main() -> ! {
         gpioe.pe15.into_push_pull_output().erase_number(),
     ];
     let wheels = Wheels::start(dp.TIM3, left, right, &mut rcc);
+    // Then the other pins GCtronic's board file drives at reset: LEDs off, IR emitters
+    // off, the audio amplifier off, the SPI chip-selects of the unused devices high.
+    board::safe_pins(
+        gpiod.pd5,
+        gpiod.pd6,
+        gpiod.pd10,
+        gpiod.pd11,
+        gpiob.pb2,
+        gpiod.pd14,
+        (gpiob.pb12, gpiob.pb14, gpioe.pe2, gpioe.pe3),
+        gpiod.pd7,
+        (gpioa.pa15, gpiob.pb10, gpiod.pd12),
+    );
 
     // USART3, PD8 TX / PD9 RX, 115200 8N1: the programmer's passthrough (log.rs).
     let (mut log, rx) =
@@ -94,8 +119,9 @@ fn main() -> ! {
         };
     log!(
         log,
-        "boot=firmware-epuck2 version={}",
-        env!("CARGO_PKG_VERSION")
+        "boot=firmware-epuck2 version={} reset_cause={}",
+        env!("CARGO_PKG_VERSION"),
+        reset_cause
     );
     match board::check_clocks(&rcc.clocks, &rcc, &dp.FLASH) {
         Ok(()) => log!(
@@ -123,22 +149,41 @@ fn main() -> ! {
     };
 
     // Selector: SEL_0 PC13, SEL_1 PC14, SEL_2 PC15, SEL_3 PD4, pulled down
-    // (board.h; `get_selector` in src/selector.c adds them as bits 0–3).
-    let sel = [
-        gpioc.pc13.into_pull_down_input().is_high(),
-        gpioc.pc14.into_pull_down_input().is_high(),
-        gpioc.pc15.into_pull_down_input().is_high(),
-        gpiod.pd4.into_pull_down_input().is_high(),
-    ];
-    let selector = sel
-        .iter()
-        .enumerate()
-        .fold(0u8, |acc, (i, &b)| acc | (u8::from(b) << i));
-    log!(log, "selector={}", selector);
-
-    let Some(buffer) = cortex_m::singleton!(: [u32; BAND_WORDS] = [0; BAND_WORDS]) else {
-        panic!("band buffer taken twice");
+    // (board.h; `get_selector` in src/selector.c adds them as bits 0–3). The pulls are
+    // set here, just before the read: wait for them to settle, read twice, agree
+    // (`epuck2::selector`).
+    let (sel0, sel1, sel2, sel3) = (
+        gpioc.pc13.into_pull_down_input(),
+        gpioc.pc14.into_pull_down_input(),
+        gpioc.pc15.into_pull_down_input(),
+        gpiod.pd4.into_pull_down_input(),
+    );
+    let selector = epuck2::selector::read_stable(
+        || {
+            [
+                sel0.is_high(),
+                sel1.is_high(),
+                sel2.is_high(),
+                sel3.is_high(),
+            ]
+        },
+        || {
+            cortex_m::asm::delay(
+                epuck2::selector::SETTLE_US * (epuck2::clocks::SYSCLK_HZ / 1_000_000),
+            )
+        },
+    );
+    let selector = match selector {
+        Ok(p) => {
+            log!(log, "selector={}", p);
+            p
+        }
+        Err(e) => {
+            log!(log, "selector=unstable {:?} mode=monitor", e);
+            0
+        }
     };
+
     let pins = CameraPins {
         mclk: gpioa.pa0,
         scl: gpiob.pb8,
@@ -150,29 +195,65 @@ fn main() -> ! {
             gpioc.pc6, gpioc.pc7, gpioe.pe0, gpioe.pe1, gpioe.pe4, gpiob.pb6, gpioe.pe5, gpioe.pe6,
         ),
     };
-    let mut camera = match Camera::start(pins, dp.TIM5, dp.I2C1, dp.DCMI, dp.DMA2, buffer, &mut rcc)
-    {
+    // A camera failure is reported and does not stop the modes that do not need it
+    // (the wheel check, bring-up's other checks).
+    let mut camera = match Camera::start(pins, dp.TIM5, dp.I2C1, dp.DCMI, dp.DMA2, &mut rcc) {
         Ok(c) => {
             log!(
                 log,
-                "camera=ok chip=0x8030 band=160x8 bytes={}",
-                BAND_WORDS * 4
+                "camera=ok chip=0x{:04X} band=160x8 bytes={} buffers=2",
+                c.chip_id,
+                camera::BAND_WORDS * 4
             );
-            c
+            Ok(c)
         }
         Err(e) => {
             log!(log, "camera=FAIL {:?}", e);
-            halt(&mut log);
+            Err(e)
         }
     };
 
+    // The boot is over: from here a stalled loop resets the robot.
+    match board::Watchdog::start(dp.IWDG, &dp.DBGMCU) {
+        Ok(_) => log!(
+            log,
+            "watchdog=on timeout_ms={} deadman_ms=100",
+            epuck2::safety::WATCHDOG_TIMEOUT_MS
+        ),
+        Err(e) => log!(log, "watchdog=FAIL {:?}", e),
+    }
+
     match selector {
         1 => wheel_check(&mut wheels, &mut tick, &mut log),
-        2 => trials(&mut camera, &mut wheels, &mut tick, rx, &mut log),
+        2 => match camera.as_mut() {
+            Ok(camera) => trials(camera, &mut wheels, &mut tick, rx, &mut log),
+            Err(_) => log!(log, "trials=not_started camera=FAIL"),
+        },
+        3 => bringup::run(
+            bringup::Devices {
+                camera: camera.as_mut().ok(),
+                wheels: &mut wheels,
+                tick: &mut tick,
+                dbgmcu: &dp.DBGMCU,
+            },
+            &mut log,
+        ),
         _ => {}
     }
-    log!(log, "mode=monitor");
-    monitor(&mut camera, &mut wheels, &mut tick, &mut log)
+    match camera.as_mut() {
+        Ok(camera) => {
+            log!(log, "mode=monitor");
+            monitor(camera, &mut wheels, &mut tick, &mut log)
+        }
+        Err(_) => {
+            log!(log, "mode=idle camera=FAIL wheels=stopped");
+            wheels.stop();
+            loop {
+                board::feed(LoopEvent::IdleWheelsStopped);
+                tick.wait();
+            }
+        }
+    }
 }
 
 /// Lifetimes as the operator asks for them (`sim-host operator`), until they send
@@ -238,17 +319,20 @@ fn wheel_check(wheels: &mut Wheels, tick: &mut ControlTick, log: &mut Log) {
             left.milli_half_steps_per_second(),
             right.milli_half_steps_per_second()
         );
-        wheels.set(left, right);
         for _ in 0..tick::CONTROL_HZ {
+            // Every period, as a control step does: the dead-man's kick.
+            wheels.set(left, right);
+            board::feed(LoopEvent::StepHealthy);
             tick.wait();
         }
     }
     wheels.stop();
     log!(
         log,
-        "wheels=stopped ticks={} coil_faults={}",
+        "wheels=stopped ticks={} coil_faults={} deadman_trips={}",
         wheels.ticks(),
-        wheels.coil_faults()
+        wheels.coil_faults(),
+        wheels.deadman_trips()
     );
 }
 
@@ -279,18 +363,34 @@ fn monitor(camera: &mut Camera, wheels: &mut Wheels, tick: &mut ControlTick, log
                     };
                 }
                 let shown = core::str::from_utf8(&text).unwrap_or("?");
+                let c = camera.counts();
                 log!(
                     log,
-                    "line={} capture_us={} reduce_us={} overruns={} step_isr_max_cycles={} step_isr_load_permille={}",
+                    "line={} capture_us={} reduce_us={} frame_us={} overruns={} frames=used:{},stale:{},dropped:{},torn:{},out_of_step:{} dma=fifo:{},fatal:{},dcmi_ovr:{} step_isr_max_cycles={} step_isr_load_permille={}",
                     shown,
                     camera.last.capture_cycles / 168,
                     camera.last.reduce_cycles / 168,
+                    camera.frame_period_cycles() / 168,
                     tick.overruns(),
+                    c.used,
+                    c.stale,
+                    c.dropped,
+                    c.torn,
+                    c.out_of_step,
+                    c.fifo_errors,
+                    c.dma_errors,
+                    c.dcmi_overruns,
                     isr_max,
                     isr_load_permille
                 );
+                // The wheels are stopped in this mode: the step is healthy.
+                wheels.stop();
+                board::feed(LoopEvent::StepHealthy);
             }
-            Err(e) => log!(log, "line=FAIL {:?}", e),
+            Err(e) => {
+                log!(log, "line=FAIL {:?}", e);
+                board::feed(LoopEvent::StepFailed);
+            }
         }
         tick.wait();
     }

@@ -8,12 +8,18 @@
 //! left, `src/motors.c`) with a period of 1/rate; here one fixed 50 kHz tick drives
 //! both through `epuck2::stepper::Stepper`'s accumulator, so a new rate applies within
 //! 20 µs whatever the old period was.
+//!
+//! **Dead-man**: every rate the control loop sets is a kick; when the wheels have a
+//! non-zero rate and no kick has come for `epuck2::safety::STEP_DEADMAN_TICKS`
+//! (100 ms, three control periods), the interrupt stops both wheels itself and counts
+//! the trip; the next command from the loop drives them again.
 
 use core::cell::RefCell;
 use core::sync::atomic::{AtomicI32, AtomicU32, Ordering};
 
 use cortex_m::interrupt::Mutex;
 use epuck2::clocks::{TIMCLK1_HZ, TimerPeriod};
+use epuck2::safety::{DeadMan, STEP_DEADMAN_TICKS, Verdict};
 use epuck2::stepper::{Motor, Mounting, StepRate, Stepper, StepperDriver};
 use stm32f4xx_hal::gpio::{Output, gpioe::PEn};
 use stm32f4xx_hal::pac::{self, Interrupt, TIM3, interrupt};
@@ -32,6 +38,7 @@ struct Isr {
     tim: TIM3,
     left: Driver,
     right: Driver,
+    deadman: DeadMan,
 }
 
 static HANDOFF: Mutex<RefCell<Option<Isr>>> = Mutex::new(RefCell::new(None));
@@ -41,6 +48,11 @@ static COIL_FAULTS: AtomicU32 = AtomicU32::new(0);
 static TICKS: AtomicU32 = AtomicU32::new(0);
 static ISR_CYCLES_MAX: AtomicU32 = AtomicU32::new(0);
 static ISR_CYCLES_TOTAL: AtomicU32 = AtomicU32::new(0);
+/// Incremented by every rate the control loop sets: the dead-man's kick.
+static KICKS: AtomicU32 = AtomicU32::new(0);
+static DEADMAN_TRIPS: AtomicU32 = AtomicU32::new(0);
+static LEFT_HALF_STEPS: AtomicI32 = AtomicI32::new(0);
+static RIGHT_HALF_STEPS: AtomicI32 = AtomicI32::new(0);
 
 /// Why the wheels could not be started.
 #[derive(Debug)]
@@ -50,6 +62,8 @@ pub enum WheelsError {
     Timer(epuck2::clocks::ClockError),
     /// The tick rate is outside what a `Stepper` accepts.
     Stepper(epuck2::stepper::StepperError),
+    /// The dead-man's bound is out of range (a firmware constant is wrong).
+    DeadMan(epuck2::safety::DeadManError),
     /// A coil input could not be driven low at start.
     Coil(epuck2::stepper::CoilError),
 }
@@ -80,6 +94,7 @@ impl Wheels {
             Motor::new(right),
         )
         .map_err(WheelsError::Coil)?;
+        let deadman = DeadMan::new(STEP_DEADMAN_TICKS, 0, 0).map_err(WheelsError::DeadMan)?;
         TIM3::enable(rcc);
         TIM3::reset(rcc);
         tim.psc().write(|w| w.psc().set(period.psc));
@@ -90,7 +105,12 @@ impl Wheels {
         tim.dier().modify(|_, w| w.uie().set_bit());
         tim.cr1().modify(|_, w| w.cen().set_bit());
         cortex_m::interrupt::free(|cs| {
-            HANDOFF.borrow(cs).replace(Some(Isr { tim, left, right }));
+            HANDOFF.borrow(cs).replace(Some(Isr {
+                tim,
+                left,
+                right,
+                deadman,
+            }));
         });
         // SAFETY: the handler below only touches what HANDOFF gave it and the atomics;
         // unmasking cannot break a critical section (none is open here).
@@ -98,10 +118,25 @@ impl Wheels {
         Ok(Wheels { _owned: () })
     }
 
-    /// Sets both rates; the interrupt applies them on its next tick.
+    /// Sets both rates; the interrupt applies them on its next tick. Each call is a
+    /// kick of the dead-man: the loop is alive.
     pub fn set(&mut self, left: StepRate, right: StepRate) {
         LEFT_RATE.store(left.milli_half_steps_per_second(), Ordering::Relaxed);
         RIGHT_RATE.store(right.milli_half_steps_per_second(), Ordering::Relaxed);
+        KICKS.fetch_add(1, Ordering::Release);
+    }
+
+    /// Times the dead-man stopped the wheels because the loop stopped commanding them.
+    pub fn deadman_trips(&self) -> u32 {
+        DEADMAN_TRIPS.load(Ordering::Relaxed)
+    }
+
+    /// Each wheel's position in half-steps since start (signed, forward positive).
+    pub fn half_steps(&self) -> (i32, i32) {
+        (
+            LEFT_HALF_STEPS.load(Ordering::Relaxed),
+            RIGHT_HALF_STEPS.load(Ordering::Relaxed),
+        )
     }
 
     /// Stops both wheels; the coils are released on the next tick (20 µs).
@@ -141,22 +176,42 @@ fn TIM3() {
         return;
     };
     isr.tim.sr().modify(|_, w| w.uif().clear_bit());
-    TICKS.fetch_add(1, Ordering::Relaxed);
-    isr.left.set_rate(StepRate::from_milli_half_steps(
+    let now = TICKS.fetch_add(1, Ordering::Relaxed).wrapping_add(1);
+    let kicks = KICKS.load(Ordering::Acquire);
+    let (mut left, mut right) = (
         LEFT_RATE.load(Ordering::Relaxed),
-    ));
-    isr.right.set_rate(StepRate::from_milli_half_steps(
         RIGHT_RATE.load(Ordering::Relaxed),
-    ));
+    );
+    if left == 0 && right == 0 {
+        isr.deadman.rest(now, kicks);
+    } else {
+        match isr.deadman.on_tick(now, kicks) {
+            Verdict::Alive => {}
+            Verdict::Tripped => {
+                DEADMAN_TRIPS.fetch_add(1, Ordering::Relaxed);
+                (left, right) = (0, 0);
+            }
+            Verdict::Stopped => (left, right) = (0, 0),
+        }
+    }
+    isr.left.set_rate(StepRate::from_milli_half_steps(left));
+    isr.right.set_rate(StepRate::from_milli_half_steps(right));
     for driver in [&mut isr.left, &mut isr.right] {
         if driver.on_tick().is_err() {
             COIL_FAULTS.fetch_add(1, Ordering::Relaxed);
             let _ = driver.stop();
         }
     }
+    LEFT_HALF_STEPS.store(isr.left.stepper().half_steps(), Ordering::Relaxed);
+    RIGHT_HALF_STEPS.store(isr.right.stepper().half_steps(), Ordering::Relaxed);
     let spent = cortex_m::peripheral::DWT::cycle_count().wrapping_sub(start);
     ISR_CYCLES_MAX.fetch_max(spent, Ordering::Relaxed);
     ISR_CYCLES_TOTAL.fetch_add(spent, Ordering::Relaxed);
+}
+
+/// Whether both commanded rates are zero, from anywhere (the link's idle wait).
+pub fn stopped() -> bool {
+    LEFT_RATE.load(Ordering::Relaxed) == 0 && RIGHT_RATE.load(Ordering::Relaxed) == 0
 }
 
 /// Releases every coil input now and keeps the step interrupt from driving them

@@ -16,6 +16,9 @@
 
 use core::cell::RefCell;
 use core::convert::Infallible;
+use core::sync::atomic::{AtomicU32, Ordering};
+
+use epuck2::safety::{DeadMan, LoopEvent, OPERATOR_DEADMAN_STEPS, Verdict};
 
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, ControlClock, Robot, Sensor};
@@ -25,6 +28,7 @@ use stm32f4xx_hal::serial::Rx;
 
 use epuck2::stepper::{StepRate, StepperError};
 
+use crate::board;
 use crate::camera::{Camera as Epuck2Camera, CameraError};
 use crate::log::Log;
 use crate::motors::Wheels as Steppers;
@@ -49,6 +53,9 @@ pub struct Uart<'a> {
     pub log: &'a RefCell<&'a mut Log>,
 }
 
+/// Bytes received from the operator so far (wrapping): the operator dead-man's kick.
+static HEARD: AtomicU32 = AtomicU32::new(0);
+
 impl embedded_io::ErrorType for Uart<'_> {
     type Error = Infallible;
 }
@@ -62,8 +69,17 @@ impl embedded_io::Read for Uart<'_> {
             return Ok(0);
         };
         loop {
+            // Waiting for the operator (between trials, at a light) is healthy while
+            // the wheels are stopped; with a wheel still turning it is not, and the
+            // watchdog resets the robot.
+            board::feed(if crate::motors::stopped() {
+                LoopEvent::IdleWheelsStopped
+            } else {
+                LoopEvent::IdleWheelsRunning
+            });
             match embedded_hal_nb::serial::Read::read(&mut self.rx) {
                 Ok(byte) => {
+                    HEARD.fetch_add(1, Ordering::Relaxed);
                     *first = byte;
                     return Ok(1);
                 }
@@ -92,16 +108,29 @@ impl embedded_io::Write for Uart<'_> {
 /// The robot's own body for an operated lifetime: camera, wheels, control tick. After
 /// a stop (a trial's end, or the wait at a light) the next step restarts the control
 /// period, so a trial's first step gets a whole period after the operator's pause.
+///
+/// Every command is a control step: a healthy one feeds the watchdog, a refused one
+/// does not. The operator's dead-man counts the steps driven since the last byte from
+/// the operator: past `OPERATOR_DEADMAN_STEPS` (1,100, a whole 1,000-step trial and
+/// 100 more) the wheels stop and the step fails with [`DriveError::OperatorLost`],
+/// which ends the trial.
 pub struct Body<'a> {
     /// The drivers, without an arena (the operator's is over the link).
     pub robot: Epuck2<'a, ()>,
     idle: bool,
+    steps: u32,
+    operator: Option<DeadMan>,
 }
 
 impl<'a> Body<'a> {
     /// The body of `robot`, idle (the first step starts a fresh period).
     pub fn new(robot: Epuck2<'a, ()>) -> Body<'a> {
-        Body { robot, idle: true }
+        Body {
+            robot,
+            idle: true,
+            steps: 0,
+            operator: DeadMan::new(OPERATOR_DEADMAN_STEPS, 0, HEARD.load(Ordering::Relaxed)).ok(),
+        }
     }
 }
 
@@ -125,7 +154,26 @@ impl Actuator for Body<'_> {
     type Error = DriveError;
     #[inline(never)]
     fn actuate(&mut self, speeds: WheelSpeeds) -> Result<(), DriveError> {
-        self.robot.actuate(speeds)
+        self.steps = self.steps.wrapping_add(1);
+        let heard = HEARD.load(Ordering::Relaxed);
+        let lost = match self.operator.as_mut() {
+            Some(dm) => dm.on_tick(self.steps, heard) != Verdict::Alive,
+            // A bound the dead-man refused is a firmware constant gone wrong: drive
+            // nothing rather than drive unguarded.
+            None => true,
+        };
+        let result = if lost {
+            let _ = self.robot.stop();
+            Err(DriveError::OperatorLost)
+        } else {
+            self.robot.actuate(speeds)
+        };
+        board::feed(if result.is_ok() {
+            LoopEvent::StepHealthy
+        } else {
+            LoopEvent::StepFailed
+        });
+        result
     }
     fn stop(&mut self) -> Result<(), DriveError> {
         self.idle = true;
@@ -145,6 +193,8 @@ impl ControlClock for Body<'_> {
 pub enum DriveError {
     /// A wheel speed was NaN or infinite.
     Speed(StepperError),
+    /// No byte from the operator for `OPERATOR_DEADMAN_STEPS` control steps.
+    OperatorLost,
 }
 
 /// The camera as a [`Sensor`].

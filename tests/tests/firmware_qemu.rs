@@ -213,9 +213,9 @@ fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
     r
 }
 
-/// The board binary's size bounds, the ones `.ci/run` gives `size.py` (80 KiB, 8 KiB).
-const BOARD_FLASH_BOUND_BYTES: u64 = 80 * 1024;
-const BOARD_STATIC_RAM_BOUND_BYTES: u64 = 8 * 1024;
+/// The board binary's size bounds, the ones `.ci/run` gives `size.py` (96 KiB, 12 KiB).
+const BOARD_FLASH_BOUND_BYTES: u64 = 96 * 1024;
+const BOARD_STATIC_RAM_BOUND_BYTES: u64 = 12 * 1024;
 
 /// The QEMU command line of the firmware's cargo runner (one source of truth).
 fn runner() -> Vec<String> {
