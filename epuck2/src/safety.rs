@@ -5,9 +5,9 @@
 //!
 //! | fact | value | source |
 //! |---|---|---|
-//! | IWDG clock | the LSI, 32 kHz typical, 17–47 kHz over parts and temperature | RM0090 §21.3 (IWDG), STM32F407 datasheet DS8626 Table 39 (LSI oscillator) |
+//! | IWDG clock | the LSI, 32 kHz typical, 17–47 kHz over parts and temperature | RM0090 §21.3 (IWDG), the STM32F407 datasheet (DS8626), "LSI oscillator characteristics" |
 //! | prescaler | PR 0–6: ÷4, ÷8 … ÷256 | RM0090 §21.4.2 (IWDG_PR) |
-//! | reload | 12 bits, 0–4095; timeout = (RL + 1) × divider / f_LSI | RM0090 §21.4.3 (IWDG_RLR), Table 107 |
+//! | reload | 12 bits, 0–4095; timeout = (RL + 1) × divider / f_LSI | RM0090, IWDG_RLR and its timeout table |
 //!
 //! GCtronic's e-puck2 firmware (e-puck2/e-puck2_main-processor) starts no watchdog:
 //! these bounds are this firmware's own.
@@ -25,11 +25,11 @@
 //!   interrupt stops them itself, without waiting for a reset. In operator mode a
 //!   second one counts control steps since the operator's last message.
 
-/// The IWDG's clock, Hz: the LSI's typical frequency (DS8626 Table 39: 17–47 kHz).
+/// The IWDG's clock, Hz: the LSI's typical frequency (DS8626, LSI oscillator characteristics: 17–47 kHz).
 pub const LSI_TYPICAL_HZ: u32 = 32_000;
-/// The LSI's lowest frequency over parts and temperature (DS8626 Table 39).
+/// The LSI's lowest frequency over parts and temperature (DS8626).
 pub const LSI_MIN_HZ: u32 = 17_000;
-/// The LSI's highest frequency (DS8626 Table 39).
+/// The LSI's highest frequency (DS8626).
 pub const LSI_MAX_HZ: u32 = 47_000;
 
 /// The watchdog's nominal timeout, ms: at the LSI's fastest (47 kHz) it fires after

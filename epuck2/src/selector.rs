@@ -8,7 +8,7 @@
 //!
 //! GCtronic's board file sets the pulls before `main` runs, so its first read comes
 //! long after they settled. Here the pins are configured in `main`, just before the
-//! read: an internal pull (40 kΩ typical, DS8626 Table 47) against the switch's and
+//! read: an internal pull (40 kΩ typical, DS8626, I/O static characteristics) against the switch's and
 //! the trace's capacitance needs microseconds to reach the level, and a read at once
 //! can see the reset state. So the firmware waits [`SETTLE_US`], reads, waits again,
 //! reads again.

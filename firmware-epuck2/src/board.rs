@@ -159,14 +159,20 @@ impl Watchdog {
     ) -> Result<Watchdog, epuck2::safety::WatchdogError> {
         let setup = epuck2::safety::IwdgSetup::for_timeout_ms(epuck2::safety::WATCHDOG_TIMEOUT_MS)?;
         dbgmcu.apb1_fz().modify(|_, w| w.dbg_iwdg_stop().set_bit());
-        // RM0090 §21.3.2: 0x5555 unlocks PR and RLR, 0xAAAA reloads, 0xCCCC starts.
+        // ST's order (`HAL_IWDG_Init`, STM32CubeF4): start first (0xCCCC, which also
+        // starts the LSI), then unlock PR/RLR (0x5555), write them, wait until PVU and
+        // RVU clear (they need the LSI: up to 5 of its cycles, bounded here at 1 ms of
+        // CPU cycles), then reload (0xAAAA). RM0090 §21.3.
+        iwdg.kr().write(|w| w.key().start());
         iwdg.kr().write(|w| w.key().unlock());
         iwdg.pr().write(|w| w.pr().set(setup.pr));
         iwdg.rlr().write(|w| w.rl().set(setup.rlr));
-        // The new values take effect once PVU/RVU clear (a few LSI cycles).
-        while iwdg.sr().read().bits() != 0 {}
+        let t = cortex_m::peripheral::DWT::cycle_count();
+        while iwdg.sr().read().bits() != 0
+            && cortex_m::peripheral::DWT::cycle_count().wrapping_sub(t)
+                < epuck2::clocks::SYSCLK_HZ / 1000
+        {}
         iwdg.kr().write(|w| w.key().feed());
-        iwdg.kr().write(|w| w.key().start());
         Ok(Watchdog)
     }
 }
