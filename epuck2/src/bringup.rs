@@ -96,7 +96,7 @@ impl<W: Write> Runner<W> {
         };
         let outcome = check(&mut details);
         let (text, len) = (details.text, details.len);
-        let text = core::str::from_utf8(&text[..len]).unwrap_or("?");
+        let text = core::str::from_utf8(text.get(..len).unwrap_or(&[])).unwrap_or("?");
         let _ = match outcome {
             Outcome::Ok => write!(self.out, "bringup.{name}=ok {text}"),
             Outcome::Failed => write!(self.out, "bringup.{name}=FAIL {text}"),
@@ -258,6 +258,11 @@ pub fn dump_band(
         return Err(DumpError::Shape);
     }
     let row_words = row_bytes / 4;
+    if row_words == 0 {
+        // Unreachable after the checks above (columns ≥ 1, rows of whole words); said
+        // again so that `chunks` has no zero-size panic path.
+        return Err(DumpError::Shape);
+    }
     let w = |r: fmt::Result| r.map_err(|_| DumpError::Write);
     w(write!(
         out,

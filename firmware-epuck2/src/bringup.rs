@@ -37,6 +37,9 @@ const PAINT: u32 = 0xC0FF_EE5A;
 /// frame and anything it calls).
 const PAINT_MARGIN: usize = 256;
 
+// SAFETY: both symbols are defined by cortex-m-rt's link.x (`__sheap`: the first
+// address after .bss/.uninit, 4-aligned; `_stack_start`: the top of RAM); only their
+// addresses are taken.
 unsafe extern "C" {
     static mut __sheap: u32;
     static _stack_start: u32;

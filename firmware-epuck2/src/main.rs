@@ -6,7 +6,7 @@
 //!
 //! | position | mode |
 //! |---|---|
-//! | 0 (and 3–15) | camera monitor: the classified line and capture timings every control tick, wheels off |
+//! | 0 (and 4–15) | camera monitor: the classified line, capture timings and frame counters every control tick, wheels off |
 //! | 1 | wheel check: 1 s each of forward, backward, spin left, spin right at 5 cm/s, then the monitor |
 //! | 2 | trials: lifetimes of the paper's learner (or the random control) through `ssrl_nostd::run_trial` on this body, the arena (placing the robot, the light's worth) the operator's over USART3: run `sim-host operator --serial PORT` on the host (`robot.rs`) |
 //! | 3 | bring-up: chip IDs, the camera's frame period and counters, the step interrupt's cycles, the stack's high-water mark, a wheel move's step counts, the dead-man, one camera band dumped for `band2png.py` (`bringup.rs`), then the monitor |
