@@ -231,3 +231,119 @@ fn resting_with_the_wheels_stopped_never_trips_and_a_stall_counts_from_the_last_
     assert_eq!(dm.on_tick(1_301, 0), Verdict::Tripped);
     assert_eq!(dm.trips(), 2);
 }
+
+/// A model of the IWDG: a down-counter loaded with RLR, one count per `4 << PR` LSI
+/// cycles, reset at 0 (RM0090's IWDG block); `feed` reloads it. Time in µs.
+struct IwdgModel {
+    setup: IwdgSetup,
+    lsi_hz: u64,
+    last_feed_us: u64,
+}
+
+impl IwdgModel {
+    fn new(setup: IwdgSetup, lsi_hz: u32) -> IwdgModel {
+        IwdgModel {
+            setup,
+            lsi_hz: u64::from(lsi_hz),
+            last_feed_us: 0,
+        }
+    }
+    /// Whether the chip has been reset by `now_us`.
+    fn reset_by(&self, now_us: u64) -> bool {
+        let counts =
+            (now_us - self.last_feed_us) * self.lsi_hz / 1_000_000 / (4u64 << self.setup.pr);
+        counts > u64::from(self.setup.rlr)
+    }
+    fn event(&mut self, now_us: u64, event: LoopEvent) {
+        if feeds_watchdog(event) {
+            self.last_feed_us = now_us;
+        }
+    }
+}
+
+/// Runs a 30 Hz loop whose step `k` ends with `events(k)`, for `steps` steps; returns the
+/// step during which the watchdog reset the chip, if it did.
+fn run_loop(lsi_hz: u32, steps: u64, events: impl Fn(u64) -> Option<LoopEvent>) -> Option<u64> {
+    let setup = IwdgSetup::for_timeout_ms(WATCHDOG_TIMEOUT_MS).unwrap();
+    let mut wd = IwdgModel::new(setup, lsi_hz);
+    let period_us = 33_333;
+    for k in 0..steps {
+        let now = k * period_us;
+        if wd.reset_by(now) {
+            return Some(k);
+        }
+        if let Some(e) = events(k) {
+            wd.event(now, e);
+        }
+    }
+    None
+}
+
+#[test]
+fn a_healthy_loop_never_resets_and_a_stalled_one_does_within_the_timeout_at_any_lsi() {
+    for lsi in [LSI_MIN_HZ, LSI_TYPICAL_HZ, LSI_MAX_HZ] {
+        // 10 minutes of healthy steps.
+        assert_eq!(
+            run_loop(lsi, 18_000, |_| Some(LoopEvent::StepHealthy)),
+            None,
+            "{lsi} Hz"
+        );
+        // A loop that stops feeding at step 100 (hangs, or keeps failing) is reset: at
+        // the LSI's fastest 340 ms later (11 periods), at its slowest 941 ms (29).
+        let stalled = run_loop(lsi, 1_000, |k| (k < 100).then_some(LoopEvent::StepHealthy));
+        let failing = run_loop(lsi, 1_000, |k| {
+            Some(if k < 100 {
+                LoopEvent::StepHealthy
+            } else {
+                LoopEvent::StepFailed
+            })
+        });
+        assert_eq!(stalled, failing);
+        let after = stalled.expect("reset") - 99;
+        let limit_periods = match lsi {
+            LSI_MAX_HZ => 11,
+            LSI_TYPICAL_HZ => 16,
+            _ => 29,
+        };
+        assert_eq!(
+            after, limit_periods,
+            "{lsi} Hz: reset {after} periods after the last feed"
+        );
+    }
+}
+
+#[test]
+fn one_failed_capture_does_not_reset_but_a_wait_with_the_wheels_turning_does() {
+    for lsi in [LSI_MIN_HZ, LSI_TYPICAL_HZ, LSI_MAX_HZ] {
+        // The camera's worst single failure: a step that took the 250 ms capture
+        // timeout (8 periods without a feed), then healthy again.
+        let one_failure = run_loop(lsi, 3_000, |k| {
+            if (100..108).contains(&k) {
+                None
+            } else if k == 108 {
+                Some(LoopEvent::StepFailed)
+            } else {
+                Some(LoopEvent::StepHealthy)
+            }
+        });
+        assert_eq!(one_failure, None, "{lsi} Hz");
+        // Waiting for the operator with the wheels stopped, for minutes: no reset.
+        let idle = run_loop(lsi, 9_000, |k| {
+            Some(if k < 10 {
+                LoopEvent::StepHealthy
+            } else {
+                LoopEvent::IdleWheelsStopped
+            })
+        });
+        assert_eq!(idle, None);
+        // The same wait with a wheel still turning: reset.
+        let running = run_loop(lsi, 9_000, |k| {
+            Some(if k < 10 {
+                LoopEvent::StepHealthy
+            } else {
+                LoopEvent::IdleWheelsRunning
+            })
+        });
+        assert!(running.is_some());
+    }
+}
