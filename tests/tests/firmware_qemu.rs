@@ -34,8 +34,9 @@ const QEMU_TIMEOUT: Duration = Duration::from_secs(120);
 /// committed report, has them) plus a little headroom, so that a regression fails.
 /// The targets are in [`target`]; these bounds hold what the code does today.
 mod bound {
-    /// Flash: .vector_table + .text + .rodata + .data.
-    pub const FLASH_BYTES: u64 = 31 * 1024;
+    /// Flash: .vector_table + .text + .rodata + .data. (31 KiB + 128: the word-wise
+    /// `vision::encode` is 184 B more code for 230 fewer instructions a line.)
+    pub const FLASH_BYTES: u64 = 31 * 1024 + 128;
     /// Flash of the hardware (`rtt`) build.
     pub const RTT_FLASH_BYTES: u64 = 30 * 1024;
     /// Static RAM: .data + .bss + .uninit.
