@@ -1,7 +1,7 @@
 //! Learner parameters, with the paper's values as the default.
 //!
 //! Only what the learner itself uses lives here; how activations become actuator
-//! commands is the task's ([`PaperTask`](crate::paper::PaperTask)), and the length of a trial
+//! commands is the task's (`paper::PaperTask`), and the length of a trial
 //! the control loop's ([`TrialLimits`](crate::TrialLimits)).
 
 use crate::error::{ConfigField, Error};

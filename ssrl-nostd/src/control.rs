@@ -22,7 +22,7 @@ use crate::{Controller, Inputs, StepObserver};
 
 /// What a robot's observations and commands mean to a network of `I` inputs and `O`
 /// outputs, and what a trial is worth: the robot-independent part of a task. The
-/// paper's task is [`PaperTask`](crate::paper::PaperTask).
+/// paper's task is `paper::PaperTask`.
 ///
 /// Per trial, [`run_trial`] calls [`begin_trial`](Self::begin_trial) once; per step
 /// t = 0, 1, … [`encode`](Self::encode), then [`terminal`](Self::terminal), then (unless

@@ -6,7 +6,7 @@
 use core::fmt;
 
 /// A field of [`Config`](crate::Config), [`TrialLimits`](crate::TrialLimits) or
-/// [`PaperTask`](crate::paper::PaperTask), named by [`Error::InvalidConfig`].
+/// a task (the paper's `PaperTask`, the obstacle task), named by [`Error::InvalidConfig`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[non_exhaustive]
@@ -29,14 +29,14 @@ pub enum ConfigField {
     MuInitMin,
     /// `mu_init_max` must be finite and ≥ `mu_init_min`.
     MuInitMax,
-    /// [`PaperTask`](crate::paper::PaperTask)'s wheel speed at full activation must be finite
+    /// A task's (`paper::PaperTask`'s, `obstacle::ObstacleTask`'s) wheel speed at full activation must be finite
     /// and > 0.
     WheelScale,
     /// A reward window's length must lie in 1..=W, its storage's capacity.
     WindowLength,
     /// `max_steps` must be ≥ 1.
     MaxSteps,
-    /// [`PaperTask`](crate::paper::PaperTask)'s `timeout_penalty` must be finite and within ±[`MAX_ABS_REWARD`](crate::MAX_ABS_REWARD).
+    /// `paper::PaperTask`'s `timeout_penalty` must be finite and within ±[`MAX_ABS_REWARD`](crate::MAX_ABS_REWARD).
     TimeoutPenalty,
     /// [`LearnerOptions::mu_limit`](crate::LearnerOptions::mu_limit) must be > 0 (∞
     /// for unbounded).

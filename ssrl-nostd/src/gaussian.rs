@@ -74,7 +74,7 @@ pub fn standard_normal<R: Rng + ?Sized>(rng: &mut R) -> f32 {
 /// from `rng` only when the fast path rejects them (~1.2 % of calls).
 ///
 /// Drawing a batch of bits first and converting them afterwards keeps the generator's
-/// state in registers through the batch: [`network::forward`](crate::network::forward)
+/// state in registers through the batch: the network's forward pass
 /// does this for the weights of each active input.
 #[inline(always)]
 pub fn standard_normal_from_bits<R: Rng + ?Sized>(bits: u32, rng: &mut R) -> f32 {

@@ -15,7 +15,7 @@
 
 /// Reads what the robot perceives.
 pub trait Sensor {
-    /// One reading (the paper's robot: a [`CameraLine`](crate::paper::vision::CameraLine)).
+    /// One reading (the paper's robot: a `paper::vision::CameraLine`).
     type Observation;
     /// Why a reading could not be taken.
     type Error: core::fmt::Debug;

@@ -730,7 +730,7 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
     }
 }
 
-/// What a snapshot restores (`crate::snapshot`), field by field after it checked them
+/// What a snapshot restores (the snapshot module), field by field after it checked them
 /// all. Each leaves the learner between trials: traces zero.
 #[cfg(feature = "serde")]
 impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {

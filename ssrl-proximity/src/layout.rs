@@ -310,7 +310,7 @@ impl Layout {
     /// away from it or along it is free to go; one moving into it gets `Some(0.0)`.
     ///
     /// This is what the arena needs to stop the body at an obstacle. Today
-    /// `sim-host`'s `Body::integrate` (`sim-host/src/body.rs`) clamps the centre
+    /// `ssrl-arena`'s `Body::integrate` (`ssrl-arena/src/body.rs`) clamps the centre
     /// into `[r, side − r]` on each axis, which cancels the motion into a wall and
     /// keeps the motion along it; with obstacles it will move the body to
     /// `from + t·(to − from)` and may then slide the rest of the move along the

@@ -13,9 +13,8 @@ fn root() -> PathBuf {
 }
 
 /// Every crate of the repository with its sources under `src/`, and how its
-/// references are read. `ssrl-nostd` and `ssrl-link` are read for code only: their
-/// documentation still links from lower modules to higher ones (e.g. `hal` to
-/// `paper`, `robot` to `brain`), which their own owners will reword; their code is
+/// references are read. `ssrl-link` is read for code only: its documentation still
+/// links from lower modules to higher ones (e.g. `robot` to `brain`); its code is
 /// acyclic like every other crate's.
 const CRATES: [(&str, Reading); 12] = [
     ("ssrl-proximity", Reading::CodeAndDocs),
@@ -28,7 +27,7 @@ const CRATES: [(&str, Reading); 12] = [
     ("tests", Reading::CodeAndDocs),
     ("firmware-example", Reading::CodeAndDocs),
     ("firmware-epuck2", Reading::CodeAndDocs),
-    ("ssrl-nostd", Reading::CodeOnly),
+    ("ssrl-nostd", Reading::CodeAndDocs),
     ("ssrl-link", Reading::CodeOnly),
 ];
 
