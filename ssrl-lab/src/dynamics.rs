@@ -280,39 +280,63 @@ fn summarise(
     }
 }
 
-/// `dynamics.csv`: one row per learner trial.
-pub fn csv(lifetimes: &[DiagnosedLifetime]) -> String {
-    let mut out = String::from(
-        "lifetime,trial,reward,expected,surprise,sigma_mean,sigma_min,sigma_max,bias_mu_0,bias_mu_1,bias_sigma_0,bias_sigma_1,dmu_bias,dmu_light,last2_share,window_one_value,light_colour,light_value,steps\n",
-    );
+/// `dynamics.csv`: one row per learner trial, written by the `csv` crate as
+/// `trials.csv` is (every field here is a number or a colour word, so none is quoted).
+pub fn csv(lifetimes: &[DiagnosedLifetime]) -> Result<String, csv::Error> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record([
+        "lifetime",
+        "trial",
+        "reward",
+        "expected",
+        "surprise",
+        "sigma_mean",
+        "sigma_min",
+        "sigma_max",
+        "bias_mu_0",
+        "bias_mu_1",
+        "bias_sigma_0",
+        "bias_sigma_1",
+        "dmu_bias",
+        "dmu_light",
+        "last2_share",
+        "window_one_value",
+        "light_colour",
+        "light_value",
+        "steps",
+    ])?;
     for l in lifetimes {
         for (trial, (u, t)) in l.updates.iter().zip(&l.run.trials).enumerate() {
             let (colour, value) = match t.reached {
                 Some((c, v)) => (format!("{c:?}").to_lowercase(), v.to_string()),
                 None => ("none".into(), String::new()),
             };
-            out.push_str(&format!(
-                "{},{trial},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{colour},{value},{}\n",
-                l.run.lifetime,
-                u.reward,
-                u.expected,
-                u.surprise,
-                u.sigma_mean,
-                u.sigma_min,
-                u.sigma_max,
-                u.bias_mu[0],
-                u.bias_mu[1],
-                u.bias_sigma[0],
-                u.bias_sigma[1],
-                u.dmu_bias,
-                u.dmu_light,
-                u.last2_share,
-                u.window_one_value as u8,
-                t.steps
-            ));
+            writer.write_record([
+                l.run.lifetime.to_string(),
+                trial.to_string(),
+                u.reward.to_string(),
+                u.expected.to_string(),
+                u.surprise.to_string(),
+                u.sigma_mean.to_string(),
+                u.sigma_min.to_string(),
+                u.sigma_max.to_string(),
+                u.bias_mu[0].to_string(),
+                u.bias_mu[1].to_string(),
+                u.bias_sigma[0].to_string(),
+                u.bias_sigma[1].to_string(),
+                u.dmu_bias.to_string(),
+                u.dmu_light.to_string(),
+                u.last2_share.to_string(),
+                u8::from(u.window_one_value).to_string(),
+                colour,
+                value,
+                t.steps.to_string(),
+            ])?;
         }
     }
-    out
+    let bytes = writer.into_inner().map_err(|e| e.into_error())?;
+    // Every field was a `String`, so the bytes are UTF-8.
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
 /// The whole diagnosis, summarised (`dynamics.json`).

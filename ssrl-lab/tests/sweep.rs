@@ -293,3 +293,91 @@ fn a_rerun_skips_finished_cells_and_redoes_partial_and_stale_ones() {
     sweep.merge(out).unwrap();
     assert_eq!(read_aggregate(out), before);
 }
+
+/// Labels and names that CSV must quote: a comma, a quote, a line break, a carriage
+/// return. 2 list cells × 2 axis values, one seed, tiny lifetimes.
+const QUOTED: &str = r#"
+[set]
+lifetimes = 2
+trials = 20
+[[cell]]
+name = "plain"
+[[cell]]
+name = "with,comma"
+[[axis]]
+name = "eta, both"
+keys = ["learner.eta_mu", "learner.eta_sigma"]
+values = [0.25, 0.5]
+labels = ["say \"hi\"", "two\nlines\r"]
+"#;
+
+#[test]
+fn tables_quote_commas_quotes_and_line_breaks_and_read_back_as_written() {
+    let sweep = plan(QUOTED).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    assert_eq!(run_all(&sweep, out, None, 2), 4);
+    sweep.merge(out).unwrap();
+    let cells = std::fs::read_to_string(out.join("cells.csv")).unwrap();
+    assert!(
+        cells.starts_with("cell,cell,\"eta, both\",seed,learner_mean,random_mean,")
+            && cells.contains("\n\"0002-cell=with,comma,eta,_both=0.25,seed=1\",\"with,comma\",\"say \"\"hi\"\"\",1,")
+            && cells.contains(",plain,\"two\nlines\r\",1,"),
+        "{cells}"
+    );
+    let points = std::fs::read_to_string(out.join("aggregate.csv")).unwrap();
+    assert!(
+        points.starts_with("cell,\"eta, both\",seeds_done,")
+            && points.contains("\n\"with,comma\",\"say \"\"hi\"\"\",1,"),
+        "{points}"
+    );
+    // Read back by a CSV reader, every field is the one written.
+    let read = |name: &str| -> (Vec<String>, Vec<Vec<String>>) {
+        let mut reader = csv::Reader::from_path(out.join(name)).unwrap();
+        let header = reader.headers().unwrap().iter().map(String::from).collect();
+        let rows = reader
+            .records()
+            .map(|r| r.unwrap().iter().map(String::from).collect())
+            .collect();
+        (header, rows)
+    };
+    let (header, rows) = read("cells.csv");
+    assert_eq!(header[..4], ["cell", "cell", "eta, both", "seed"]);
+    let labels: Vec<[&str; 3]> = rows
+        .iter()
+        .map(|r| [r[0].as_str(), r[1].as_str(), r[2].as_str()])
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            [
+                "0000-cell=plain,eta,_both=0.25,seed=1",
+                "plain",
+                "say \"hi\""
+            ],
+            [
+                "0001-cell=plain,eta,_both=0.5,seed=1",
+                "plain",
+                "two\nlines\r"
+            ],
+            [
+                "0002-cell=with,comma,eta,_both=0.25,seed=1",
+                "with,comma",
+                "say \"hi\""
+            ],
+            [
+                "0003-cell=with,comma,eta,_both=0.5,seed=1",
+                "with,comma",
+                "two\nlines\r"
+            ],
+        ]
+    );
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    let (header, rows) = read("aggregate.csv");
+    assert_eq!(header[..3], ["cell", "eta, both", "seeds_done"]);
+    assert_eq!(rows.len(), 4);
+    assert_eq!(
+        (rows[3][0].as_str(), rows[3][1].as_str()),
+        ("with,comma", "two\nlines\r")
+    );
+}

@@ -74,10 +74,12 @@ pub(crate) fn run_diagnose(args: DiagnoseArgs) -> Result<(), SimError> {
     );
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| SimError::Experiment(e.to_string()))?;
-    ssrl_lab::output::write_atomically(
-        &args.out.join("dynamics.csv"),
-        dynamics::csv(&lifetimes).as_bytes(),
-    )?;
+    let csv_path = args.out.join("dynamics.csv");
+    let table = dynamics::csv(&lifetimes).map_err(|source| SimError::Csv {
+        path: csv_path.clone(),
+        source,
+    })?;
+    ssrl_lab::output::write_atomically(&csv_path, table.as_bytes())?;
     ssrl_lab::output::write_atomically(&args.out.join("dynamics.json"), json.as_bytes())?;
     ssrl_lab::dynamics_figures::write_all(&args.out, &lifetimes, &summary)?;
     say!(

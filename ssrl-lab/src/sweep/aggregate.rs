@@ -185,21 +185,15 @@ impl Aggregate {
         names
     }
 
-    fn csv_field(text: &str) -> String {
-        if text.contains([',', '"', '\n']) {
-            format!("\"{}\"", text.replace('"', "\"\""))
-        } else {
-            text.to_string()
-        }
-    }
-
     fn opt(x: Option<f64>) -> String {
         x.map_or(String::new(), |v| v.to_string())
     }
 
     /// `cells.csv`: `cell,<dimensions…>,seed,<condition>_mean…,difference,ahead,
-    /// lifetimes,t,df,p,good,moderate,poor`.
-    pub fn cells_csv(&self) -> String {
+    /// lifetimes,t,df,p,good,moderate,poor`, written by the `csv` crate as
+    /// `trials.csv` is (a field quoted only when it holds a comma, a quote or a line
+    /// break).
+    pub fn cells_csv(&self) -> Result<String, csv::Error> {
         let names = self.condition_names();
         let mut header: Vec<String> = vec!["cell".into()];
         header.extend(self.dimensions.iter().map(|d| d.name.clone()));
@@ -219,7 +213,7 @@ impl Aggregate {
             ]
             .map(String::from),
         );
-        let mut out = Self::csv_line(&header);
+        let mut records = vec![header];
         for row in &self.cells {
             let mut f: Vec<String> = vec![row.cell.clone()];
             f.extend(row.labels.iter().cloned());
@@ -236,14 +230,15 @@ impl Aggregate {
             f.push(Self::opt(w.map(|w| w.df)));
             f.push(Self::opt(w.map(|w| w.p)));
             Self::push_classes(&mut f, row.classes);
-            out.push_str(&Self::csv_line(&f));
+            records.push(f);
         }
-        out
+        csv_text(records)
     }
 
     /// `aggregate.csv`: `<dimensions…>,seeds_done,<condition>_mean…,difference,ahead,
-    /// lifetimes,t,df,p,good,moderate,poor`, the seeds of each point pooled.
-    pub fn points_csv(&self) -> String {
+    /// lifetimes,t,df,p,good,moderate,poor`, the seeds of each point pooled, written by
+    /// the `csv` crate as `cells.csv` is.
+    pub fn points_csv(&self) -> Result<String, csv::Error> {
         let names = self.condition_names();
         let mut header: Vec<String> = self.dimensions.iter().map(|d| d.name.clone()).collect();
         header.push("seeds_done".into());
@@ -262,7 +257,7 @@ impl Aggregate {
             ]
             .map(String::from),
         );
-        let mut out = Self::csv_line(&header);
+        let mut records = vec![header];
         for row in &self.points {
             let mut f: Vec<String> = row.labels.clone();
             f.push(row.seeds_done.to_string());
@@ -285,9 +280,9 @@ impl Aggregate {
             f.push(Self::opt(row.welch.map(|w| w.df)));
             f.push(Self::opt(row.welch.map(|w| w.p)));
             Self::push_classes(&mut f, row.classes);
-            out.push_str(&Self::csv_line(&f));
+            records.push(f);
         }
-        out
+        csv_text(records)
     }
 
     fn push_classes(f: &mut Vec<String>, classes: Option<(usize, usize, usize)>) {
@@ -295,16 +290,6 @@ impl Aggregate {
             Some((g, m, p)) => f.extend([g.to_string(), m.to_string(), p.to_string()]),
             None => f.extend([String::new(), String::new(), String::new()]),
         }
-    }
-
-    fn csv_line(fields: &[String]) -> String {
-        let mut line = fields
-            .iter()
-            .map(|f| Self::csv_field(f))
-            .collect::<Vec<_>>()
-            .join(",");
-        line.push('\n');
-        line
     }
 
     /// `aggregate.md`: the points as a Markdown table (3 decimals, p in scientific
@@ -516,4 +501,66 @@ fn mean_cell(means: &[(String, f64)], name: &str) -> String {
         .iter()
         .find(|m| m.0 == name)
         .map_or(String::new(), |m| format!("{:.3}", m.1))
+}
+
+/// The text of a CSV table (`cells.csv`, `aggregate.csv`): its records, the header
+/// first, written by the `csv` crate as `trials.csv` is: comma-separated, `\n` after
+/// every record, a field quoted only when it holds a comma, a quote (doubled inside)
+/// or a line break (`\n` or `\r`). Every record must have the header's length.
+fn csv_text(records: Vec<Vec<String>>) -> Result<String, csv::Error> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for record in &records {
+        writer.write_record(record)?;
+    }
+    let bytes = writer.into_inner().map_err(|e| e.into_error())?;
+    // Every field was a `String`, so the bytes are UTF-8.
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::csv_text;
+
+    /// The quoting `cells.csv` and `aggregate.csv` had before they went through the
+    /// `csv` crate.
+    fn hand_written(records: &[Vec<String>]) -> String {
+        let field = |text: &String| {
+            if text.contains([',', '"', '\n']) {
+                format!("\"{}\"", text.replace('"', "\"\""))
+            } else {
+                text.clone()
+            }
+        };
+        let line = |r: &Vec<String>| r.iter().map(field).collect::<Vec<_>>().join(",") + "\n";
+        records.iter().map(line).collect()
+    }
+
+    #[test]
+    fn the_csv_crate_writes_the_bytes_the_hand_written_tables_did() {
+        let fields = [
+            "",
+            "0.25",
+            "-1.5e-7",
+            "NaN",
+            "a b",
+            " padded ",
+            "a,b",
+            "say \"hi\"",
+            "\"",
+            "two\nlines",
+            "#hash",
+            "'single'",
+            "σ − μ",
+            "x;y\t",
+        ];
+        let records: Vec<Vec<String>> = fields
+            .iter()
+            .map(|a| fields.iter().map(|b| format!("{a}{b}")).collect())
+            .collect();
+        assert_eq!(csv_text(records.clone()).unwrap(), hand_written(&records));
+        // The one difference: a carriage return is quoted now (it was left bare, which
+        // CSV readers take as the end of the record).
+        let cr = vec![vec!["a\rb".to_string(), "c".to_string()]];
+        assert_eq!(csv_text(cr).unwrap(), "\"a\rb\",c\n");
+    }
 }

@@ -346,8 +346,16 @@ impl Sweep {
             })
         };
         write("sweep.toml", self.source.text.as_bytes())?;
-        write("cells.csv", aggregate.cells_csv().as_bytes())?;
-        write("aggregate.csv", aggregate.points_csv().as_bytes())?;
+        for (name, table) in [
+            ("cells.csv", aggregate.cells_csv()),
+            ("aggregate.csv", aggregate.points_csv()),
+        ] {
+            let text = table.map_err(|source| SimError::Csv {
+                path: staging.path(name),
+                source,
+            })?;
+            write(name, text.as_bytes())?;
+        }
         write("aggregate.md", aggregate.markdown().as_bytes())?;
         interrupt::check()?;
         heatmaps::sweep_heatmaps(
