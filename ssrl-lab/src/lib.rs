@@ -5,7 +5,8 @@
 //! Slurm, the statistics, `trials.csv` and `summary.json`, and the figures.
 //!
 //! **May depend on:** `ssrl-nostd`, `ssrl-arena`, and the libraries of its jobs
-//! (`rayon`, `serde`, `serde_json`, `toml`, `csv`, `statrs`, `plotters`, `ab_glyph`).
+//! (`rayon`, `serde`, `serde_json`, `toml`, `csv`, `statrs`, `plotters`, `ab_glyph`,
+//! `cpu-time` and `gethostname` for a sweep cell's timing).
 //! **May not depend on** `ssrl-remote` (robots, real or emulated), `sim-host` (the
 //! command line) nor on `clap`, terminal progress bars, signal handlers or serial I/O:
 //! those belong to the crates above it.

@@ -381,3 +381,20 @@ fn tables_quote_commas_quotes_and_line_breaks_and_read_back_as_written() {
         ("with,comma", "two\nlines\r")
     );
 }
+
+#[test]
+fn a_cell_records_its_cpu_time_and_host() {
+    use ssrl_lab::sweep::{hostname, process_cpu_seconds};
+    let before = process_cpu_seconds().expect("the process's CPU time");
+    let sweep = plan(QUOTED).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let record = sweep
+        .run_cell(dir.path(), &sweep.cells[0], 1, &|_| {}, &|_| {})
+        .unwrap();
+    let after = process_cpu_seconds().expect("the process's CPU time");
+    assert!(after >= before && after > 0.0, "{before} then {after}");
+    let cpu = record.timing.cpu_seconds.expect("measured on this system");
+    assert!(cpu > 0.0, "a cell that simulated used CPU time: {cpu}");
+    assert!(!hostname().is_empty());
+    assert_eq!(record.timing.host, hostname());
+}

@@ -60,7 +60,10 @@ mod slurm;
 pub use aggregate::{Aggregate, CellRow, Merged, PointRow, Timing};
 pub use heatmaps::sweep_heatmaps;
 pub use plan::value_label;
-pub use record::{CellComparison, CellRecord, CellTiming, ConditionNumbers, MissingCell};
+pub use record::{
+    CellComparison, CellRecord, CellTiming, ConditionNumbers, MissingCell, hostname,
+    process_cpu_seconds,
+};
 pub use slurm::SlurmPaths;
 
 /// A cell's record, written last: its presence marks the cell finished.
@@ -412,24 +415,6 @@ fn unix_seconds() -> f64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
-}
-
-/// User + system CPU time of this process so far, s: fields 14 and 15 of Linux's
-/// `/proc/self/stat`, in clock ticks of USER_HZ = 100 (fixed by the kernel's ABI).
-fn process_cpu_seconds() -> Option<f64> {
-    let stat = fs::read_to_string("/proc/self/stat").ok()?;
-    // The command name (field 2) may hold spaces; the fields after it do not.
-    let after = stat.rsplit_once(')')?.1;
-    let fields: Vec<&str> = after.split_whitespace().collect();
-    let utime: f64 = fields.get(11)?.parse().ok()?;
-    let stime: f64 = fields.get(12)?.parse().ok()?;
-    Some((utime + stime) / 100.0)
-}
-
-fn hostname() -> String {
-    fs::read_to_string("/proc/sys/kernel/hostname")
-        .or_else(|_| fs::read_to_string("/etc/hostname"))
-        .map_or_else(|_| "unknown".into(), |h| h.trim().to_string())
 }
 
 /// Where a cell stands in an output folder.

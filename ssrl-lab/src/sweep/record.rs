@@ -61,14 +61,15 @@ pub struct CellTiming {
     pub wall_seconds: f64,
     /// Worker threads it ran on.
     pub threads: usize,
-    /// The machine.
+    /// The machine: [`hostname`].
     pub host: String,
     /// When it started, seconds since the Unix epoch.
     pub started_unix: f64,
     /// When it finished.
     pub finished_unix: f64,
-    /// CPU time the process used for the cell (user + system, all threads), s, from
-    /// Linux's `/proc/self/stat` (none elsewhere).
+    /// CPU time the process used for the cell (user + system, all threads), s: the
+    /// difference of [`process_cpu_seconds`] after and before it (none where the
+    /// system does not tell).
     pub cpu_seconds: Option<f64>,
 }
 
@@ -162,4 +163,27 @@ pub struct MissingCell {
     pub cell: String,
     /// missing, partial or stale.
     pub status: &'static str,
+}
+
+/// User + system CPU time this process has used so far, over all its threads, in
+/// seconds (from the `cpu-time` crate: `clock_gettime(CLOCK_PROCESS_CPUTIME_ID)` on
+/// Unix, nanosecond resolution; `GetProcessTimes` on Windows); none where the system
+/// does not tell. Only differences of it mean anything.
+pub fn process_cpu_seconds() -> Option<f64> {
+    cpu_time::ProcessTime::try_now()
+        .ok()
+        .map(|t| t.as_duration().as_secs_f64())
+}
+
+/// This machine's name (from the `gethostname` crate: `gethostname(2)`, the kernel's
+/// node name that `/proc/sys/kernel/hostname` shows), or `unknown` when it has none.
+pub fn hostname() -> String {
+    let name = gethostname::gethostname();
+    let name = name.to_string_lossy();
+    let name = name.trim();
+    if name.is_empty() {
+        "unknown".into()
+    } else {
+        name.to_string()
+    }
 }
