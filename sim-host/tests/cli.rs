@@ -451,6 +451,14 @@ fn bad_experiment_files_are_refused_with_the_key_and_line_before_anything_runs()
             "[rewards]\nswap = \"later\"\n",
             "line 2, column 8: rewards.swap: unknown swap `later`",
         ),
+        (
+            "conditions = [\"reinforce\"]\n[condition.reinforce]\neta_mu = -1.0\n",
+            "line 3, column 10: condition.reinforce.eta_mu = -1.0: must be finite and >= 0",
+        ),
+        (
+            "[condition.srv]\neta = 0.1\n",
+            "line 2, column 1: condition.srv.eta: unknown field `eta`",
+        ),
     ] {
         let file = dir.path().join("bad.toml");
         std::fs::write(&file, text).unwrap();
@@ -483,6 +491,26 @@ fn bad_experiment_files_are_refused_with_the_key_and_line_before_anything_runs()
             out.to_str().unwrap(),
         ],
         "--set learner.eta=0.3: unknown key `learner.eta`",
+    );
+    assert_refused(
+        &[
+            "reproduce",
+            "--set",
+            "condition.reinforce.eta_mu=-0.5",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "--set condition.reinforce.eta_mu=-0.5: condition.reinforce.eta_mu = -0.5: must be finite and >= 0",
+    );
+    assert_refused(
+        &[
+            "reproduce",
+            "--set",
+            "condition.reinforce.eta=0.3",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "--set condition.reinforce.eta=0.3: condition.reinforce.eta: unknown field `eta`, expected one of `eta_mu`",
     );
     assert_refused(
         &[

@@ -1,7 +1,7 @@
 //! The per-unit stochastic learners SSRL is set against (issue 9, part 2;
 //! `docs/variants.md`): Gullapalli's stochastic real-valued units ([`Srv`]) and
 //! Williams' REINFORCE with a baseline ([`Reinforce`]), host-only, on the paper's
-//! 19 × 2 network, each a named condition of the registry (the `conditions` module).
+//! 19 × 2 network, each a named condition (an entry of the conditions table, above).
 //!
 //! Both put the noise on the *output units*, not on the synapses: unit j computes a
 //! mean μ_j = Σ_i w_ij x_i, draws its activation a_j ~ N(μ_j, σ_j), and drives its
@@ -11,19 +11,21 @@
 //!
 //! The task gives one reward per trial, so both adapt episodically: during a trial they
 //! accumulate the paper's discounted trace e ← d·e + (per-step eligibility), at its end
-//! they make one update from the trial's reward. Their learning rates are the
-//! experiment's learner keys, so a sweep over `learner.eta_mu` / `learner.eta_sigma`
-//! searches them (`experiments/baselines.toml` says which values were chosen and how):
+//! they make one update from the trial's reward. They are built from a [`Build`]: the
+//! parameters their condition owns (its entry in the conditions table, or the
+//! experiment file's `[condition.srv]` / `[condition.reinforce]`), so a sweep over
+//! `condition.srv.eta_mu` searches them (`experiments/baselines.toml` says which
+//! values were chosen and how):
 //!
-//! | key | [`Srv`] | [`Reinforce`] |
+//! | parameter | [`Srv`] | [`Reinforce`] |
 //! |---|---|---|
-//! | `learner.eta_mu` | α, the rate of the mean weights w | α |
-//! | `learner.eta_sigma` | ρ, the rate of the reward-estimate weights v | — |
-//! | `learner.discount_mu` | d, the trace discount | d |
-//! | `learner.sigma_min`, `sigma_max` | σ's bounds | — |
-//! | `learner.sigma_init` | — | the fixed σ |
-//! | `learner.mu_init_min`, `mu_init_max` | w's initial range | w's initial range |
-//! | `learner.window` | — | the baseline's window |
+//! | `eta_mu` | α, the rate of the mean weights w | α |
+//! | `eta_sigma` | ρ, the rate of the reward-estimate weights v | — |
+//! | `discount_mu` | d, the trace discount | d |
+//! | `sigma_min`, `sigma_max` | σ's bounds | — |
+//! | `sigma_init` | — | the fixed σ |
+//! | `mu_init_min`, `mu_init_max` | w's initial range | w's initial range |
+//! | `window` | — | the baseline's window |
 
 use rand_core::Rng;
 use ssrl_nostd::Inputs;

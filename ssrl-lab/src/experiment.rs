@@ -21,7 +21,7 @@ use ssrl_arena::world::SimWorld;
 
 pub use crate::spec::{
     ConditionSeeds, ExperimentSpec, LifetimeRun, LifetimeSeeds, MAX_LIFETIMES, MAX_TRIALS,
-    RecordedTrial, TrialRecord, derive_seed, window_for,
+    Parameters, RecordedTrial, TrialRecord, derive_seed, window_for,
 };
 
 /// How often a long run reports progress, in trials.
@@ -69,9 +69,10 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     let seeds = spec.seeds(lifetime).condition(condition.seed_stream());
     let layout = spec.layout(lifetime);
     let mut world = SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world));
+    let parameters = crate::condition::parameters_of(spec, condition);
     let context = Build {
-        config: spec.config,
-        window: spec.window,
+        config: parameters.config,
+        window: parameters.window,
         start: spec.learner_start,
     };
     let mut start = DefaultRng::lifetime_start(seeds.controller);

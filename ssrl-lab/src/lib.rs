@@ -21,12 +21,12 @@
 //! | [`controller`] | what a condition's controller is built from; the host's learner, boxed; it read from a snapshot |
 //! | [`baselines`] | other learners on the paper's network: Gullapalli's SRV, Williams' REINFORCE |
 //! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
-//! | [`spec`] | what an experiment is: sizes, seeds, world, learner parameters; the records a run gives |
+//! | [`spec`] | what an experiment is: sizes, seeds, world, learner and per-condition parameters; the records a run gives |
 //! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
 //! | [`plot`] | the figures' text, axes and legends |
-//! | [`condition`] | the one trait every condition is behind |
+//! | [`condition`] | the one trait every condition is behind; where a condition's parameters come from |
 //! | [`experiment`] | the runner: lifetimes of any condition, in parallel, from one master seed |
-//! | [`conditions`] | the conditions by name: the registry |
+//! | [`conditions`] | the conditions table: each condition's name, seed stream, parameters, controller |
 //! | [`calibration`] | the sweep that chose the geometry the paper does not give |
 //! | [`dynamics`] | `sim-host diagnose`: the learner's updates trial by trial, absorbing state and lock-in |
 //! | [`figures`] | the paper's Fig. 2, 3 and 4 as PNG |

@@ -42,9 +42,10 @@ pub fn export(spec: &ExperimentSpec, lifetime: u32, trial: u32) -> Result<Vec<u8
         spec.layout(lifetime),
         DefaultRng::seed_from_u64(seeds.world),
     );
+    let parameters = crate::condition::parameters_of(spec, &LEARNER);
     let build = Build {
-        config: spec.config,
-        window: spec.window,
+        config: parameters.config,
+        window: parameters.window,
         start: spec.learner_start,
     };
     let mut start = DefaultRng::lifetime_start(seeds.controller);

@@ -67,6 +67,36 @@ impl LifetimeSeeds {
     }
 }
 
+/// What one condition's controller is built from: learner parameters and a reward
+/// window. Each condition has its own (the conditions table's defaults, or the
+/// experiment file's `[condition.<name>]`), so a condition gives the same lifetimes
+/// whatever runs beside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parameters {
+    /// The learner parameters (rates, discounts, σ bounds, μ's initial range).
+    pub config: Config,
+    /// The reward window (or baseline window), trials; at most [`HOST_WINDOW_CAPACITY`].
+    pub window: usize,
+}
+
+impl Parameters {
+    /// Checks both parts.
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.config.validate().map_err(SimError::Controller)?;
+        if !(1..=HOST_WINDOW_CAPACITY).contains(&self.window) {
+            return Err(SimError::WindowLength {
+                window: self.window,
+                max: HOST_WINDOW_CAPACITY,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The most conditions an experiment sets parameters of by name
+/// ([`ExperimentSpec::condition_parameters`]).
+pub const MAX_SET_CONDITIONS: usize = 32;
+
 /// The most lifetimes per condition an experiment takes.
 pub const MAX_LIFETIMES: u32 = 10_000;
 /// The most trials per lifetime an experiment takes.
@@ -95,6 +125,10 @@ pub struct ExperimentSpec {
     /// A snapshot every learner lifetime starts from (`learner.start`), instead of a
     /// fresh learner; checked when the experiment was resolved.
     pub learner_start: Option<&'static [u8]>,
+    /// Parameters set for conditions by name (the experiment file's
+    /// `[condition.<name>]` tables, resolved); a condition not here runs at its
+    /// defaults (where those come from is the condition trait's, above this module).
+    pub condition_parameters: [Option<(&'static str, Parameters)>; MAX_SET_CONDITIONS],
 }
 
 impl ExperimentSpec {
@@ -110,7 +144,17 @@ impl ExperimentSpec {
             config: Config::PAPER,
             window: ssrl_nostd::paper::PAPER_WINDOW,
             learner_start: None,
+            condition_parameters: [None; MAX_SET_CONDITIONS],
         }
+    }
+
+    /// The parameters set for the condition called `name`, if the experiment sets them.
+    pub fn set_parameters(&self, name: &str) -> Option<Parameters> {
+        self.condition_parameters
+            .iter()
+            .flatten()
+            .find(|(n, _)| *n == name)
+            .map(|&(_, p)| p)
     }
 
     /// The paper's window for a lifetime of `trials` trials: 20 % of it, rounded to
@@ -134,6 +178,9 @@ impl ExperimentSpec {
                 window: self.window,
                 max: HOST_WINDOW_CAPACITY,
             });
+        }
+        for (_, parameters) in self.condition_parameters.iter().flatten() {
+            parameters.validate()?;
         }
         Ok(())
     }

@@ -273,6 +273,8 @@ pub struct ConditionRecord {
     pub description: &'static str,
     /// Its seed stream.
     pub seed_stream: u64,
+    /// The parameters it ran at (its own: see `crate::condition::parameters_of`).
+    pub parameters: LearnerRecord,
 }
 
 /// The arena's geometry.
@@ -337,7 +339,7 @@ pub struct TaskRecord {
     pub wheel_scale_cm_per_s: f32,
 }
 
-/// The learner's parameters.
+/// A condition's parameters (`parameters.learner`: the `[learner]` section's).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LearnerRecord {
     /// η_μ.
@@ -459,7 +461,6 @@ fn layout_record(layout: &LightLayout) -> LayoutRecord {
 
 fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameters {
     let w = &spec.world;
-    let c = &spec.config;
     Parameters {
         lifetimes_per_condition: spec.lifetimes,
         trials_per_lifetime: spec.trials,
@@ -471,6 +472,7 @@ fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameter
                 name: c.name(),
                 description: c.description(),
                 seed_stream: c.seed_stream(),
+                parameters: learner_record(crate::condition::parameters_of(spec, *c)),
             })
             .collect(),
         arena: ArenaRecord {
@@ -507,18 +509,26 @@ fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameter
         task: TaskRecord {
             wheel_scale_cm_per_s: spec.task.wheel_scale(),
         },
-        learner: LearnerRecord {
-            eta_mu: c.eta_mu,
-            eta_sigma: c.eta_sigma,
-            discount_mu: c.discount_mu,
-            discount_sigma: c.discount_sigma,
-            sigma_min: c.sigma_min,
-            sigma_max: c.sigma_max,
-            sigma_init: c.sigma_init,
-            mu_init_min: c.mu_init_min,
-            mu_init_max: c.mu_init_max,
-            reward_window: spec.window,
-        },
+        learner: learner_record(crate::spec::Parameters {
+            config: spec.config,
+            window: spec.window,
+        }),
+    }
+}
+
+fn learner_record(p: crate::spec::Parameters) -> LearnerRecord {
+    let c = &p.config;
+    LearnerRecord {
+        eta_mu: c.eta_mu,
+        eta_sigma: c.eta_sigma,
+        discount_mu: c.discount_mu,
+        discount_sigma: c.discount_sigma,
+        sigma_min: c.sigma_min,
+        sigma_max: c.sigma_max,
+        sigma_init: c.sigma_init,
+        mu_init_min: c.mu_init_min,
+        mu_init_max: c.mu_init_max,
+        reward_window: p.window,
     }
 }
 

@@ -1,14 +1,15 @@
 //! SSRL variants beyond the paper (issue 9, part 2; `docs/variants.md`): the paper's
 //! learner with another expected reward r̄, a zero-mean σ eligibility, or bounded
-//! means, each a named condition of the registry (the `conditions` module).
+//! means, each a named condition (an entry of the conditions table, above).
 //!
 //! One mechanism: every variant is a [`HostLearner`] whose end-of-trial update is
 //! [`Learner::learn`](ssrl_nostd::Learner::learn) with an r̄ the variant's
 //! [`Expectation`] supplies (the paper's learner is `learn(r, window mean)` then a
 //! push), plus the learner's two options beyond the paper
 //! ([`LearnerOptions`]' `sigma_eligibility` and `mu_limit`). No variant copies the SSRL
-//! update. The variants' parameters are fixed and documented here, not keys of the
-//! experiment file: a condition is one named, reproducible algorithm.
+//! update. What makes a variant (its expectation, eligibility, μ bound) is fixed and
+//! documented here, not keys of the experiment file: a condition is one named,
+//! reproducible algorithm; its learner parameters are those of its condition.
 
 use rand_core::Rng;
 use ssrl_nostd::network::StepObserver;

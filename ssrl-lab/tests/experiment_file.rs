@@ -70,6 +70,7 @@ static PAPER_LEARNER: ControllerCondition<PaperLearner> = ControllerCondition {
     name: "learner",
     description: "PaperLearner (capacity 800)",
     seed_stream: 0,
+    defaults: ssrl_lab::conditions::Defaults::Learner,
     per_trial_figure: "unused.png",
     build: |build: &Build, rng: &mut DefaultRng| PaperLearner::new(build.config, rng),
 };

@@ -39,6 +39,7 @@
 //! its overrides: [`Source`], [`Loaded`]); this module holds the file, the resolved
 //! experiment and the built-in paper's.
 
+use std::collections::BTreeMap;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -52,8 +53,8 @@ mod sections;
 mod source;
 
 pub use sections::{
-    ArenaSection, LearnerSection, LimitsSection, RewardsSection, RobotSection, SwapSetting,
-    TaskSection, Window,
+    ArenaSection, ConditionSection, LearnerSection, LimitsSection, RewardsSection, RobotSection,
+    SwapSetting, TaskSection, Window,
 };
 pub use source::{Loaded, Source, parse_value};
 
@@ -92,6 +93,10 @@ pub struct ExperimentFile {
     pub rewards: RewardsSection,
     /// `[robot]`.
     pub robot: RobotSection,
+    /// `[condition.<name>]`: parameters of conditions by name (absent: every
+    /// condition at its defaults).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub condition: BTreeMap<String, ConditionSection>,
 }
 
 impl Default for ExperimentFile {
@@ -107,6 +112,7 @@ impl Default for ExperimentFile {
             arena: ArenaSection::default(),
             rewards: RewardsSection::default(),
             robot: RobotSection::default(),
+            condition: BTreeMap::new(),
         }
     }
 }
@@ -114,7 +120,7 @@ impl Default for ExperimentFile {
 /// A value out of range: the key (`learner.eta_mu`) and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Invalid {
-    /// The dotted key.
+    /// The dotted key (`condition.<name>.<key>` keys are leaked: one per refusal).
     pub key: &'static str,
     /// What is wrong, for the reader.
     pub message: String,

@@ -5,15 +5,17 @@ use ssrl_nostd::paper::PaperTask;
 use ssrl_nostd::{Config, ConfigField, TrialLimits};
 
 use crate::condition::Condition;
+use crate::condition::Defaults;
 use crate::conditions;
 use crate::controller::HOST_WINDOW_CAPACITY;
-use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS};
+use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS, Parameters};
+use crate::spec::MAX_SET_CONDITIONS;
 use ssrl_arena::body::{self, Body};
 use ssrl_arena::geometry::{ArenaGeometry, MAX_LIGHTS, MAX_SIDE, MIN_LIGHT_WIDTH, PerLight};
 use ssrl_arena::lifetime::Rewards;
 use ssrl_arena::world::WorldConfig;
 
-use super::sections::Window;
+use super::sections::{ConditionSection, Window};
 use super::{Experiment, ExperimentFile, Invalid, invalid};
 
 /// The dotted key of a learner or loop field that `ssrl-nostd` refused, and its rule.
@@ -114,22 +116,9 @@ impl ExperimentFile {
             mu_init_max: l.mu_init_max as f32,
         };
         config.validate().map_err(refused)?;
-        let window = l.window.resolve(self.trials);
-        if let Window::Trials(0) = l.window {
-            return invalid("learner.window", "must be 1 or more trials");
-        }
-        if window > HOST_WINDOW_CAPACITY {
-            let given = match l.window {
-                Window::Trials(_) => String::new(),
-                Window::Percent(p) => format!(" ({p}% of {} trials)", self.trials),
-            };
-            return invalid(
-                "learner.window",
-                format!(
-                    "a window of {window} trials{given} is more than the host learner holds: give at most {HOST_WINDOW_CAPACITY} trials"
-                ),
-            );
-        }
+        let window = check_window(l.window, self.trials, "learner.window")?;
+        let condition_parameters =
+            self.check_condition_parameters(&conditions, config, l.window)?;
         let learner_start = match &l.start {
             None => None,
             Some(path) => Some(check_start(path, &config, window)?),
@@ -158,6 +147,7 @@ impl ExperimentFile {
             config,
             window,
             learner_start,
+            condition_parameters,
         };
         // A backstop: every rule of the simulator, whether or not checked above.
         if let Err(e) = spec.validate() {
@@ -170,6 +160,97 @@ impl ExperimentFile {
             conditions,
             file,
         })
+    }
+
+    /// Every `[condition.<name>]` table over its condition's defaults, checked, and the
+    /// defaults of every condition run checked too.
+    fn check_condition_parameters(
+        &self,
+        run: &[&'static dyn Condition],
+        learner: Config,
+        learner_window: Window,
+    ) -> Result<[Option<(&'static str, Parameters)>; MAX_SET_CONDITIONS], Invalid> {
+        let mut set = [None; MAX_SET_CONDITIONS];
+        if self.condition.len() > MAX_SET_CONDITIONS {
+            return invalid(
+                "condition",
+                format!("set the parameters of at most {MAX_SET_CONDITIONS} conditions"),
+            );
+        }
+        for (slot, (name, section)) in set.iter_mut().zip(&self.condition) {
+            let Some(c) = conditions::by_name(name) else {
+                return invalid(
+                    leak(format!("condition.{name}")),
+                    format!(
+                        "unknown condition `{name}` (known: {})",
+                        conditions::names().join(", ")
+                    ),
+                );
+            };
+            let parameters = self.condition_parameters(c, section, learner, learner_window)?;
+            *slot = Some((c.name(), parameters));
+        }
+        for c in run {
+            if !self.condition.contains_key(c.name()) {
+                self.condition_parameters(
+                    *c,
+                    &ConditionSection::default(),
+                    learner,
+                    learner_window,
+                )?;
+            }
+        }
+        Ok(set)
+    }
+
+    /// `section` over `condition`'s defaults, checked; a refusal names
+    /// `condition.<name>.<key>`.
+    fn condition_parameters(
+        &self,
+        condition: &'static dyn Condition,
+        section: &ConditionSection,
+        learner: Config,
+        learner_window: Window,
+    ) -> Result<Parameters, Invalid> {
+        let name = condition.name();
+        let (mut config, default_window) = match condition.defaults() {
+            Defaults::Learner => (learner, learner_window),
+            Defaults::Own {
+                config,
+                window_percent,
+            } => (config, Window::Percent(window_percent)),
+        };
+        let s = section;
+        for (field, value) in [
+            (&mut config.eta_mu, s.eta_mu),
+            (&mut config.eta_sigma, s.eta_sigma),
+            (&mut config.discount_mu, s.discount_mu),
+            (&mut config.discount_sigma, s.discount_sigma),
+            (&mut config.sigma_min, s.sigma_min),
+            (&mut config.sigma_max, s.sigma_max),
+            (&mut config.sigma_init, s.sigma_init),
+            (&mut config.mu_init_min, s.mu_init_min),
+            (&mut config.mu_init_max, s.mu_init_max),
+        ] {
+            if let Some(v) = value {
+                *field = v as f32;
+            }
+        }
+        let prefix = format!("condition.{name}.");
+        config.validate().map_err(|e| {
+            let mut refusal = refused(e);
+            if let Some(key) = refusal.key.strip_prefix("learner.") {
+                refusal.key = leak(format!("{prefix}{key}"));
+                refusal.message = refusal.message.replace("learner.", "");
+            }
+            refusal
+        })?;
+        let window = check_window(
+            s.window.unwrap_or(default_window),
+            self.trials,
+            leak(format!("{prefix}window")),
+        )?;
+        Ok(Parameters { config, window })
     }
 
     fn check_conditions(&self) -> Result<Vec<&'static dyn Condition>, Invalid> {
@@ -340,6 +421,33 @@ impl ExperimentFile {
             swap: r.swap.swap(),
         })
     }
+}
+
+/// A key made at run time, kept for the refusal that names it (one per refusal).
+fn leak(key: String) -> &'static str {
+    Box::leak(key.into_boxed_str())
+}
+
+/// `window` resolved for a lifetime of `trials`, refused under `key` if it is 0 or
+/// more than the host learner holds.
+fn check_window(window: Window, trials: u32, key: &'static str) -> Result<usize, Invalid> {
+    if let Window::Trials(0) = window {
+        return invalid(key, "must be 1 or more trials");
+    }
+    let resolved = window.resolve(trials);
+    if resolved > HOST_WINDOW_CAPACITY {
+        let given = match window {
+            Window::Trials(_) => String::new(),
+            Window::Percent(p) => format!(" ({p}% of {trials} trials)"),
+        };
+        return invalid(
+            key,
+            format!(
+                "a window of {resolved} trials{given} is more than the host learner holds: give at most {HOST_WINDOW_CAPACITY} trials"
+            ),
+        );
+    }
+    Ok(resolved)
 }
 
 fn refused(e: ssrl_nostd::Error) -> Invalid {

@@ -140,6 +140,46 @@ impl<'de> Deserialize<'de> for SwapSetting {
     }
 }
 
+/// `[condition.<name>]`: one condition's parameters, each key optional. A key left
+/// out keeps the condition's default (the conditions table's `defaults`: the
+/// `[learner]` section's value for the learner, the random control and the SSRL
+/// variants, the baseline's own for `srv` and `reinforce`). The keys are
+/// `[learner]`'s, without `start`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConditionSection {
+    /// η_μ (the baselines' α).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eta_mu: Option<f64>,
+    /// η_σ (SRV's ρ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eta_sigma: Option<f64>,
+    /// d_μ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub discount_mu: Option<f64>,
+    /// d_σ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub discount_sigma: Option<f64>,
+    /// σ's lower clamp.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sigma_min: Option<f64>,
+    /// σ's upper clamp.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sigma_max: Option<f64>,
+    /// σ at the start of a lifetime (REINFORCE's fixed σ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sigma_init: Option<f64>,
+    /// Low end of μ's (w's) initial draw.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mu_init_min: Option<f64>,
+    /// High end of μ's (w's) initial draw.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mu_init_max: Option<f64>,
+    /// The reward window (REINFORCE's baseline window): trials, or a percentage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<Window>,
+}
+
 /// `[learner]`: the learner's parameters (see [`ssrl_nostd::Config`]), its window, and
 /// where it starts.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -171,6 +171,9 @@ impl Loaded {
         let (last, path) = parts
             .split_last()
             .ok_or_else(|| fail("an empty key".into()))?;
+        if parts[0] == "condition" {
+            condition_table(&mut root, &parts).map_err(fail)?;
+        }
         let mut table = &mut root;
         for (i, part) in path.iter().enumerate() {
             match table.get_mut(*part).and_then(|v| v.as_table_mut()) {
@@ -178,7 +181,7 @@ impl Loaded {
                 None => return Err(fail(unknown_key(&parts[..=i].join(".")))),
             }
         }
-        let optional = OPTIONAL_KEYS.contains(&key);
+        let optional = OPTIONAL_KEYS.contains(&key) || parts[0] == "condition";
         if (!optional && !table.contains_key(*last))
             || table.get(*last).is_some_and(|v| v.is_table())
         {
@@ -243,6 +246,33 @@ impl Loaded {
         }
         value.to_string()
     }
+}
+
+/// Makes room in `root` for `condition.<name>.<key>` (the `[condition.<name>]` table a
+/// file may leave out), or says why the key is not one.
+fn condition_table(root: &mut toml::Table, parts: &[&str]) -> Result<(), String> {
+    let &[_, name, _key] = parts else {
+        return Err(format!(
+            "{}: a condition's parameter is condition.<name>.<key>, e.g. condition.reinforce.eta_mu",
+            unknown_key(&parts.join("."))
+        ));
+    };
+    if crate::conditions::by_name(name).is_none() {
+        return Err(format!(
+            "{}: unknown condition `{name}` (known: {})",
+            unknown_key(&parts.join(".")),
+            crate::conditions::names().join(", ")
+        ));
+    }
+    // An unknown key is refused by the section's own fields (serde), listing them.
+    let conditions = root
+        .entry("condition")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let Some(t) = conditions.as_table_mut() {
+        t.entry(name)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    }
+    Ok(())
 }
 
 fn unknown_key(key: &str) -> String {
