@@ -1,6 +1,8 @@
 //! Experiments as files: a TOML file says everything a run is — the conditions, their
 //! lifetimes and trials, the master seed, the learner's parameters and reward window,
-//! the trial limits, the task, the arena, the lights' values and their swap, the robot.
+//! the trial limits, the task, the arena, the lights' values and their swap, the robot,
+//! and any condition's own parameters (`[condition.<name>]`, over the defaults its
+//! entry in the conditions table gives).
 //!
 //! Design goals:
 //! - **One mechanism.** `reproduce` runs a file (the built-in default is the repo's

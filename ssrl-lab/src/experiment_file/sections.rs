@@ -1,5 +1,5 @@
 //! The experiment file's sections (`[learner]`, `[limits]`, `[task]`, `[arena]`,
-//! `[rewards]`, `[robot]`) with their defaults, and the values written two ways (a
+//! `[rewards]`, `[robot]`, `[condition.<name>]`) with their defaults, and the values written two ways (a
 //! window in trials or as a percentage, a swap trial or `halfway`).
 
 use std::fmt;
