@@ -243,3 +243,55 @@ fn the_table_s_names_and_seed_streams_are_distinct_and_the_baselines_own_theirs(
         );
     }
 }
+
+#[test]
+fn a_parameter_has_the_same_name_in_learner_condition_tables_and_the_summary() {
+    // Until the three views are one type (issue 19), a parameter added to one of them
+    // and not the others fails here.
+    use ssrl_lab::experiment_file::{ConditionSection, LearnerSection, Window};
+    let keys = |v: toml::Value| -> Vec<String> {
+        let mut k: Vec<String> = v.as_table().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    let learner = keys(toml::Value::try_from(LearnerSection::default()).unwrap());
+    let all = ConditionSection {
+        eta_mu: Some(0.1),
+        eta_sigma: Some(0.1),
+        discount_mu: Some(0.1),
+        discount_sigma: Some(0.1),
+        sigma_min: Some(0.1),
+        sigma_max: Some(0.1),
+        sigma_init: Some(0.1),
+        mu_init_min: Some(0.1),
+        mu_init_max: Some(0.1),
+        window: Some(Window::Trials(1)),
+    };
+    let condition = keys(toml::Value::try_from(all).unwrap());
+    assert_eq!(
+        learner, condition,
+        "[learner] (without start) and [condition.<name>]"
+    );
+    let e = experiment("", &["learner"]);
+    let runs = run_conditions(&e.spec, &e.conditions, 1, &|_| {}).unwrap();
+    let json = serde_json::to_value(summarise(&e.spec, &e.conditions, &runs)).unwrap();
+    let mut recorded: Vec<String> = json["parameters"]["learner"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| {
+            if k == "reward_window" {
+                "window".into()
+            } else {
+                k.clone()
+            }
+        })
+        .collect();
+    recorded.sort();
+    assert_eq!(
+        learner, recorded,
+        "[learner] and summary.json's parameters.learner"
+    );
+    let per_condition = json["parameters"]["conditions"][0]["parameters"].clone();
+    assert_eq!(per_condition, json["parameters"]["learner"]);
+}
