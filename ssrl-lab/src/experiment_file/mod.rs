@@ -1,6 +1,8 @@
 //! Experiments as files: a TOML file says everything a run is — the conditions, their
 //! lifetimes and trials, the master seed, the learner's parameters and reward window,
-//! the trial limits, the task, the arena, the lights' values and their swap, the robot.
+//! the trial limits, the task, the arena, the lights' values and their swap, the robot,
+//! and any condition's own parameters (`[condition.<name>]`, over the defaults its
+//! entry in the conditions table gives).
 //!
 //! Design goals:
 //! - **One mechanism.** `reproduce` runs a file (the built-in default is the repo's
@@ -39,6 +41,7 @@
 //! its overrides: [`Source`], [`Loaded`]); this module holds the file, the resolved
 //! experiment and the built-in paper's.
 
+use std::collections::BTreeMap;
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
@@ -52,8 +55,8 @@ mod sections;
 mod source;
 
 pub use sections::{
-    ArenaSection, LearnerSection, LimitsSection, RewardsSection, RobotSection, SwapSetting,
-    TaskSection, Window,
+    ArenaSection, ConditionSection, LearnerSection, LimitsSection, RewardsSection, RobotSection,
+    SwapSetting, TaskSection, Window,
 };
 pub use source::{Loaded, Source, parse_value};
 
@@ -92,6 +95,10 @@ pub struct ExperimentFile {
     pub rewards: RewardsSection,
     /// `[robot]`.
     pub robot: RobotSection,
+    /// `[condition.<name>]`: parameters of conditions by name (absent: every
+    /// condition at its defaults).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub condition: BTreeMap<String, ConditionSection>,
 }
 
 impl Default for ExperimentFile {
@@ -107,6 +114,7 @@ impl Default for ExperimentFile {
             arena: ArenaSection::default(),
             rewards: RewardsSection::default(),
             robot: RobotSection::default(),
+            condition: BTreeMap::new(),
         }
     }
 }
@@ -114,7 +122,7 @@ impl Default for ExperimentFile {
 /// A value out of range: the key (`learner.eta_mu`) and why.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Invalid {
-    /// The dotted key.
+    /// The dotted key (`condition.<name>.<key>` keys are leaked: one per refusal).
     pub key: &'static str,
     /// What is wrong, for the reader.
     pub message: String,
