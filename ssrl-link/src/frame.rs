@@ -124,6 +124,18 @@ pub enum FrameError {
         /// Its sequence number.
         seq: u16,
     },
+    /// A length read from the body is beyond its limit (a snapshot chunk of more
+    /// than [`MAX_CHUNK`](crate::MAX_CHUNK) bytes), checked before anything is
+    /// decoded. Every other length on the wire is bounded by the decoder's buffer
+    /// ([`TooLong`](Self::TooLong)) or by the frame's own length.
+    OverLimit {
+        /// Its sequence number.
+        seq: u16,
+        /// The length the frame declares.
+        len: u32,
+        /// The most allowed.
+        limit: u32,
+    },
 }
 
 impl FrameError {
@@ -134,7 +146,8 @@ impl FrameError {
             | FrameError::WrongDirection { seq, .. }
             | FrameError::UnknownMessage { seq, .. }
             | FrameError::Malformed { seq }
-            | FrameError::NonCanonical { seq } => Some(seq),
+            | FrameError::NonCanonical { seq }
+            | FrameError::OverLimit { seq, .. } => Some(seq),
             FrameError::TooLong
             | FrameError::BadCobs
             | FrameError::TooShort
@@ -275,6 +288,9 @@ pub fn decode_payload<M: Message>(payload: &[u8]) -> Result<Frame<M>, FrameError
     let tag = body.first().copied().ok_or(FrameError::TooShort)?;
     if tag >= M::VARIANTS {
         return Err(FrameError::UnknownMessage { tag, seq });
+    }
+    if let Some((len, limit)) = M::over_limit(body) {
+        return Err(FrameError::OverLimit { seq, len, limit });
     }
     let (message, rest) =
         postcard::take_from_bytes::<M>(body).map_err(|_| FrameError::Malformed { seq })?;

@@ -16,6 +16,23 @@
 //! neither happens; on a noisy one this turns most retries from a timeout into a
 //! round trip.
 //!
+//! # How long a link loss is survived
+//!
+//! A request is answered when one of its [`HostConfig::tries`] copies reaches the
+//! robot and the reply to that copy reaches the host (the robot answers a copy after
+//! the first from its cache: a repeat is never carried out twice). So a cut of the
+//! line — nothing gets through, either way — is survived by resends alone while it
+//! lasts at most `tries − 1` tries: `(tries − 1) × reply_timeout` (the defaults,
+//! 8 × 250 ms: 1.75 s; FIL's 40 × 250 ms: 9.75 s). A longer one gives the request up
+//! after [`HostConfig::patience`] (`tries × reply_timeout`) with
+//! [`HostError::Timeout`], "the robot is not answering". Nothing is lost with it:
+//! the session and the robot's state stand, the same host goes on once the line is
+//! back, and [`remote::drive_trial_recovering`](crate::remote::drive_trial_recovering)
+//! abandons the trial and runs it again (at most
+//! [`Recovery::max_attempts`](crate::remote::Recovery::max_attempts) times, each
+//! attempt's requests bounded so). `ssrl-link/tests/brain.rs` tests a cut at the
+//! bound and one frame past it, each way.
+//!
 //! The transport must not block forever in `read`: give it a read timeout
 //! (`TcpStream::set_read_timeout`, a serial port's timeout). `read` errors of kind
 //! `WouldBlock`, `TimedOut` or `Interrupted` mean "nothing yet"; the deadline is kept
@@ -65,6 +82,14 @@ pub struct HostConfig {
     /// Snapshot bytes asked for per chunk (1 ..= [`MAX_CHUNK`]; a noisy line gets
     /// short frames through more often).
     pub snapshot_chunk: u16,
+}
+
+impl HostConfig {
+    /// How long a request waits in all before it is given up: `tries ×
+    /// reply_timeout` (see the [module docs](self) for the bound on a link loss).
+    pub fn patience(&self) -> Duration {
+        self.reply_timeout.saturating_mul(self.tries.max(1))
+    }
 }
 
 impl Default for HostConfig {
@@ -125,9 +150,10 @@ impl core::fmt::Display for HostError {
         match self {
             HostError::Io(e) => write!(f, "link transport failed: {e}"),
             HostError::Closed => f.write_str("the robot closed the link"),
-            HostError::Timeout { seq, tries } => {
-                write!(f, "no reply to request {seq} after {tries} tries")
-            }
+            HostError::Timeout { seq, tries } => write!(
+                f,
+                "the robot is not answering: no reply to request {seq} after {tries} tries"
+            ),
             HostError::Refused(code) => write!(f, "the robot refused: {code:?}"),
             HostError::Unexpected { request, reply } => {
                 write!(f, "unexpected reply {reply:?} to {request:?}")

@@ -540,7 +540,29 @@ pub trait Message: Serialize + for<'de> Deserialize<'de> + sealed::Sealed {
     /// How many variants (tags `0 .. VARIANTS`) it has; a larger tag is an unknown
     /// message.
     const VARIANTS: u8;
+
+    /// A length field of `body` (the postcard message, its tag first) beyond its
+    /// limit: `(declared, limit)`. Checked before decoding, so such a frame is a
+    /// typed [`FrameError::OverLimit`](crate::frame::FrameError::OverLimit).
+    fn over_limit(_body: &[u8]) -> Option<(u32, u32)> {
+        None
+    }
 }
+
+/// The postcard varint `u32` at the start of `bytes`, and the bytes after it.
+fn varint_u32(bytes: &[u8]) -> Option<(u32, &[u8])> {
+    let mut value = 0u32;
+    for (i, &byte) in bytes.iter().enumerate().take(5) {
+        value |= u32::from(byte & 0x7F).checked_shl(7 * i as u32)?;
+        if byte & 0x80 == 0 {
+            return Some((value, bytes.get(i + 1..)?));
+        }
+    }
+    None
+}
+
+/// [`Reply::Snapshot`]'s tag.
+const SNAPSHOT_TAG: u8 = 5;
 
 impl Message for Request {
     const DIRECTION: Direction = Direction::HostToRobot;
@@ -550,4 +572,17 @@ impl Message for Request {
 impl Message for Reply {
     const DIRECTION: Direction = Direction::RobotToHost;
     const VARIANTS: u8 = 12;
+
+    /// A snapshot chunk's byte count (after its offset and total) above
+    /// [`MAX_CHUNK`].
+    fn over_limit(body: &[u8]) -> Option<(u32, u32)> {
+        let (&tag, rest) = body.split_first()?;
+        if tag != SNAPSHOT_TAG {
+            return None;
+        }
+        let (_offset, rest) = varint_u32(rest)?;
+        let (_total, rest) = varint_u32(rest)?;
+        let (len, _) = varint_u32(rest)?;
+        (len > MAX_CHUNK as u32).then_some((len, MAX_CHUNK as u32))
+    }
 }

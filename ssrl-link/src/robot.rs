@@ -115,7 +115,7 @@ struct Session {
 /// The robot's end of the link over a transport `T` (see the [module docs](self)).
 ///
 /// Memory: about 300 bytes besides `T` on a 32-bit target (a 32-byte request
-/// buffer, a 154-byte reply cache, a 16-byte read buffer, 68 bytes of counters; 320
+/// buffer, a 154-byte reply cache, a 16-byte read buffer, 72 bytes of counters; 328
 /// on a 64-bit host), no allocation; a call adds a 16-byte refusal buffer on the
 /// stack.
 pub struct Link<T> {
@@ -265,9 +265,9 @@ impl<T: Read + Write> Link<T> {
         let code = match err {
             FrameError::WrongVersion { .. } => Refusal::UnsupportedVersion,
             FrameError::UnknownMessage { .. } => Refusal::UnknownRequest,
-            FrameError::Malformed { .. } | FrameError::NonCanonical { .. } => {
-                Refusal::MalformedRequest
-            }
+            FrameError::Malformed { .. }
+            | FrameError::NonCanonical { .. }
+            | FrameError::OverLimit { .. } => Refusal::MalformedRequest,
             FrameError::TooLong
             | FrameError::BadCobs
             | FrameError::TooShort

@@ -10,7 +10,7 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 use ssrl_link::brain::{Brain, digest};
-use ssrl_link::fault::{FaultRates, Faulty};
+use ssrl_link::fault::{self, FaultRates, Faulty};
 use ssrl_link::host::{Host, HostConfig, HostError};
 use ssrl_link::remote::{Recovery, drive_trial_recovering};
 use ssrl_link::stdio::FromStd;
@@ -469,4 +469,114 @@ fn a_noisy_line_still_updates_every_trial_exactly_once() {
         assert_eq!(outcomes[..5], reference[..5]);
     }
     stop(host, robot);
+}
+
+/// A link cut for `lost` frames one way, just before the next request: how a
+/// status request fares with `tries` tries of `timeout`.
+fn cut_status(
+    way: fault::Way,
+    lost: u64,
+    tries: u32,
+) -> (
+    Result<Status, HostError>,
+    Duration,
+    TestHost,
+    JoinHandle<Ended>,
+) {
+    let config = HostConfig {
+        reply_timeout: Duration::from_millis(20),
+        tries,
+        ..HostConfig::default()
+    };
+    let (mut host, robot) = start(5, FaultRates::NONE, config);
+    host.hello().unwrap();
+    host.begin_lifetime(ControllerKind::Learner, 43, 300)
+        .unwrap();
+    let relay = host.transport_mut();
+    let next = relay.frames(way);
+    relay.aim(way, next, fault::Aimed::Cut { frames: lost });
+    let started = std::time::Instant::now();
+    let result = host.status();
+    (result, started.elapsed(), host, robot)
+}
+
+#[test]
+fn a_link_loss_up_to_the_bound_is_survived_by_resends_alone() {
+    // The bound (`host` module docs): a request is answered when one of its `tries`
+    // copies and the reply to it get through, so a cut of `tries - 1` frames either
+    // way costs `tries - 1` reply timeouts and nothing else.
+    const TRIES: u32 = 4;
+    for way in [fault::Way::ToPeer, fault::Way::FromPeer] {
+        let (result, elapsed, host, robot) = cut_status(way, u64::from(TRIES - 1), TRIES);
+        let status = result.unwrap_or_else(|e| panic!("{way:?}: {e}"));
+        assert_eq!(status.trials, 0);
+        assert_eq!(host.stats().resends, u64::from(TRIES - 1), "{way:?}");
+        assert_eq!(host.stats().give_ups, 0);
+        assert!(
+            elapsed >= Duration::from_millis(20) * (TRIES - 1),
+            "{way:?}: {elapsed:?}"
+        );
+        let lost = match way {
+            fault::Way::ToPeer => host.transport().to_peer().frames_dropped,
+            fault::Way::FromPeer => host.transport().from_peer().frames_dropped,
+        };
+        assert_eq!(lost, u64::from(TRIES - 1));
+        let ended = stop(host, robot);
+        // A lost reply's resends were answered from the cache, never run again.
+        let repeats = if way == fault::Way::FromPeer {
+            TRIES - 1
+        } else {
+            0
+        };
+        assert_eq!(ended.link.duplicates, repeats, "{way:?}");
+    }
+}
+
+#[test]
+fn past_the_bound_the_robot_is_not_answering_and_the_run_resumes() {
+    // One frame more than the bound: the request is given up after `tries` tries
+    // (`HostConfig::patience`), with an error that says so; the line back, the same
+    // host goes on, and a trial cut this way is recovered and learned exactly once.
+    const TRIES: u32 = 4;
+    for way in [fault::Way::ToPeer, fault::Way::FromPeer] {
+        let (result, elapsed, mut host, robot) = cut_status(way, u64::from(TRIES), TRIES);
+        let error = result.expect_err("past the bound");
+        assert!(
+            matches!(error, HostError::Timeout { tries: TRIES, .. }),
+            "{error:?}"
+        );
+        assert!(
+            error.to_string().contains("the robot is not answering"),
+            "{error}"
+        );
+        let patience = HostConfig {
+            reply_timeout: Duration::from_millis(20),
+            tries: TRIES,
+            ..HostConfig::default()
+        }
+        .patience();
+        assert!(elapsed >= patience, "{elapsed:?} < {patience:?}");
+        // Resumable: the session and the lifetime are intact.
+        let status = host.status().unwrap();
+        assert_eq!((status.trials, status.in_trial), (0, None));
+        // A cut past the bound in the middle of a trial: given up, abandoned, run again.
+        let (reference, reference_digest) = host_only(ControllerKind::Learner, 43, 300, 3);
+        let mut world = ScriptedWorld::new();
+        let relay = host.transport_mut();
+        let at = relay.frames(way) + 20;
+        relay.aim(
+            way,
+            at,
+            fault::Aimed::Cut {
+                frames: u64::from(TRIES),
+            },
+        );
+        let (outcomes, failed) = drive(&mut host, &mut world, ControllerKind::Learner, 0..3, &[]);
+        assert_eq!(failed, 1, "{way:?}: one attempt given up");
+        assert_eq!(outcomes, reference);
+        let status = host.status().unwrap();
+        assert_eq!((status.trials, status.abandoned), (3, 1));
+        assert_eq!(status.digest, reference_digest);
+        stop(host, robot);
+    }
 }

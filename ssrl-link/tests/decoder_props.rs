@@ -302,6 +302,10 @@ fn sound_random_bodies_reach_every_outcome() {
             [Err(FrameError::UnknownMessage { .. })] => "unknown",
             [Err(FrameError::Malformed { .. })] => "malformed",
             [Err(FrameError::NonCanonical { .. })] => "non-canonical",
+            [Err(FrameError::OverLimit { len, limit, .. })] => {
+                assert!(tag == 5 && len > limit, "{tag} {len} {limit}");
+                "over-limit"
+            }
             other => panic!("{other:?}"),
         };
         *counts.entry(kind).or_default() += 1;

@@ -404,22 +404,73 @@ fn sound_frames_with_bad_headers_get_typed_errors() {
 }
 
 #[test]
-fn a_snapshot_chunk_longer_than_its_capacity_is_malformed() {
-    let mut body = vec![5u8, 0, 200, 1, 129, 1]; // Snapshot { offset 0, total 200, 129 bytes }
-    body.extend_from_slice(&[1; 129]);
-    let mut payload = vec![PROTOCOL_VERSION, Direction::RobotToHost as u8, 1, 0];
-    payload.extend_from_slice(&body);
-    assert_eq!(
-        reply_events(&frame_around(&payload)),
-        vec![Err(FrameError::Malformed { seq: 1 })]
-    );
-}
-
-#[test]
 fn a_request_decoder_refuses_reply_sized_frames_as_too_long() {
     let big = encoded(1, &replies()[13]); // a full snapshot chunk
     assert_eq!(
         RequestDecoder::new().frames(&big).collect::<Vec<_>>(),
         vec![Err(FrameError::TooLong)]
     );
+}
+
+/// A snapshot reply whose body declares `len` bytes and carries them.
+fn snapshot_declaring(len: u32) -> Vec<u8> {
+    let mut payload = vec![PROTOCOL_VERSION, b'R', 9, 0];
+    // Tag 5 (Snapshot), offset 0, total 200, then the byte count as a varint.
+    payload.extend_from_slice(&[5, 0, 0xC8, 0x01]);
+    let mut n = len;
+    loop {
+        let byte = (n & 0x7F) as u8;
+        n >>= 7;
+        if n == 0 {
+            payload.push(byte);
+            break;
+        }
+        payload.push(byte | 0x80);
+    }
+    payload.extend(std::iter::repeat_n(0xAB, len as usize));
+    frame_around(&payload)
+}
+
+#[test]
+fn a_length_beyond_its_limit_is_a_typed_error() {
+    // The one length field on the wire besides the frame's own: a snapshot chunk's
+    // byte count. One past MAX_CHUNK is refused as such (it was `Malformed` before,
+    // indistinguishable from any bad field); MAX_CHUNK itself decodes.
+    let over = snapshot_declaring(MAX_CHUNK as u32 + 1);
+    assert_eq!(
+        events::<Reply, REPLY_MAX_PAYLOAD>(&over),
+        vec![Err(FrameError::OverLimit {
+            seq: 9,
+            len: MAX_CHUNK as u32 + 1,
+            limit: MAX_CHUNK as u32
+        })]
+    );
+    // A declared length far past anything the frame holds: the same, decoded nothing.
+    let mut huge = vec![PROTOCOL_VERSION, b'R', 9, 0, 5, 0, 0xC8, 0x01];
+    huge.extend_from_slice(&[0xFF, 0xFF, 0xFF, 0xFF, 0x0F]);
+    assert_eq!(
+        events::<Reply, REPLY_MAX_PAYLOAD>(&frame_around(&huge)),
+        vec![Err(FrameError::OverLimit {
+            seq: 9,
+            len: u32::MAX,
+            limit: MAX_CHUNK as u32
+        })]
+    );
+    let at = snapshot_declaring(MAX_CHUNK as u32);
+    match events::<Reply, REPLY_MAX_PAYLOAD>(&at).as_slice() {
+        [
+            Ok(Frame {
+                seq: 9,
+                message: Reply::Snapshot(chunk),
+            }),
+        ] => assert_eq!(chunk.bytes.len(), MAX_CHUNK),
+        other => panic!("{other:?}"),
+    }
+    let mut counts = FrameErrorCounts::default();
+    counts.record(&FrameError::OverLimit {
+        seq: 0,
+        len: 1,
+        limit: 0,
+    });
+    assert_eq!((counts.over_limit, counts.total()), (1, 1));
 }
