@@ -9,7 +9,7 @@
 //!
 //! **May depend on:** `ssrl-nostd`, `ssrl-link`, `ssrl-arena`, `ssrl-lab`, and the
 //! processes and ports it drives (`qemu-system-arm`, `cargo` for the firmware build,
-//! `stty` for a serial port). **May not depend on** `sim-host` (the command line) nor
+//! a serial port through the `serialport` crate). **May not depend on** `sim-host` (the command line) nor
 //! on `clap`: options arrive as plain structs ([`fil::FilOptions`],
 //! [`operator::PortOptions`]). Nothing in `ssrl-arena` or `ssrl-lab` may depend on it.
 //!

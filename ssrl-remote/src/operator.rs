@@ -31,6 +31,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::Duration;
 
+use ssrl_link::fault::{FaultRates, Faulty};
 use ssrl_link::host::{Host, HostConfig, HostError};
 use ssrl_link::textlog::LogLines;
 use ssrl_link::{ControllerKind, TrialReport, TrialResult, Update};
@@ -276,6 +277,9 @@ pub struct OperatorReport {
     pub runs: Vec<LifetimeRun>,
     /// Trials abandoned and run again.
     pub abandoned: u32,
+    /// What went wrong once every trial had arrived (the robot's acknowledgement of
+    /// the final `Stop` lost): the run is complete, its files written.
+    pub warnings: Vec<String>,
 }
 
 /// Rewrites `experiment.toml`, `trials.csv` (every trial so far) and `summary.json`
@@ -348,6 +352,7 @@ pub fn run<T: Read + Write, O: Operator>(
     let mut report = OperatorReport {
         runs: Vec::new(),
         abandoned: 0,
+        warnings: Vec::new(),
     };
     let session = |error| OperatorError::Link {
         condition: "session",
@@ -499,7 +504,13 @@ pub fn run<T: Read + Write, O: Operator>(
             }
         }
     }
-    host.stop().map_err(session)?;
+    // Every trial has arrived and is in the files: a lost acknowledgement of the Stop
+    // does not undo the run.
+    if let Err(e) = host.stop() {
+        report
+            .warnings
+            .push(format!("the robot did not acknowledge Stop: {e}"));
+    }
     Ok(report)
 }
 
@@ -508,7 +519,7 @@ pub fn run<T: Read + Write, O: Operator>(
 #[derive(Clone, Debug)]
 pub struct PortOptions {
     /// The robot's serial port (the e-puck2 programmer's second port, e.g.
-    /// /dev/ttyACM1); set up with `stty` (raw, no echo, the baud rate).
+    /// /dev/ttyACM1); opened raw, no echo, at `baud` ([`open_serial`]).
     pub serial: Option<PathBuf>,
     /// Baud rate of the serial port (the e-puck2's UART passthrough: 115200).
     pub baud: u32,
@@ -518,24 +529,34 @@ pub struct PortOptions {
     pub out: PathBuf,
     /// How long one trial may take on the robot, s, before the link counts as failed.
     pub trial_seconds: u64,
+    /// Faults to inject into the link, both ways (the relay FIL and the tests use,
+    /// `ssrl_link::fault::Faulty`; without faults it passes everything on).
+    pub faults: Option<fil::Faults>,
 }
 
-/// A serial device as a transport: `stty` sets it raw with a 100 ms read timeout
-/// (`min 0 time 1`), under which a read that returns nothing is "nothing yet", not an
-/// end of stream.
-struct Tty(std::fs::File);
+/// The read timeout of the robot's serial port: how often a waiting host checks its
+/// deadlines and the interrupt flag (the `stty … min 0 time 1` it replaces).
+pub const SERIAL_READ_TIMEOUT: Duration = Duration::from_millis(100);
 
-impl Read for Tty {
+/// The robot's serial line as a transport ([`open_serial`]): a read that times out
+/// or returns nothing is "nothing yet" (`WouldBlock`), not an end of stream, and a
+/// Ctrl-C ends a wait.
+pub struct SerialLine<P>(pub P);
+
+impl<P: Read> Read for SerialLine<P> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         interrupted()?;
-        match self.0.read(buf)? {
-            0 => Err(std::io::ErrorKind::WouldBlock.into()),
-            n => Ok(n),
+        match self.0.read(buf) {
+            Ok(0) => Err(std::io::ErrorKind::WouldBlock.into()),
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {
+                Err(std::io::ErrorKind::WouldBlock.into())
+            }
+            other => other,
         }
     }
 }
 
-impl Write for Tty {
+impl<P: Write> Write for SerialLine<P> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         self.0.write(buf)
     }
@@ -572,26 +593,28 @@ fn interrupted() -> std::io::Result<()> {
     }
 }
 
-/// Opens the robot's port: `stty -F PATH BAUD raw -echo min 0 time 1`, then the file.
-fn open_serial(path: &Path, baud: u32) -> Result<Tty, OperatorError> {
-    let status = std::process::Command::new("stty")
-        .arg("-F")
-        .arg(path)
-        .args([&baud.to_string(), "raw", "-echo", "min", "0", "time", "1"])
-        .status()
-        .map_err(|e| OperatorError::Open(format!("cannot run stty for {}: {e}", path.display())))?;
-    if !status.success() {
-        return Err(OperatorError::Open(format!(
-            "stty could not set {} up at {baud} baud ({status})",
-            path.display()
-        )));
-    }
-    std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .open(path)
-        .map(Tty)
-        .map_err(|e| OperatorError::Open(format!("cannot open {}: {e}", path.display())))
+/// Opens the robot's serial port with the `serialport` crate: raw (no echo, no line
+/// editing, no CR/LF translation), 8 data bits, no parity, 1 stop bit, no flow
+/// control, `baud`, reads timing out after [`SERIAL_READ_TIMEOUT`], and exclusive
+/// (a second opener is refused).
+pub fn open_serial(
+    path: &Path,
+    baud: u32,
+) -> Result<SerialLine<Box<dyn serialport::SerialPort>>, OperatorError> {
+    serialport::new(path.to_string_lossy(), baud)
+        .data_bits(serialport::DataBits::Eight)
+        .parity(serialport::Parity::None)
+        .stop_bits(serialport::StopBits::One)
+        .flow_control(serialport::FlowControl::None)
+        .timeout(SERIAL_READ_TIMEOUT)
+        .open()
+        .map(SerialLine)
+        .map_err(|e| {
+            OperatorError::Open(format!(
+                "cannot open {} at {baud} baud: {e}",
+                path.display()
+            ))
+        })
 }
 
 /// Runs `experiment` on the robot at `args`' serial port or TCP address, the person
@@ -607,9 +630,24 @@ pub fn run_on_port(
     // The robot's log lines (it ends each with a NUL) are shown, not decoded.
     let show = |line: &str| eprintln!("robot: {line}");
     let mut operator = Terminal::new();
+    let rates = args
+        .faults
+        .map_or(FaultRates::NONE, |f| FaultRates::byte_error_rate(f.rate));
+    let seed = args.faults.map_or(0, |f| f.seed);
+    if let Some(f) = args.faults
+        && !(0.0..=0.5).contains(&f.rate)
+    {
+        return Err(OperatorError::Fil(FilError::Option(format!(
+            "the fault rate must be in [0, 0.5], not {}",
+            f.rate
+        ))));
+    }
     match (&args.serial, &args.tcp) {
         (Some(path), _) => {
-            let port = LogLines::new(open_serial(path, args.baud)?, show);
+            let port = LogLines::new(
+                Faulty::new(open_serial(path, args.baud)?, seed, rates, rates),
+                show,
+            );
             run(
                 experiment,
                 &mut Host::new(port, options.host),
@@ -624,7 +662,7 @@ pub fn run_on_port(
             stream
                 .set_read_timeout(Some(Duration::from_millis(20)))
                 .map_err(|e| OperatorError::Open(format!("cannot set up {addr}: {e}")))?;
-            let port = LogLines::new(Tcp(stream), show);
+            let port = LogLines::new(Faulty::new(Tcp(stream), seed, rates, rates), show);
             run(
                 experiment,
                 &mut Host::new(port, options.host),

@@ -24,7 +24,7 @@ use ssrl_lab::experiment_file::{Experiment, ExperimentFile};
 use ssrl_lab::output::Staging;
 use ssrl_lab::reproduce::{Outputs, run_staged};
 use ssrl_link::brain::Brain;
-use ssrl_link::fault::{FaultRates, Faulty};
+use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig};
 use ssrl_link::stdio::FromStd;
 use ssrl_link::textlog::LogLines;
@@ -83,18 +83,18 @@ impl ControlClock for Body {
 
 /// The robot's UART: every 7th frame written is followed by a log line ending in a
 /// NUL, as the e-puck2 writes its log between link calls.
-struct LoggingUart {
-    stream: UnixStream,
+struct LoggingUart<S> {
+    stream: S,
     frames: u32,
 }
 
-impl std::io::Read for LoggingUart {
+impl<S: std::io::Read> std::io::Read for LoggingUart<S> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         self.stream.read(buf)
     }
 }
 
-impl Write for LoggingUart {
+impl<S: Write> Write for LoggingUart<S> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         let n = self.stream.write(buf)?;
         let ends = buf[..n].iter().filter(|&&b| b == 0).count() as u32;
@@ -189,6 +189,67 @@ impl Operator for Scripted {
     }
 }
 
+/// Either end of a line between the host and the robot thread.
+trait Line: std::io::Read + Write + Send {}
+impl<T: std::io::Read + Write + Send> Line for T {}
+
+/// What carries the bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Over {
+    /// A Unix socket pair (the host end with a 2 ms read timeout).
+    Socket,
+    /// A pseudo-terminal: the host opens its slave by path with the operator's own
+    /// `open_serial` (the `serialport` crate: raw, no echo, 115 200 baud, 100 ms read
+    /// timeouts), the robot writes and reads the master, as on a USB serial adapter.
+    Pty,
+}
+
+/// A pty master for the robot's end: its reads block (the robot waits for the host
+/// as long as it takes); `serialport`'s read timeouts are waited through.
+struct Blocking(serialport::TTYPort);
+
+impl std::io::Read for Blocking {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        loop {
+            match self.0.read(buf) {
+                Err(e) if e.kind() == std::io::ErrorKind::TimedOut => {}
+                other => return other,
+            }
+        }
+    }
+}
+
+impl Write for Blocking {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.flush()
+    }
+}
+
+/// The host's end and the robot's end of a fresh line.
+fn line(over: Over) -> (Box<dyn Line>, Box<dyn Line>) {
+    match over {
+        Over::Socket => {
+            let (host_end, robot_end) = UnixStream::pair().unwrap();
+            host_end
+                .set_read_timeout(Some(Duration::from_millis(2)))
+                .unwrap();
+            (Box::new(host_end), Box::new(robot_end))
+        }
+        Over::Pty => {
+            let (master, slave) = serialport::TTYPort::pair().expect("a pseudo-terminal pair");
+            let path = serialport::SerialPort::name(&slave).expect("the slave's path");
+            let host_end =
+                operator::open_serial(Path::new(&path), 115_200).unwrap_or_else(|e| panic!("{e}"));
+            // The host's own descriptor keeps the slave open from here.
+            drop(slave);
+            (Box::new(host_end), Box::new(Blocking(master)))
+        }
+    }
+}
+
 /// Runs `experiment` through a robot thread; returns the run's result, the
 /// operator, the brain after the session, and the log lines the host took out.
 fn run_session(
@@ -202,7 +263,28 @@ fn run_session(
     Vec<String>,
     u64,
 ) {
-    let (host_end, robot_end) = UnixStream::pair().unwrap();
+    let (result, brain, lines, damaged, _) =
+        run_session_over(Over::Socket, experiment, operator, faults, &[], out);
+    (result, brain, lines, damaged)
+}
+
+/// [`run_session`] over `over`, `aimed` faults in the relay besides; returns the
+/// frames (log lines included) that came from the robot too.
+fn run_session_over(
+    over: Over,
+    experiment: &Experiment,
+    operator: &mut Scripted,
+    faults: Option<(u64, f64)>,
+    aimed: &[(Way, u64, Aimed)],
+    out: &Path,
+) -> (
+    Result<operator::OperatorReport, OperatorError>,
+    Brain,
+    Vec<String>,
+    u64,
+    u64,
+) {
+    let (host_end, robot_end) = line(over);
     let mut body = Body(operator.world.clone());
     let robot = std::thread::spawn(move || {
         let mut link = Link::new(FromStd(LoggingUart {
@@ -214,11 +296,11 @@ fn run_session(
         let served = brain.serve_operated(&mut link, &mut body);
         (served.is_ok(), brain)
     });
-    host_end
-        .set_read_timeout(Some(Duration::from_millis(2)))
-        .unwrap();
     let rates = faults.map_or(FaultRates::NONE, |(_, r)| FaultRates::byte_error_rate(r));
-    let faulty = Faulty::new(host_end, faults.map_or(0, |(s, _)| s), rates, rates);
+    let mut faulty = Faulty::new(host_end, faults.map_or(0, |(s, _)| s), rates, rates);
+    for &(way, index, fault) in aimed {
+        faulty.aim(way, index, fault);
+    }
     let lines = Arc::new(Mutex::new(Vec::new()));
     let sink = lines.clone();
     let transport = LogLines::new(faulty, move |l: &str| {
@@ -236,6 +318,7 @@ fn run_session(
     let result = operator::run(experiment, &mut host, operator, &options, out);
     let faulty = host.transport().get_ref();
     let damaged = faulty.to_peer().damaged + faulty.from_peer().damaged;
+    let from_robot = faulty.from_peer().frames;
     if result.is_err() {
         // End the robot's session as a person would: Stop (the wheels stop).
         let _ = host.stop();
@@ -244,7 +327,7 @@ fn run_session(
     let (served, brain) = robot.join().unwrap();
     assert!(served, "the robot's session ends cleanly on Stop");
     let lines = lines.lock().unwrap().clone();
-    (result, *brain, lines, damaged)
+    (result, *brain, lines, damaged, from_robot)
 }
 
 /// `reproduce`'s three files for `experiment`, in `dir`.
@@ -299,6 +382,82 @@ fn an_operated_robot_computes_reproduces_bits() {
     );
     assert!(!lines.is_empty() && lines.iter().all(|l| l.starts_with("trial_log frames=")));
     assert!(brain.controller().is_some());
+}
+
+#[test]
+fn over_a_pseudo_terminal_the_serial_path_gives_the_same_bits() {
+    // The serial path of `sim-host operator --serial` (`open_serial`: the
+    // `serialport` crate, raw, no echo) against a robot on the pty's master: the same
+    // files as over the socket pair, and as `reproduce`'s.
+    let experiment = experiment(&["learner", "random"], 1, 12);
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for (over, faults) in [
+        (Over::Socket, None),
+        (Over::Pty, None),
+        (Over::Pty, Some((11, 0.01))),
+    ] {
+        let out = dir.path().join(format!("{over:?}-{}", faults.is_some()));
+        let mut operator = Scripted::new(&experiment, new_world());
+        let (result, brain, lines, damaged, _) =
+            run_session_over(over, &experiment, &mut operator, faults, &[], &out);
+        let report = result.unwrap_or_else(|e| panic!("{over:?}: {e}"));
+        assert_eq!(report.abandoned, 0);
+        assert_eq!(report.runs.len(), 2);
+        // (The injector sits below `LogLines`: on the faulty line it damages log
+        // lines too.)
+        assert!(
+            !lines.is_empty()
+                && (faults.is_some() || lines.iter().all(|l| l.starts_with("trial_log frames="))),
+            "{over:?}: {lines:?}"
+        );
+        assert!(brain.controller().is_some());
+        assert_eq!(damaged > 0, faults.is_some(), "{over:?}");
+        outs.push(out);
+    }
+    reproduce(&experiment, &dir.path().join("host"));
+    for out in &outs {
+        same_files(out, &dir.path().join("host"));
+    }
+}
+
+#[test]
+fn a_lost_acknowledgement_of_the_final_stop_is_a_warning() {
+    // Every trial arrived; the reply to Stop (and to each resend: the robot has
+    // left its session) is lost. Before, the run failed with a link error; now it
+    // is complete, its files reproduce's, with a warning.
+    let experiment = experiment(&["learner"], 1, 6);
+    let dir = tempfile::tempdir().unwrap();
+    let mut operator = Scripted::new(&experiment, new_world());
+    let (result, _, _, _, from_robot) = run_session_over(
+        Over::Socket,
+        &experiment,
+        &mut operator,
+        None,
+        &[],
+        &dir.path().join("a"),
+    );
+    assert!(result.unwrap().warnings.is_empty());
+    // The robot's replies, F of them, come with a log line after every 7th: F + F / 7
+    // frames; the Stop's reply is the last reply.
+    let replies = (1..=from_robot).find(|f| f + f / 7 == from_robot).unwrap();
+    let stop_reply = (replies - 1) + (replies - 1) / 7;
+    let mut operator = Scripted::new(&experiment, new_world());
+    let out = dir.path().join("b");
+    let (result, _, _, _, _) = run_session_over(
+        Over::Socket,
+        &experiment,
+        &mut operator,
+        None,
+        &[(Way::FromPeer, stop_reply, Aimed::Drop)],
+        &out,
+    );
+    let report = result.unwrap_or_else(|e| panic!("the run is complete: {e}"));
+    assert_eq!(report.warnings.len(), 1, "{:?}", report.warnings);
+    assert!(report.warnings[0].contains("Stop"), "{:?}", report.warnings);
+    assert_eq!(report.runs[0].trials.len(), 6);
+    reproduce(&experiment, &dir.path().join("host"));
+    same_files(&out, &dir.path().join("host"));
 }
 
 #[test]

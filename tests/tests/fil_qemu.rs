@@ -12,6 +12,12 @@
 //!   updated exactly once, an abandoned trial changes nothing the learner learned,
 //!   and μ and σ stay finite and in bounds.
 //!
+//! - With replies lost on purpose (once; `tries` times, so the request is given up
+//!   and the trial run again; the final `Stop`'s), `trials.csv` is still
+//!   `reproduce`'s: a resend is answered from the firmware's cache, a trial run again
+//!   starts from the world as it first began, and a lost `Stop` acknowledgement is a
+//!   warning, the run complete. On the noisy line too, `trials.csv` is `reproduce`'s.
+//!
 //! Mandatory in CI like the firmware's own QEMU test: without the pinned toolchain's
 //! target or `qemu-system-arm` these skip with a message, unless
 //! `SSRL_REQUIRE_QEMU=1`, when they fail.
@@ -26,6 +32,7 @@ use ssrl_lab::experiment_file::{Experiment, ExperimentFile};
 use ssrl_lab::output::Staging;
 use ssrl_lab::reproduce::{Outputs, run_staged};
 use ssrl_link::brain::digest;
+use ssrl_link::fault::{Aimed, Way};
 use ssrl_link::host::HostConfig;
 use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::{DefaultRng, TrialRng, run_trial};
@@ -299,11 +306,103 @@ fn the_firmware_in_the_loop_survives_a_noisy_line() {
     assert!(life.status.healthy, "μ finite, σ within its bounds");
     let csv = std::fs::read_to_string(dir.path().join("trials.csv")).unwrap();
     assert_eq!(csv.lines().count(), TRIALS as usize + 1);
+    // Every trial run again (abandoned on purpose, or given up by the link) started
+    // from the world as it first began: the trials are the host-only run's.
+    assert!(
+        csv.as_bytes() == reproduce_csv(&experiment, &dir.path().join("host")),
+        "trials.csv differs from reproduce's"
+    );
     for row in csv.lines().skip(1) {
         let reward: f32 = row.split(',').nth(3).unwrap().parse().unwrap();
         assert!(
             reward.is_finite() && (-0.25..=0.9).contains(&reward),
             "{row}"
         );
+    }
+}
+
+/// `reproduce`'s trials.csv for `experiment`, written into `dir`.
+fn reproduce_csv(experiment: &Experiment, dir: &Path) -> Vec<u8> {
+    let staging = Staging::new(dir).unwrap();
+    let (_, files) =
+        run_staged(experiment, 1, Outputs::Tables, &staging, &|_| {}, &|_| {}).unwrap();
+    staging.commit(&files).unwrap();
+    std::fs::read(dir.join("trials.csv")).unwrap()
+}
+
+#[test]
+fn the_firmware_in_the_loop_loses_replies_and_the_stop_acknowledgement() {
+    let Some(elf) = firmware("the_firmware_in_the_loop_loses_replies_and_the_stop_acknowledgement")
+    else {
+        return;
+    };
+    let experiment = experiment("learner", 4);
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
+    let options = |aimed: Vec<(Way, u64, Aimed)>| FilOptions {
+        elf: Some(elf.clone()),
+        host: HostConfig {
+            reply_timeout: Duration::from_millis(250),
+            tries: 3,
+            ..HostConfig::default()
+        },
+        aimed,
+        ..FilOptions::default()
+    };
+    let csv = |out: &Path| std::fs::read(out.join("trials.csv")).unwrap();
+
+    let clean_out = dir.path().join("clean");
+    let clean = run_fil(&experiment, &options(Vec::new()), &clean_out);
+    assert!(csv(&clean_out) == reference);
+    assert!(clean.warnings.is_empty(), "{:?}", clean.warnings);
+    // The replies before the Stop's (nothing else comes from the firmware).
+    let replies = clean.faults.1.frames;
+
+    // One reply lost, and two runs of `tries` replies: two requests given up.
+    let lossy_out = dir.path().join("lossy");
+    let lossy = run_fil(
+        &experiment,
+        &options(vec![
+            (Way::FromPeer, 10, Aimed::Drop),
+            (Way::FromPeer, replies / 4, Aimed::Cut { frames: 3 }),
+            (Way::FromPeer, replies / 2, Aimed::Cut { frames: 3 }),
+        ]),
+        &lossy_out,
+    );
+    let life = &lossy.lifetimes[0];
+    println!(
+        "{} replies; lost {} ({} bytes); {} attempts given up and run again",
+        lossy.faults.1.frames,
+        lossy.faults.1.frames_dropped,
+        lossy.faults.1.frame_bytes_dropped,
+        life.failed_attempts
+    );
+    assert_eq!(lossy.faults.1.frames_dropped, 7);
+    assert!(life.failed_attempts >= 1, "a request was given up");
+    assert_eq!(life.status.trials, 4);
+    assert!(
+        csv(&lossy_out) == reference,
+        "trials.csv differs from reproduce's"
+    );
+
+    // The Stop's acknowledgement lost, and every resend's: a warning, not a failure.
+    let stop_out = dir.path().join("stop");
+    let stopped = run_fil(
+        &experiment,
+        &options(vec![(
+            Way::FromPeer,
+            replies,
+            Aimed::Cut { frames: u64::MAX },
+        )]),
+        &stop_out,
+    );
+    assert!(
+        stopped.warnings.iter().any(|w| w.contains("Stop")),
+        "{:?}",
+        stopped.warnings
+    );
+    assert!(csv(&stop_out) == reference);
+    for file in fil::OUTPUT_FILES {
+        assert!(stop_out.join(file).is_file(), "{file} written");
     }
 }

@@ -92,6 +92,9 @@ fn command_result(experiment: &Experiment, args: LinkArgs) -> Result<(), FilErro
         options.host.tries = tries;
     }
     let report = run(experiment, &options, &args.out)?;
+    for warning in &report.warnings {
+        eprintln!("warning: {warning}");
+    }
     let steps = report.control_steps();
     println!(
         "{} lifetime(s) x {} trials of {} through the firmware in QEMU, seed {}",

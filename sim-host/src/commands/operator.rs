@@ -25,7 +25,7 @@ pub(crate) struct OperatorArgs {
 #[derive(clap::Args, Debug)]
 pub(crate) struct PortArgs {
     /// The robot's serial port (the e-puck2 programmer's second port, e.g.
-    /// /dev/ttyACM1); set up with `stty` (raw, no echo, the baud rate).
+    /// /dev/ttyACM1); opened raw, no echo, at the baud rate (`serialport`).
     #[arg(long, conflicts_with = "tcp", required_unless_present = "tcp")]
     serial: Option<PathBuf>,
     /// Baud rate of the serial port (the e-puck2's UART passthrough: 115200).
@@ -40,6 +40,13 @@ pub(crate) struct PortArgs {
     /// How long one trial may take on the robot, s, before the link counts as failed.
     #[arg(long, default_value_t = 120)]
     trial_seconds: u64,
+    /// Inject faults into the link at this byte error rate (both ways; 0.01 = 1 %),
+    /// through the same relay FIL and the tests use: a rehearsal of a bad line.
+    #[arg(long, default_value_t = 0.0)]
+    fault_rate: f64,
+    /// The fault injector's seed.
+    #[arg(long, default_value_t = 1)]
+    fault_seed: u64,
 }
 
 /// `sim-host operator`: runs `experiment` on the robot, returns the exit status.
@@ -50,10 +57,17 @@ pub(crate) fn command(experiment: &Experiment, args: PortArgs) -> ExitCode {
         tcp: args.tcp,
         out: args.out,
         trial_seconds: args.trial_seconds,
+        faults: (args.fault_rate > 0.0).then_some(ssrl_remote::fil::Faults {
+            rate: args.fault_rate,
+            seed: args.fault_seed,
+        }),
     };
     let args = &options;
     match run_on_port(experiment, args) {
         Ok(report) => {
+            for warning in &report.warnings {
+                eprintln!("warning: {warning}");
+            }
             eprintln!(
                 "done: {} lifetime(s), {} trials abandoned and run again; written {}",
                 report.runs.len(),

@@ -41,6 +41,7 @@
 //! `report` (what a run measured, and `fil.json`); this module checks the experiment,
 //! runs the lifetimes and writes the files.
 
+use std::io::{Read, Write};
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -48,7 +49,7 @@ use std::time::{Duration, Instant};
 use rand_core::SeedableRng;
 use ssrl_link::ControllerKind;
 use ssrl_link::brain::digest;
-use ssrl_link::fault::{FaultRates, Faulty};
+use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig, HostError};
 use ssrl_link::remote::{self, Recovery, RemoteError};
 use ssrl_nostd::drive::WheelSpeeds;
@@ -208,6 +209,9 @@ pub struct FilOptions {
     pub recovery: Recovery,
     /// Trials to abandon on purpose.
     pub abandon: Vec<Abandon>,
+    /// Faults aimed at single frames (on top of [`faults`](Self::faults)): which
+    /// way, the frame's index that way (from 0, the session's first frame), what.
+    pub aimed: Vec<(Way, u64, Aimed)>,
     /// Progress lines on stderr.
     pub progress: bool,
 }
@@ -228,6 +232,7 @@ impl Default for FilOptions {
             },
             recovery: Recovery::default(),
             abandon: Vec::new(),
+            aimed: Vec::new(),
             progress: false,
         }
     }
@@ -236,9 +241,26 @@ impl Default for FilOptions {
 /// One lifetime's world, with the trial under way: the raw value of a light is the
 /// layout's for *this* trial index, whatever attempts it took (`SimWorld`'s own
 /// `raw_value` counts trials begun, which a retried trial would advance).
+///
+/// A trial run again (its first attempt given up or abandoned on purpose) starts
+/// from the world as it was when that trial first began: the motor noise the failed
+/// attempt drew is drawn again, so the trial — and every trial after it — is the
+/// host-only run's, bit for bit.
 struct TrialWorld {
     world: SimWorld,
     trial: u32,
+    /// The world just before trial `.0` first began.
+    start: Option<(u32, SimWorld)>,
+}
+
+impl TrialWorld {
+    fn new(world: SimWorld) -> TrialWorld {
+        TrialWorld {
+            world,
+            trial: 0,
+            start: None,
+        }
+    }
 }
 
 impl Sensor for TrialWorld {
@@ -272,6 +294,10 @@ impl Arena for TrialWorld {
     type Value = f32;
     type Error = std::convert::Infallible;
     fn begin_trial(&mut self) -> Result<(), Self::Error> {
+        match &self.start {
+            Some((trial, world)) if *trial == self.trial => self.world = world.clone(),
+            _ => self.start = Some((self.trial, self.world.clone())),
+        }
         self.world.begin_trial()
     }
     fn raw_value(&mut self, colour: LightColour) -> Result<f32, Self::Error> {
@@ -397,12 +423,16 @@ pub fn run(
         .faults
         .map_or(FaultRates::NONE, |f| FaultRates::byte_error_rate(f.rate));
     let fault_seed = options.faults.map_or(0, |f| f.seed);
-    let transport = Transport {
-        inner: Faulty::new(stream, fault_seed, rates, rates),
-    };
+    let mut relay = Faulty::new(stream, fault_seed, rates, rates);
+    for &(way, index, fault) in &options.aimed {
+        relay.aim(way, index, fault);
+    }
+    let transport = Transport { inner: relay };
     let mut host = Host::new(transport, options.host);
     let started = Instant::now();
-    let (runs, lifetimes) = session(spec, conditions, &kinds, options, &mut host, &mut qemu)?;
+    let (runs, lifetimes) = session(spec, conditions, &kinds, options, &mut host, &mut || {
+        qemu.log.text()
+    })?;
     // The last exchange over a clean line, so every counter is exact.
     host.transport_mut()
         .inner
@@ -423,16 +453,30 @@ pub fn run(
         *host.transport().inner.from_peer(),
     );
     let host_stats = *host.stats();
-    host.stop().map_err(|e| link_failed(e, &mut qemu))?;
+    // Every trial has arrived: the run is complete. A lost acknowledgement of the
+    // Stop (or a firmware that does not exit after it) is a warning in the report,
+    // not a reason to discard the trials.
+    let mut warnings = Vec::new();
+    if let Err(e) = host.stop() {
+        warnings.push(format!("the firmware did not acknowledge Stop: {e}"));
+    }
     let qemu_command = qemu.command_line.clone();
     drop(host);
-    let (status, log) = qemu.wait(EXIT_TIMEOUT)?;
-    if !status.success() {
-        return Err(FilError::Qemu {
-            what: format!("the firmware did not exit cleanly after Stop ({status})"),
-            log,
-        });
-    }
+    let log = match qemu.wait(EXIT_TIMEOUT) {
+        Ok((status, log)) => {
+            if !status.success() {
+                warnings.push(format!(
+                    "the firmware did not exit cleanly after Stop ({status})"
+                ));
+            }
+            log
+        }
+        Err(FilError::Qemu { what, log }) => {
+            warnings.push(what);
+            log
+        }
+        Err(e) => return Err(e),
+    };
     let report = FilReport {
         lifetimes,
         runs,
@@ -445,6 +489,7 @@ pub fn run(
         qemu_command,
         qemu_log: log,
         elf,
+        warnings,
     };
     interrupt::check()?;
     let toml = staging.path(EXPERIMENT_TOML);
@@ -459,17 +504,40 @@ pub fn run(
     Ok(report)
 }
 
+/// [`run`]'s lifetimes against the robot at the other end of `host` — the firmware
+/// in QEMU, or an emulated robot (`ssrl_link::brain::Brain` in a thread): Hello, then
+/// every lifetime, in `reproduce`'s order (condition, then lifetime). Returns what
+/// `trials.csv` is written from and each lifetime's figures; sends no `Stop`.
+pub fn run_lifetimes<T: Read + Write, C: ssrl_link::host::Clock>(
+    experiment: &Experiment,
+    options: &FilOptions,
+    host: &mut Host<T, C>,
+) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
+    let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
+    spec.validate()?;
+    check_paper(spec)?;
+    let kinds = conditions
+        .iter()
+        .map(|&c| controller_kind(c))
+        .collect::<Result<Vec<_>, _>>()?;
+    session(spec, conditions, &kinds, options, host, &mut String::new)
+}
+
 /// The session: Hello, every lifetime, in `run_conditions`' order (condition, then
-/// lifetime).
-fn session(
+/// lifetime). `log` gives the robot's log for an error message.
+fn session<T: Read + Write, C: ssrl_link::host::Clock>(
     spec: &ExperimentSpec,
     conditions: &[&dyn Condition],
     kinds: &[ControllerKind],
     options: &FilOptions,
-    host: &mut Host<Transport>,
-    qemu: &mut Qemu,
+    host: &mut Host<T, C>,
+    log: &mut dyn FnMut() -> String,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
-    let link = |condition: &'static str, lifetime: u32, error: RemoteError, qemu: &mut Qemu| {
+    let qemu = log;
+    let link = |condition: &'static str,
+                lifetime: u32,
+                error: RemoteError,
+                log: &mut dyn FnMut() -> String| {
         if interrupt::requested() {
             return FilError::Sim(SimError::Interrupted);
         }
@@ -477,7 +545,7 @@ fn session(
             condition,
             lifetime,
             error,
-            log: qemu.log.text(),
+            log: log(),
         }
     };
     host.hello()
@@ -494,10 +562,11 @@ fn session(
             let seeds = LifetimeSeeds::derive(spec.master_seed, lifetime)
                 .condition(condition.seed_stream());
             let layout = spec.layout(lifetime);
-            let mut world = TrialWorld {
-                world: SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world)),
-                trial: 0,
-            };
+            let mut world = TrialWorld::new(SimWorld::new(
+                spec.world,
+                layout,
+                DefaultRng::seed_from_u64(seeds.world),
+            ));
             let window = reward_window(spec);
             let begun = host
                 .begin_lifetime(kind, seeds.controller, window)

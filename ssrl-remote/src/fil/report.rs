@@ -56,6 +56,9 @@ pub struct FilReport {
     pub qemu_log: String,
     /// The ELF run.
     pub elf: PathBuf,
+    /// What went wrong after every trial had arrived (a lost acknowledgement of the
+    /// final `Stop`, a firmware that did not exit cleanly): the run is complete.
+    pub warnings: Vec<String>,
 }
 
 impl FilReport {
@@ -127,7 +130,9 @@ pub(super) fn write_report(
             "frames": f.frames, "delivered": f.delivered, "clean": f.clean,
             "damaged": f.damaged, "run_into": f.run_into, "bytes_dropped": f.bytes_dropped,
             "bits_flipped": f.bits_flipped, "frames_duplicated": f.frames_duplicated,
-            "frames_truncated": f.frames_truncated,
+            "frames_truncated": f.frames_truncated, "frames_dropped": f.frames_dropped,
+            "frame_bytes_dropped": f.frame_bytes_dropped, "frames_reordered": f.frames_reordered,
+            "frames_delayed": f.frames_delayed, "aimed": f.aimed,
         })
     };
     let status_json = |s: &Status| {
@@ -145,6 +150,7 @@ pub(super) fn write_report(
     let report = json!({
         "elf": r.elf.display().to_string(),
         "qemu_command": r.qemu_command,
+        "warnings": r.warnings,
         "lifetimes_per_condition": spec.lifetimes,
         "trials_per_lifetime": spec.trials,
         "master_seed": spec.master_seed,

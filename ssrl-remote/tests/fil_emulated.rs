@@ -1,0 +1,186 @@
+//! FIL's lifetimes (`ssrl_remote::fil::run_lifetimes`) against the host's emulated
+//! robot — `ssrl_link::brain::Brain`, what the firmware runs, in a thread behind a
+//! socket pair — through the fault-injecting relay (`ssrl_link::fault::Faulty`),
+//! faults aimed at single replies: `trials.csv` is `reproduce`'s, byte for byte,
+//! whichever reply is lost.
+//!
+//! - A reply lost once, at every position of the first trials: the host resends
+//!   under the same sequence number and the robot answers from its cache (counted as
+//!   a duplicate), nothing is run twice.
+//! - A reply lost `tries` times (the request given up, the trial abandoned and run
+//!   again): the rerun starts from the world as that trial first began, so the
+//!   motor noise the failed attempt drew is drawn again. Before that rewind, the
+//!   rerun went on from the noise stream where the failed attempt left it, and
+//!   trials.csv differed from the first rerun trial on.
+
+use std::os::unix::net::UnixStream;
+use std::path::Path;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use ssrl_lab::experiment_file::{Experiment, ExperimentFile};
+use ssrl_lab::output::Staging;
+use ssrl_lab::reproduce::{Outputs, run_staged};
+use ssrl_lab::summary;
+use ssrl_link::Link;
+use ssrl_link::brain::Brain;
+use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
+use ssrl_link::host::{Host, HostConfig};
+use ssrl_link::stdio::FromStd;
+use ssrl_remote::fil::{self, FilOptions};
+
+fn experiment(trials: u32) -> Experiment {
+    ExperimentFile {
+        conditions: vec!["learner".to_string()],
+        lifetimes: 1,
+        trials,
+        seed: 1,
+        ..ExperimentFile::default()
+    }
+    .resolve()
+    .unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+/// What one session did.
+struct Session {
+    csv: Vec<u8>,
+    /// Reply frames that came from the robot (the relay's count).
+    replies: u64,
+    /// Reply frames the relay lost.
+    lost: u64,
+    /// Bytes the relay lost.
+    bytes_lost: u64,
+    /// Attempts given up and run again.
+    failed_attempts: u32,
+    /// Repeats the robot answered from its cache.
+    duplicates: u32,
+    /// Requests the robot handed to the brain.
+    delivered: u32,
+}
+
+type Robot = JoinHandle<ssrl_link::LinkStats>;
+
+fn robot() -> (UnixStream, Robot) {
+    let (host_end, robot_end) = UnixStream::pair().unwrap();
+    let robot = std::thread::spawn(move || {
+        let mut link = Link::new(FromStd(robot_end));
+        let mut brain = Box::new(Brain::new());
+        brain.serve(&mut link, &mut ()).expect("served until Stop");
+        *link.stats()
+    });
+    host_end
+        .set_read_timeout(Some(Duration::from_millis(1)))
+        .unwrap();
+    (host_end, robot)
+}
+
+fn session(experiment: &Experiment, aimed: &[(Way, u64, Aimed)], out: &Path) -> Session {
+    let (host_end, robot) = robot();
+    let mut relay = Faulty::new(host_end, 0, FaultRates::NONE, FaultRates::NONE);
+    for &(way, index, fault) in aimed {
+        relay.aim(way, index, fault);
+    }
+    let options = FilOptions {
+        host: HostConfig {
+            reply_timeout: Duration::from_millis(20),
+            tries: 3,
+            ..HostConfig::default()
+        },
+        ..FilOptions::default()
+    };
+    let mut host = Host::new(relay, options.host);
+    let (runs, lifetimes) =
+        fil::run_lifetimes(experiment, &options, &mut host).unwrap_or_else(|e| panic!("{e}"));
+    host.stop().unwrap();
+    let from = *host.transport().from_peer();
+    drop(host);
+    let link = robot.join().unwrap();
+    std::fs::create_dir_all(out).unwrap();
+    let path = out.join("trials.csv");
+    summary::write_trials_csv(&path, &runs).unwrap();
+    Session {
+        csv: std::fs::read(&path).unwrap(),
+        replies: from.frames,
+        lost: from.frames_dropped,
+        bytes_lost: from.frame_bytes_dropped,
+        failed_attempts: lifetimes.iter().map(|l| l.failed_attempts).sum(),
+        duplicates: link.duplicates,
+        delivered: link.delivered,
+    }
+}
+
+fn reproduce_csv(experiment: &Experiment, dir: &Path) -> Vec<u8> {
+    let staging = Staging::new(dir).unwrap();
+    let (_, files) =
+        run_staged(experiment, 1, Outputs::Tables, &staging, &|_| {}, &|_| {}).unwrap();
+    staging.commit(&files).unwrap();
+    std::fs::read(dir.join("trials.csv")).unwrap()
+}
+
+#[test]
+fn a_reply_lost_anywhere_in_the_first_trials_changes_no_byte_of_trials_csv() {
+    let experiment = experiment(3);
+    let dir = tempfile::tempdir().unwrap();
+    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
+    let clean = session(&experiment, &[], &dir.path().join("clean"));
+    assert!(clean.csv == reference, "the clean session is reproduce's");
+    assert_eq!(
+        (clean.lost, clean.duplicates, clean.failed_attempts),
+        (0, 0, 0)
+    );
+    // Replies 0 and 1 are the Hello's and the BeginLifetime's; the first two trials'
+    // follow, then the third's and the lifetime's status.
+    let first_trials = clean.replies.saturating_sub(60).min(400);
+    let (mut runs, mut lost, mut bytes_lost) = (0u64, 0u64, 0u64);
+    for at in 2..first_trials {
+        let s = session(
+            &experiment,
+            &[(Way::FromPeer, at, Aimed::Drop)],
+            &dir.path().join("x"),
+        );
+        assert!(
+            s.csv == reference,
+            "reply {at} lost once: trials.csv differs"
+        );
+        assert_eq!(s.lost, 1);
+        assert!(
+            s.duplicates >= 1,
+            "reply {at}: the resend answered from the cache"
+        );
+        assert_eq!(
+            s.delivered, clean.delivered,
+            "reply {at}: nothing run twice"
+        );
+        assert_eq!(s.failed_attempts, 0);
+        (runs, lost, bytes_lost) = (runs + 1, lost + s.lost, bytes_lost + s.bytes_lost);
+    }
+    println!(
+        "{runs} sessions, one reply lost in each ({lost} replies, {bytes_lost} bytes): trials.csv identical"
+    );
+}
+
+#[test]
+fn a_trial_run_again_after_its_replies_were_lost_is_the_host_only_trial() {
+    let experiment = experiment(3);
+    let dir = tempfile::tempdir().unwrap();
+    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
+    let clean = session(&experiment, &[], &dir.path().join("clean"));
+    let first_trials = clean.replies.saturating_sub(60).min(400);
+    let (mut runs, mut lost, mut bytes_lost, mut reruns) = (0u64, 0u64, 0u64, 0u32);
+    // Every 7th position: the reply and both resends lost, the request given up.
+    for at in (2..first_trials).step_by(7) {
+        let s = session(
+            &experiment,
+            &[(Way::FromPeer, at, Aimed::Cut { frames: 3 })],
+            &dir.path().join("x"),
+        );
+        assert!(s.csv == reference, "replies {at}.. cut: trials.csv differs");
+        assert_eq!(s.lost, 3);
+        (runs, lost, bytes_lost) = (runs + 1, lost + s.lost, bytes_lost + s.bytes_lost);
+        reruns += s.failed_attempts;
+    }
+    assert!(reruns > 0, "some trials were run again");
+    println!(
+        "{runs} sessions, 3 replies cut in each ({lost} replies, {bytes_lost} bytes), {reruns} trials run again: trials.csv identical"
+    );
+}
