@@ -72,7 +72,8 @@
 //! After a [`HostError::Timeout`](host::HostError::Timeout) the robot may or may not
 //! have carried the request out: `Status` tells, and the trial and step indices in
 //! every request let the robot refuse anything out of order
-//! ([`remote::drive_trial_recovering`] does this recovery).
+//! ([`remote::drive_trial_recovering`] does this recovery). How long a link loss is
+//! survived, and what past that: [`host`]'s docs.
 //!
 //! # Frames
 //!
@@ -153,7 +154,10 @@
 //!   the arena over the link; `sim-host operator` is the operator's end, and
 //!   [`textlog::LogLines`] (feature `std`) takes the robot's NUL-ended log lines out
 //!   of the stream they share with the frames.
-//! - [`fault::Faulty`] (feature `std`): a seeded fault-injecting transport;
+//! - [`fault::Faulty`] (feature `std`): the seeded fault-injecting relay (lost and
+//!   flipped bytes; dropped, duplicated, truncated, reordered, delayed frames; faults
+//!   aimed at one frame; cuts), each direction on its own, that FIL, the operator's
+//!   link and the tests all put between the host and the robot;
 //!   [`stdio::FromStd`]: the robot's end over `std::io`, for a robot in a thread.
 //!
 //! ```
