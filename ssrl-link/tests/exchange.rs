@@ -215,14 +215,19 @@ impl Robot for ScriptedRobot {
 
 type TestHost = Host<Faulty<Wire<ScriptedRobot>>, SimClock>;
 
-fn host(seed: u64, rates: FaultRates, tries: u32, snapshot_chunk: u16) -> TestHost {
+fn host(
+    seed: u64,
+    (to_robot, to_host): (FaultRates, FaultRates),
+    tries: u32,
+    snapshot_chunk: u16,
+) -> TestHost {
     let clock = SimClock::default();
     let wire = Wire::new(
         ScriptedRobot::new(),
         clock.clone(),
         Duration::from_millis(5),
     );
-    let faulty = Faulty::new(wire, seed, rates, rates);
+    let faulty = Faulty::new(wire, seed, to_robot, to_host);
     let config = HostConfig {
         reply_timeout: Duration::from_millis(20),
         tries,
@@ -326,14 +331,25 @@ struct Outcome {
 }
 
 fn run(seed: u64, rates: FaultRates, trials: u32, tries: u32) -> Outcome {
+    run_ways(seed, (rates, rates), trials, tries)
+}
+
+/// [`run`] with the requests' and the replies' rates apart.
+fn run_ways(
+    seed: u64,
+    (to_robot, to_host): (FaultRates, FaultRates),
+    trials: u32,
+    tries: u32,
+) -> Outcome {
+    let rates = to_robot;
     // Short snapshot chunks on a noisy line: at 5 % a 145-byte frame gets through
     // once in ~1700 tries.
-    let chunk = if rates == FaultRates::NONE {
+    let chunk = if rates == FaultRates::NONE && to_host == FaultRates::NONE {
         MAX_CHUNK as u16
     } else {
         16
     };
-    let mut host = host(seed, rates, tries, chunk);
+    let mut host = host(seed, (to_robot, to_host), tries, chunk);
     let camera_frames = match run_lifetime(&mut host, trials, seed ^ 0xA5A5) {
         Ok(n) => n,
         Err(e) => panic!(
@@ -470,6 +486,50 @@ fn every_fault_kind_alone_is_survived() {
     {
         let o = run(100 + i as u64, rates, 12, 100);
         assert!(o.to_robot.delivered > o.to_robot.clean || o.to_robot.frames_duplicated > 0);
+    }
+}
+
+#[test]
+fn whole_frames_lost_reordered_and_delayed_are_survived() {
+    // The relay's frame faults, each alone, both ways: every request still reaches
+    // the application once, exactly the intact copies are accepted (`run` checks).
+    type Counter = fn(&FaultStats) -> u64;
+    // (Delays are the replies' only: a `Hello` delayed past the requests after it
+    // reopens the robot's session — the robot cannot tell it from a restarted
+    // host's, which may begin at any sequence number. Known, left for a session
+    // nonce in `Hello`.)
+    let cases: [(FaultRates, Counter); 3] = [
+        (
+            FaultRates {
+                drop_frame: 0.1,
+                ..FaultRates::NONE
+            },
+            |f| f.frames_dropped,
+        ),
+        (
+            FaultRates {
+                reorder_frame: 0.1,
+                ..FaultRates::NONE
+            },
+            |f| f.frames_reordered,
+        ),
+        (
+            FaultRates {
+                delay_frame: 0.1,
+                delay: std::time::Duration::from_micros(200),
+                ..FaultRates::NONE
+            },
+            |f| f.frames_delayed,
+        ),
+    ];
+    for (i, (rates, counter)) in cases.into_iter().enumerate() {
+        let delayed = rates.delay_frame > 0.0;
+        let to_robot = if delayed { FaultRates::NONE } else { rates };
+        let o = run_ways(200 + i as u64, (to_robot, rates), 12, 100);
+        assert!(
+            (delayed || counter(&o.to_robot) > 0) && counter(&o.to_host) > 0,
+            "{rates:?}"
+        );
     }
 }
 
