@@ -27,7 +27,10 @@ setup_toolchain() {
   if ! rustup run "$pinned" rustc --print sysroot >/dev/null 2>&1 ||
      [ ! -d "$(rustup run "$pinned" rustc --print sysroot)/lib/rustlib/thumbv7em-none-eabihf" ]; then
     say "installing the pinned toolchain $pinned with its thumbv7em-none-eabihf target (rustup toolchain install; your default stays as it is)"
-    rustup toolchain install
+    rustup toolchain install || {
+      say "could not install the pinned toolchain $pinned (rustup's message is above): check the network to static.rust-lang.org, then run ./x again"
+      exit 1
+    }
   fi
 }
 
@@ -46,9 +49,22 @@ setup_qemu() {
     return 0
   fi
   say "installing qemu-system-arm (Debian's package, about a minute)"
-  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq
-  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
-    apt-get install -y -qq --no-install-recommends qemu-system-arm >/dev/null
+  local status=0
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq || status=$?
+  if [ "$status" -eq 0 ]; then
+    "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
+      apt-get install -y -qq --no-install-recommends qemu-system-arm >/dev/null || status=$?
+  fi
+  # On failure stop here: going on would only end in the firmware tests' vaguer error.
+  if [ "$status" -ne 0 ]; then
+    say "could not install qemu-system-arm: apt-get failed (exit $status; its message is above)."
+  elif ! command -v qemu-system-arm >/dev/null; then
+    say "could not install qemu-system-arm: apt-get succeeded but qemu-system-arm is not on PATH."
+  fi
+  if ! command -v qemu-system-arm >/dev/null; then
+    say "the firmware tests need it: install qemu-system-arm by hand (or fix apt's sources), then run ./x again"
+    exit 1
+  fi
 }
 
 command=${1:-}
