@@ -69,8 +69,8 @@ fn a_tiny_reproduce_writes_every_output() {
     }
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(json["parameters"]["trials_per_lifetime"], 30);
-    assert_eq!(json["parameters"]["master_seed"], 3);
+    assert_eq!(json["parameters"]["experiment"]["trials"], 30);
+    assert_eq!(json["parameters"]["experiment"]["seed"], 3);
     assert_eq!(json["conditions"][0]["name"], "learner");
     assert_eq!(
         json["conditions"][0]["lifetime_means"]

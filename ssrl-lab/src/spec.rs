@@ -129,6 +129,10 @@ pub struct ExperimentSpec {
     /// `[condition.<name>]` tables, resolved); a condition not here runs at its
     /// defaults (where those come from is the condition trait's, above this module).
     pub condition_parameters: [Option<(&'static str, Parameters)>; MAX_SET_CONDITIONS],
+    /// The experiment file this spec was resolved from, serialised (its keys are the
+    /// file's): what `summary.json` records as `parameters.experiment`. `None` for a
+    /// spec built in code. (Held as JSON because the file's type is above this module.)
+    pub file: Option<&'static serde_json::Value>,
 }
 
 impl ExperimentSpec {
@@ -145,6 +149,7 @@ impl ExperimentSpec {
             window: ssrl_nostd::paper::PAPER_WINDOW,
             learner_start: None,
             condition_parameters: [None; MAX_SET_CONDITIONS],
+            file: None,
         }
     }
 

@@ -16,9 +16,8 @@ use crate::error::SimError;
 use crate::experiment::{ConditionSeeds, ExperimentSpec, LifetimeRun, LifetimeSeeds};
 use crate::ideal::{self, IdealHalves, LearnerClass};
 use crate::stats::{self, Welch};
-use ssrl_arena::body::Body;
 use ssrl_arena::camera;
-use ssrl_arena::lifetime::{LightLayout, Swap, colour_name};
+use ssrl_arena::lifetime::{LightLayout, colour_name};
 
 /// Writes one row per trial: `condition,lifetime,trial,reward,light_colour,
 /// light_value,steps` (lifetimes and trials 0-based; `none` and an empty value on
@@ -233,35 +232,35 @@ impl ClassCounts {
     }
 }
 
-/// Every parameter of the run, as `summary.json` records it.
+/// Every parameter of the run, as `summary.json` records it: the experiment as
+/// configured (the resolved experiment file itself, its keys the file's) and what is
+/// derived from it. A new parameter is a field of a section of
+/// [`ExperimentFile`](crate::experiment_file::ExperimentFile), recorded here by
+/// construction.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Parameters {
-    /// Lifetimes per condition.
-    pub lifetimes_per_condition: u32,
-    /// Trials per lifetime.
-    pub trials_per_lifetime: u32,
-    /// The master seed.
-    pub master_seed: u64,
-    /// How every seed derives from it.
+    /// The resolved experiment file (`experiment.toml`'s keys and values; the window
+    /// in trials). Absent for a spec built in code rather than resolved from a file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub experiment: Option<&'static serde_json::Value>,
+    /// What follows from it: nothing here is a key of the file.
+    pub derived: Derived,
+}
+
+/// What the run derives from its experiment file (none of it configured directly).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Derived {
+    /// How every seed derives from the master seed.
     pub seed_derivation: &'static str,
-    /// The conditions run, in order, with their seed streams.
+    /// The conditions run, in order: what each is, its seed stream and the
+    /// parameters it ran at.
     pub conditions: Vec<ConditionRecord>,
-    /// The arena.
+    /// The arena's derived geometry.
     pub arena: ArenaRecord,
-    /// The robot's body.
-    pub body: Body,
     /// The start pose.
     pub start: StartRecord,
     /// The camera.
     pub camera: CameraRecord,
-    /// The lights' values and their swap.
-    pub rewards: RewardsRecord,
-    /// t_m and the timeout penalty.
-    pub limits: LimitsRecord,
-    /// The task's activation-to-command mapping.
-    pub task: TaskRecord,
-    /// The learner's parameters.
-    pub learner: LearnerRecord,
 }
 
 /// A condition run.
@@ -277,17 +276,9 @@ pub struct ConditionRecord {
     pub parameters: LearnerRecord,
 }
 
-/// The arena's geometry.
+/// The arena's derived geometry.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ArenaRecord {
-    /// Side of the square, cm.
-    pub side_cm: f32,
-    /// Width of each light, cm.
-    pub light_width_cm: f32,
-    /// The wall the lights stand on.
-    pub light_wall: &'static str,
-    /// Each light's centre along it, as a fraction of the side.
-    pub light_positions: Vec<f32>,
     /// Each light's centre, world frame, cm.
     pub light_centres_cm: Vec<[f32; 2]>,
     /// The distance from which a light straight ahead counts as reached, cm.
@@ -314,32 +305,8 @@ pub struct CameraRecord {
     pub mount: &'static str,
 }
 
-/// The rewards of the lights.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct RewardsRecord {
-    /// One raw value per light.
-    pub raw_values: Vec<f32>,
-    /// When the highest and lowest swap.
-    pub swap: Swap,
-}
-
-/// The trial limits.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct LimitsRecord {
-    /// t_m.
-    pub max_steps: u32,
-    /// The reward of a timeout.
-    pub timeout_penalty: f32,
-}
-
-/// The task's mapping.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TaskRecord {
-    /// Wheel speed of a full activation, cm/s.
-    pub wheel_scale_cm_per_s: f32,
-}
-
-/// A condition's parameters (`parameters.learner`: the `[learner]` section's).
+/// The parameters a condition ran at (as the run uses them: `f32`, the window in
+/// trials).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LearnerRecord {
     /// η_μ.
@@ -361,7 +328,7 @@ pub struct LearnerRecord {
     /// High end of μ's initial draw.
     pub mu_init_max: f32,
     /// The reward window's length, trials.
-    pub reward_window: usize,
+    pub window: usize,
 }
 
 /// One lifetime's seeds and layout.
@@ -462,57 +429,37 @@ fn layout_record(layout: &LightLayout) -> LayoutRecord {
 fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameters {
     let w = &spec.world;
     Parameters {
-        lifetimes_per_condition: spec.lifetimes,
-        trials_per_lifetime: spec.trials,
-        master_seed: spec.master_seed,
-        seed_derivation: "lifetime seed = splitmix64(master)[lifetime]; per lifetime: layout = splitmix64(seed)[0], a condition with seed stream s: controller splitmix64(seed)[1 + 2s], world splitmix64(seed)[2 + 2s] (splitmix64(x)[i]: the i-th output, 0-based, of rand_xoshiro's SplitMix64 seeded with x); generators are Xoshiro128PlusPlus::seed_from_u64",
-        conditions: conditions
-            .iter()
-            .map(|c| ConditionRecord {
-                name: c.name(),
-                description: c.description(),
-                seed_stream: c.seed_stream(),
-                parameters: learner_record(crate::condition::parameters_of(spec, *c)),
-            })
-            .collect(),
-        arena: ArenaRecord {
-            side_cm: w.arena.side,
-            light_width_cm: w.arena.light_width,
-            light_wall: w.arena.light_wall.name(),
-            light_positions: w.arena.lights.as_slice().to_vec(),
-            light_centres_cm: (0..w.arena.light_count())
-                .map(|p| {
-                    let c = w.arena.light_centre(p);
-                    [c.x, c.y]
+        experiment: spec.file,
+        derived: Derived {
+            seed_derivation: "lifetime seed = splitmix64(master)[lifetime]; per lifetime: layout = splitmix64(seed)[0], a condition with seed stream s: controller splitmix64(seed)[1 + 2s], world splitmix64(seed)[2 + 2s] (splitmix64(x)[i]: the i-th output, 0-based, of rand_xoshiro's SplitMix64 seeded with x); generators are Xoshiro128PlusPlus::seed_from_u64",
+            conditions: conditions
+                .iter()
+                .map(|c| ConditionRecord {
+                    name: c.name(),
+                    description: c.description(),
+                    seed_stream: c.seed_stream(),
+                    parameters: learner_record(crate::condition::parameters_of(spec, *c)),
                 })
                 .collect(),
-            reach_distance_cm: camera::reach_distance(&w.arena),
+            arena: ArenaRecord {
+                light_centres_cm: (0..w.arena.light_count())
+                    .map(|p| {
+                        let c = w.arena.light_centre(p);
+                        [c.x, c.y]
+                    })
+                    .collect(),
+                reach_distance_cm: camera::reach_distance(&w.arena),
+            },
+            start: StartRecord {
+                position: [w.arena.centre().x, w.arena.centre().y],
+                heading_deg: w.start_heading.to_degrees(),
+            },
+            camera: CameraRecord {
+                pixels: ssrl_nostd::paper::vision::CAMERA_PIXELS,
+                field_of_view_deg: 2.0 * camera::HALF_FIELD_OF_VIEW.to_degrees(),
+                mount: "front rim",
+            },
         },
-        body: w.body,
-        start: StartRecord {
-            position: [w.arena.centre().x, w.arena.centre().y],
-            heading_deg: w.start_heading.to_degrees(),
-        },
-        camera: CameraRecord {
-            pixels: ssrl_nostd::paper::vision::CAMERA_PIXELS,
-            field_of_view_deg: 2.0 * camera::HALF_FIELD_OF_VIEW.to_degrees(),
-            mount: "front rim",
-        },
-        rewards: RewardsRecord {
-            raw_values: w.rewards.values.as_slice().to_vec(),
-            swap: w.rewards.swap,
-        },
-        limits: LimitsRecord {
-            max_steps: spec.limits.max_steps(),
-            timeout_penalty: spec.task.timeout_penalty(),
-        },
-        task: TaskRecord {
-            wheel_scale_cm_per_s: spec.task.wheel_scale(),
-        },
-        learner: learner_record(crate::spec::Parameters {
-            config: spec.config,
-            window: spec.window,
-        }),
     }
 }
 
@@ -528,7 +475,7 @@ fn learner_record(p: crate::spec::Parameters) -> LearnerRecord {
         sigma_init: c.sigma_init,
         mu_init_min: c.mu_init_min,
         mu_init_max: c.mu_init_max,
-        reward_window: p.window,
+        window: p.window,
     }
 }
 

@@ -149,14 +149,18 @@ fn a_summary_records_each_condition_s_parameters() {
     let runs = run_conditions(&e.spec, &e.conditions, 2, &|_| {}).unwrap();
     let summary = summarise(&e.spec, &e.conditions, &runs);
     let json = serde_json::to_value(&summary).unwrap();
-    let records = json["parameters"]["conditions"].as_array().unwrap();
+    let records = json["parameters"]["derived"]["conditions"]
+        .as_array()
+        .unwrap();
     assert_eq!(records[0]["name"], "random");
     assert_eq!(records[0]["parameters"]["eta_mu"], 0.5);
-    assert_eq!(records[0]["parameters"]["reward_window"], 2);
+    assert_eq!(records[0]["parameters"]["window"], 2);
     assert_eq!(records[1]["name"], "srv");
     assert_eq!(records[1]["parameters"]["eta_mu"], 0.05f32 as f64);
     assert_eq!(records[1]["parameters"]["eta_sigma"], 0.2f32 as f64);
-    assert_eq!(json["parameters"]["learner"]["eta_mu"], 0.5);
+    let experiment = &json["parameters"]["experiment"];
+    assert_eq!(experiment["learner"]["eta_mu"], 0.5);
+    assert_eq!(experiment["condition"]["srv"]["eta_sigma"], 0.2);
 }
 
 #[test]
@@ -245,9 +249,9 @@ fn the_table_s_names_and_seed_streams_are_distinct_and_the_baselines_own_theirs(
 }
 
 #[test]
-fn a_parameter_has_the_same_name_in_learner_condition_tables_and_the_summary() {
-    // Until the three views are one type (issue 19), a parameter added to one of them
-    // and not the others fails here.
+fn a_condition_table_has_the_learner_section_s_keys() {
+    // `[condition.<name>]` is `[learner]` with every field optional (and no `start`): a
+    // parameter added to one and not the other fails here.
     use ssrl_lab::experiment_file::{ConditionSection, LearnerSection, Window};
     let keys = |v: toml::Value| -> Vec<String> {
         let mut k: Vec<String> = v.as_table().unwrap().keys().cloned().collect();
@@ -272,26 +276,49 @@ fn a_parameter_has_the_same_name_in_learner_condition_tables_and_the_summary() {
         learner, condition,
         "[learner] (without start) and [condition.<name>]"
     );
-    let e = experiment("", &["learner"]);
+}
+
+#[test]
+fn the_summary_records_the_experiment_file_itself_and_only_derived_values_beside_it() {
+    // One type (issue 19): summary.json's `parameters.experiment` is the resolved file,
+    // so a parameter added to a section of ExperimentFile is recorded with its key.
+    let e = experiment(
+        "trials = 12\n[condition.srv]\neta_sigma = 0.2\n",
+        &["learner", "srv"],
+    );
     let runs = run_conditions(&e.spec, &e.conditions, 1, &|_| {}).unwrap();
     let json = serde_json::to_value(summarise(&e.spec, &e.conditions, &runs)).unwrap();
-    let mut recorded: Vec<String> = json["parameters"]["learner"]
-        .as_object()
-        .unwrap()
-        .keys()
-        .map(|k| {
-            if k == "reward_window" {
-                "window".into()
-            } else {
-                k.clone()
-            }
-        })
-        .collect();
-    recorded.sort();
+    let parameters = json["parameters"].as_object().unwrap();
+    let mut keys: Vec<&String> = parameters.keys().collect();
+    keys.sort();
+    assert_eq!(keys, ["derived", "experiment"]);
     assert_eq!(
-        learner, recorded,
-        "[learner] and summary.json's parameters.learner"
+        parameters["experiment"],
+        serde_json::to_value(&e.file).unwrap()
     );
-    let per_condition = json["parameters"]["conditions"][0]["parameters"].clone();
-    assert_eq!(per_condition, json["parameters"]["learner"]);
+    let back: ssrl_lab::experiment_file::ExperimentFile =
+        serde_json::from_value(parameters["experiment"].clone()).unwrap();
+    assert_eq!(back, e.file, "the record reads back as the file");
+    let derived = parameters["derived"].as_object().unwrap();
+    let mut keys: Vec<&String> = derived.keys().collect();
+    keys.sort();
+    assert_eq!(
+        keys,
+        ["arena", "camera", "conditions", "seed_derivation", "start"]
+    );
+    let configured = serde_json::to_value(&e.file.arena).unwrap();
+    for key in derived["arena"].as_object().unwrap().keys() {
+        assert!(
+            configured.get(key).is_none(),
+            "derived.arena.{key} repeats [arena]"
+        );
+    }
+    // Each condition's parameters, as run, have [learner]'s names.
+    let learner = serde_json::to_value(&e.file.learner).unwrap();
+    let ran = &derived["conditions"][0]["parameters"];
+    let mut names: Vec<&String> = ran.as_object().unwrap().keys().collect();
+    let mut expected: Vec<&String> = learner.as_object().unwrap().keys().collect();
+    names.sort();
+    expected.sort();
+    assert_eq!(names, expected);
 }

@@ -24,7 +24,13 @@ fn the_repo_s_paper_toml_is_the_built_in_default_and_the_paper_s_experiment() {
     .unwrap();
     assert_eq!(on_disk, PAPER_TOML);
     let experiment = Loaded::builtin().resolve().unwrap();
-    assert_eq!(experiment.spec, ExperimentSpec::paper(1));
+    // The same spec as the built-in one, which was made in code and so records no file.
+    assert!(experiment.spec.file.is_some());
+    let from_code = ExperimentSpec {
+        file: None,
+        ..experiment.spec
+    };
+    assert_eq!(from_code, ExperimentSpec::paper(1));
     assert_eq!(experiment.spec.window, 800);
     let names: Vec<&str> = experiment.conditions.iter().map(|c| c.name()).collect();
     assert_eq!(names, ["learner", "random"]);

@@ -185,7 +185,18 @@ mod tests {
         let loaded = Loaded::builtin();
         assert_eq!(loaded.file, ExperimentFile::default());
         let e = loaded.resolve().unwrap();
-        assert_eq!(e.spec, ExperimentSpec::paper(1));
+        assert_eq!(
+            ExperimentSpec {
+                file: None,
+                ..e.spec
+            },
+            ExperimentSpec::paper(1)
+        );
+        assert_eq!(
+            e.spec.file,
+            Some(&serde_json::to_value(&e.file).unwrap()),
+            "the spec records its file"
+        );
         assert_eq!(e.spec.window, 800);
     }
 

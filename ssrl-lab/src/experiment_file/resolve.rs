@@ -148,6 +148,7 @@ impl ExperimentFile {
             window,
             learner_start,
             condition_parameters,
+            file: None,
         };
         // A backstop: every rule of the simulator, whether or not checked above.
         if let Err(e) = spec.validate() {
@@ -155,6 +156,12 @@ impl ExperimentFile {
         }
         let mut file = self.clone();
         file.learner.window = Window::Trials(window as u32);
+        // Leaked, like the start snapshot: one per resolved experiment.
+        let recorded = serde_json::to_value(&file).expect("an experiment file serialises");
+        let spec = ExperimentSpec {
+            file: Some(Box::leak(Box::new(recorded))),
+            ..spec
+        };
         Ok(Experiment {
             spec,
             conditions,

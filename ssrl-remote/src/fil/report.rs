@@ -151,9 +151,7 @@ pub(super) fn write_report(
         "elf": r.elf.display().to_string(),
         "qemu_command": r.qemu_command,
         "warnings": r.warnings,
-        "lifetimes_per_condition": spec.lifetimes,
-        "trials_per_lifetime": spec.trials,
-        "master_seed": spec.master_seed,
+        "experiment": spec.file,
         "conditions": conditions.iter().map(|c| c.name()).collect::<Vec<_>>(),
         "reward_window": reward_window(spec),
         "faults": options.faults.map(|f| json!({
