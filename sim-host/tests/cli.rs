@@ -482,6 +482,12 @@ fn bad_experiment_files_are_refused_with_the_key_and_line_before_anything_runs()
         ],
         "cannot read",
     );
+    // An endless file is refused by its size, not read until memory runs out.
+    assert_refused(
+        &["reproduce", "--config", "/dev/zero"],
+        "/dev/zero is larger than 1048576 bytes",
+    );
+    assert_refused(&["inspect", "/dev/zero"], "/dev/zero is larger than");
     assert_refused(
         &[
             "reproduce",

@@ -63,6 +63,17 @@ pub enum SimError {
         /// Why.
         source: std::io::Error,
     },
+    /// An input file larger than its kind's limit, or one that never ends
+    /// ([`crate::input::read_limited`]).
+    #[error(
+        "{path} is larger than {limit} bytes, the most this kind of file may have (or it never ends, like /dev/zero): refused without reading the rest"
+    )]
+    InputTooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its kind's limit, bytes.
+        limit: u64,
+    },
     /// A reward window the host's learner cannot hold.
     #[error(
         "a reward window of {window} trials is outside 1..={max} (the host learner's capacity)"

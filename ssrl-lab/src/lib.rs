@@ -20,6 +20,7 @@
 //! | [`stats`] | mean, sd, Welch's t-test |
 //! | [`ideal`] | the ideal non-learner and the good / moderate / poor classes |
 //! | [`controller`] | what a condition's controller is built from; the host's learner, boxed; it read from a snapshot |
+//! | [`input`] | every input file read through one reader with a size limit per kind |
 //! | [`baselines`] | other learners on the paper's network: Gullapalli's SRV, Williams' REINFORCE |
 //! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
 //! | [`spec`] | what an experiment is: sizes, seeds, world, learner and per-condition parameters; the records a run gives |
@@ -52,6 +53,7 @@ pub mod experiment;
 pub mod experiment_file;
 pub mod figures;
 pub mod ideal;
+pub mod input;
 pub mod interrupt;
 pub mod output;
 pub mod plot;

@@ -52,10 +52,7 @@ pub(crate) fn run_export(args: ExportArgs) -> Result<(), SimError> {
 }
 
 pub(crate) fn run_inspect(args: InspectArgs) -> Result<(), SimError> {
-    let bytes = std::fs::read(&args.file).map_err(|source| SimError::Read {
-        path: args.file.clone(),
-        source,
-    })?;
+    let bytes = ssrl_lab::input::read_limited(&args.file, ssrl_lab::input::SNAPSHOT_LIMIT)?;
     let s = ssrl_lab::snapshots::summarise(&bytes).map_err(SimError::Snapshot)?;
     let c = s.config;
     println!(

@@ -8,6 +8,7 @@ use crate::condition::Condition;
 use crate::condition::Defaults;
 use crate::conditions;
 use crate::controller::HOST_WINDOW_CAPACITY;
+use crate::error::SimError;
 use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS, Parameters};
 use crate::spec::MAX_SET_CONDITIONS;
 use ssrl_arena::body::{self, Body};
@@ -57,9 +58,12 @@ fn config_field(field: ConfigField) -> (&'static str, &'static str) {
 /// network, whose configuration and window are the experiment's. Its bytes are kept
 /// for the run's lifetime (a run reads one such file once).
 fn check_start(path: &str, config: &Config, window: usize) -> Result<&'static [u8], Invalid> {
-    let bytes = match std::fs::read(path) {
+    let bytes = match crate::input::read_limited(path.as_ref(), crate::input::SNAPSHOT_LIMIT) {
         Ok(bytes) => bytes,
-        Err(e) => return invalid("learner.start", format!("cannot read {path}: {e}")),
+        Err(SimError::Read { source, .. }) => {
+            return invalid("learner.start", format!("cannot read {path}: {source}"));
+        }
+        Err(e) => return invalid("learner.start", e.to_string()),
     };
     let summary = match crate::snapshots::summarise(&bytes) {
         Ok(summary) => summary,

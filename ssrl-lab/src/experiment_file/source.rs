@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::error::SimError;
+use crate::input::{EXPERIMENT_FILE_LIMIT, read_text_limited};
 
 use super::{Experiment, ExperimentFile, Invalid, OPTIONAL_KEYS, PAPER_TOML, PAPER_TOML_NAME};
 
@@ -18,12 +19,9 @@ pub struct Source {
 }
 
 impl Source {
-    /// Reads `path`.
+    /// Reads `path`, at most [`EXPERIMENT_FILE_LIMIT`] bytes of it.
     pub fn read(path: &Path) -> Result<Source, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_text_limited(path, EXPERIMENT_FILE_LIMIT)?;
         Ok(Source {
             name: path.display().to_string(),
             text,

@@ -47,6 +47,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
 use crate::experiment_file::{Experiment, Source};
+use crate::input::{CELL_JSON_LIMIT, EXPERIMENT_FILE_LIMIT, read_text_limited};
 use crate::interrupt;
 use crate::output::{Staging, prepare_output_dir, write_atomically};
 use crate::reproduce::{EXPERIMENT_TOML, Outputs, Phase, run_staged};
@@ -252,10 +253,11 @@ impl Sweep {
         if !dir.exists() {
             return CellStatus::Missing;
         }
-        let Ok(record) = fs::read_to_string(dir.join(CELL_JSON)) else {
+        // Bounded reads: a cell file too large (or endless) is no finished cell's.
+        let Ok(record) = read_text_limited(&dir.join(CELL_JSON), CELL_JSON_LIMIT) else {
             return CellStatus::Partial;
         };
-        match fs::read_to_string(dir.join(EXPERIMENT_TOML)) {
+        match read_text_limited(&dir.join(EXPERIMENT_TOML), EXPERIMENT_FILE_LIMIT) {
             Ok(text) if text == cell.experiment_toml => {}
             _ => return CellStatus::Stale,
         }
