@@ -158,7 +158,18 @@ fn bad_sweep_arguments_are_refused_with_status_2() {
     let dir = tempfile::tempdir().unwrap();
     let config = write_sweep(dir.path(), SMALL);
     let config = config.to_str().unwrap();
+    let duplicate = dir.path().join("duplicate.toml");
+    std::fs::write(&duplicate, "seeds = [1, 2, 1]\n[set]\ntrials = 20\n").unwrap();
+    let duplicate = duplicate.to_str().unwrap();
     for (args, expected) in [
+        (
+            vec!["sweep", "plan", "--config", duplicate],
+            "duplicate.toml line 1 (seeds): seed 1 is given twice",
+        ),
+        (
+            vec!["sweep", "plan", "--config", "/dev/zero"],
+            "/dev/zero is larger than 1048576 bytes",
+        ),
         (
             vec!["sweep", "--config", config, "--shard", "2/2"],
             "is not a shard",

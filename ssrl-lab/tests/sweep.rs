@@ -119,6 +119,66 @@ fn bad_sweep_files_are_refused_with_the_line_before_anything_runs() {
     }
 }
 
+/// Issue 21, item 5: what would make two cells the same run is refused, naming the
+/// later value's line and the earlier one's.
+#[test]
+fn duplicate_seeds_values_cells_and_axis_names_are_refused_with_their_lines() {
+    for (text, expected) in [
+        (
+            "seeds = [3,\n 4,\n 3]\n",
+            "test-sweep.toml line 3 (seeds): seed 3 is given twice (also test-sweep.toml line 1 (seeds))",
+        ),
+        (
+            "[[axis]]\nkey = \"learner.eta_mu\"\nvalues = [\n  0.25,\n  0.5,\n  0.50,\n]\n",
+            "test-sweep.toml line 6 (axis `eta_mu`, value 3): `0.5` makes the same cells as test-sweep.toml line 5 (axis `eta_mu`, value 2) (`0.5`)",
+        ),
+        // Equal once resolved: an integer and a float of a float key.
+        (
+            "[[axis]]\nname = \"eta\"\nkey = \"learner.eta_mu\"\nvalues = [1, 1.0]\n",
+            "(axis `eta`, value 2): `1` makes the same cells as",
+        ),
+        // Different labels do not make different experiments.
+        (
+            "[[axis]]\nkey = \"trials\"\nvalues = [20, 20]\nlabels = [\"a\", \"b\"]\n",
+            "(axis `trials`, value 2): `20` makes the same cells",
+        ),
+        (
+            "[[cell]]\nname = \"a\"\ntrials = 20\n[[cell]]\nname = \"b\"\ntrials = 20\n",
+            "test-sweep.toml line 4 ([[cell]] b): `b` makes the same cells as test-sweep.toml line 1 ([[cell]] a)",
+        ),
+        (
+            "[[axis]]\nkey = \"learner.eta_mu\"\nvalues = [0.2]\n[[axis]]\nkey = \"condition.reinforce.eta_mu\"\nvalues = [0.3]\n",
+            "test-sweep.toml line 4, column 1: axis name `eta_mu` is already used",
+        ),
+        (
+            "[[axis]]\nname = \"seed\"\nkey = \"trials\"\nvalues = [20]\n",
+            "axis name `seed` is already used",
+        ),
+        (
+            "[[axis]]\nkey = \"trials\"\nvalues = [20, 30]\nlabels = [\"x\", \"x\"]\n",
+            "test-sweep.toml line 3 (axis `trials`, value 2): label `x` is also that of test-sweep.toml line 3 (axis `trials`, value 1)",
+        ),
+    ] {
+        let message = plan(text).expect_err(text);
+        assert!(message.contains(expected), "{text:?}: {message}");
+    }
+    // The repository's sweeps have no such collisions.
+    for file in [
+        "baselines-search.toml",
+        "fn3-sensitivity.toml",
+        "seeds.toml",
+        "smoke-sweep.toml",
+        "variants-window.toml",
+    ] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../experiments")
+            .join(file);
+        if let Err(e) = Sweep::load(&path) {
+            panic!("{file}: {e}");
+        }
+    }
+}
+
 #[test]
 fn shards_partition_the_cells() {
     for count in 1..=5 {
@@ -304,6 +364,8 @@ trials = 20
 name = "plain"
 [[cell]]
 name = "with,comma"
+# A different experiment: two list cells alike are refused.
+trials = 24
 [[axis]]
 name = "eta, both"
 keys = ["learner.eta_mu", "learner.eta_sigma"]

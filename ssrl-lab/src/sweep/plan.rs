@@ -93,10 +93,11 @@ struct Assignment {
     origin: String,
 }
 
-/// An axis's or list's values, each a set of assignments.
+/// An axis's or list's values, each a set of assignments and where the file gives it.
 struct Choices {
     dimension: Dimension,
     options: Vec<Vec<Assignment>>,
+    origins: Vec<String>,
 }
 
 impl Sweep {
@@ -132,6 +133,7 @@ impl Sweep {
             let mut labels = Vec::new();
             let mut values = Vec::new();
             let mut options = Vec::new();
+            let mut origins = Vec::new();
             for (i, cell) in text.cell.iter().enumerate() {
                 let mut table = cell.get_ref().clone();
                 let label = match table.remove("name") {
@@ -144,6 +146,7 @@ impl Sweep {
                 let mut pairs = Vec::new();
                 flatten(&table, "", &mut pairs);
                 let origin = format!("{} ([[cell]] {label})", at(cell.span()));
+                origins.push(origin.clone());
                 options.push(
                     pairs
                         .into_iter()
@@ -164,6 +167,7 @@ impl Sweep {
                     values,
                 },
                 options,
+                origins,
             });
         }
         for axis in &text.axis {
@@ -188,6 +192,15 @@ impl Sweep {
                     .collect::<Vec<_>>()
                     .join("+")
             });
+            // A dimension's name is a column of the tables: two alike collide.
+            if name == "seed" || dims.iter().any(|d| d.dimension.name == name) {
+                return Err(fail(
+                    span,
+                    format!(
+                        "axis name `{name}` is already used (by an earlier axis, the [[cell]] list, or the seeds' column): give each [[axis]] a `name` of its own"
+                    ),
+                ));
+            }
             if let Some(labels) = &axis.labels
                 && labels.len() != axis.values.len()
             {
@@ -203,8 +216,10 @@ impl Sweep {
             let mut labels = Vec::new();
             let mut values = Vec::new();
             let mut options = Vec::new();
+            let mut origins = Vec::new();
             for (i, value) in axis.values.iter().enumerate() {
                 let origin = format!("{} (axis `{name}`, value {})", at(value.span()), i + 1);
+                origins.push(origin.clone());
                 let v = value.get_ref();
                 let per_key: Vec<toml::Value> = match v {
                     toml::Value::Array(a) if keys.len() > 1 && a.len() == keys.len() => a.clone(),
@@ -220,10 +235,11 @@ impl Sweep {
                         })
                         .collect(),
                 );
-                labels.push(match &axis.labels {
+                let label = match &axis.labels {
                     Some(l) => l[i].clone(),
                     None => value_label(v),
-                });
+                };
+                labels.push(label);
                 values.push(value_label(v));
             }
             dims.push(Choices {
@@ -233,6 +249,7 @@ impl Sweep {
                     values,
                 },
                 options,
+                origins,
             });
         }
         let seeds: Vec<(u64, String)> = if text.seeds.is_empty() {
@@ -303,6 +320,8 @@ impl Sweep {
                 });
             }
         }
+        refuse_colliding_cells(&cells, &dims, &seeds)?;
+        refuse_shared_labels(&dims)?;
         let tasks = match &text.tasks {
             Some(t) if *t.get_ref() == 0 => {
                 return Err(fail(t.span(), "tasks must be at least 1".into()));
@@ -327,4 +346,74 @@ impl Sweep {
             source,
         })
     }
+}
+
+/// Refuses two cells that are the same experiment (resolved, seed included): a seed
+/// given twice, an axis value or a `[[cell]]` written twice (`0.5` and `0.50`, `1` and
+/// `1.0` alike), or a value with no effect. The message names the later one's line and
+/// the earlier one's.
+fn refuse_colliding_cells(
+    cells: &[Cell],
+    dims: &[Choices],
+    seeds: &[(u64, String)],
+) -> Result<(), SimError> {
+    let mut seen: std::collections::HashMap<&str, usize> = std::collections::HashMap::new();
+    for cell in cells {
+        let Some(&first) = seen.get(cell.experiment_toml.as_str()) else {
+            seen.insert(&cell.experiment_toml, cell.index);
+            continue;
+        };
+        let earlier = &cells[first];
+        let differing: Vec<usize> = (0..dims.len())
+            .filter(|&d| earlier.point[d] != cell.point[d])
+            .collect();
+        let message = match differing.as_slice() {
+            [] => {
+                let (seed, later) = &seeds[cell.index % seeds.len()];
+                let (_, before) = &seeds[first % seeds.len()];
+                format!(
+                    "{later}: seed {seed} is given twice (also {before}): each seed must be different, or two cells are the same run"
+                )
+            }
+            [d] => {
+                let (d, (i, j)) = (*d, (earlier.point[*d], cell.point[*d]));
+                format!(
+                    "{}: `{}` makes the same cells as {} (`{}`): each value must give a different experiment (a value written twice, e.g. 0.5 and 0.50, or one with no effect)",
+                    dims[d].origins[j],
+                    dims[d].dimension.values[j],
+                    dims[d].origins[i],
+                    dims[d].dimension.values[i]
+                )
+            }
+            many => format!(
+                "{}: cell {} is the same experiment as cell {} (they differ only in {}, which cancel out): each cell must be a different experiment",
+                dims[many[many.len() - 1]].origins[cell.point[many[many.len() - 1]]],
+                cell.name,
+                earlier.name,
+                many.iter()
+                    .map(|&d| format!("`{}`", dims[d].dimension.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        return Err(SimError::Experiment(message));
+    }
+    Ok(())
+}
+
+/// Refuses two values of a dimension with one label: their rows of the tables could not
+/// be told apart.
+fn refuse_shared_labels(dims: &[Choices]) -> Result<(), SimError> {
+    for dim in dims {
+        let labels = &dim.dimension.labels;
+        for (j, label) in labels.iter().enumerate() {
+            if let Some(i) = labels[..j].iter().position(|l| l == label) {
+                return Err(SimError::Experiment(format!(
+                    "{}: label `{label}` is also that of {}: each value of `{}` needs a label of its own",
+                    dim.origins[j], dim.origins[i], dim.dimension.name
+                )));
+            }
+        }
+    }
+    Ok(())
 }
