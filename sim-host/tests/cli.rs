@@ -310,6 +310,42 @@ fn a_run_in_a_log_shows_its_progress_and_its_phases() {
     }
 }
 
+#[test]
+fn a_window_longer_than_the_lifetime_runs_and_the_summary_says_it_never_fills() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("long_window.toml");
+    std::fs::write(
+        &config,
+        "lifetimes = 2\ntrials = 10\n[learner]\nwindow = 11\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let run = |config: &Path| {
+        let output = Command::new(env!("CARGO_BIN_EXE_sim-host"))
+            .args(["reproduce", "--config"])
+            .arg(config)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{output:?}");
+        String::from_utf8_lossy(&output.stdout).into_owned()
+    };
+    let said = run(&config);
+    assert!(
+        said.contains("reward window 11 trials (longer than the lifetime: it never fills"),
+        "{said}"
+    );
+    // A window of exactly the lifetime fills on its last trial: nothing to say.
+    std::fs::write(
+        &config,
+        "lifetimes = 2\ntrials = 10\n[learner]\nwindow = 10\n",
+    )
+    .unwrap();
+    let said = run(&config);
+    assert!(said.contains("reward window 10 trials\n"), "{said}");
+}
+
 /// Starts a long run into `out`, waits until it is simulating (its staging folder
 /// exists), sends `signal`, and returns its exit status and stderr.
 fn interrupted_run(out: &Path, signal: &str) -> (Option<i32>, String) {
@@ -458,6 +494,10 @@ fn bad_experiment_files_are_refused_with_the_key_and_line_before_anything_runs()
         (
             "[condition.srv]\neta = 0.1\n",
             "line 2, column 1: condition.srv.eta: unknown field `eta`",
+        ),
+        (
+            "[rewards]\nswap = 0\n",
+            "line 2, column 8: rewards.swap = 0: the first swapped trial (0-based) must be in 1..=3999 for a lifetime of 4000 trials",
         ),
     ] {
         let file = dir.path().join("bad.toml");

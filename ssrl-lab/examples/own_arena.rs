@@ -32,13 +32,14 @@ fn main() -> Result<(), ssrl_lab::SimError> {
 
     let runs = run_conditions(&spec, &conditions::PAPER, 2, &|_| {})?;
     let summary = summarise(&spec, &conditions::PAPER, &runs);
+    const HALVES: &str = "the swap at trial 150 of 300 makes two halves";
     for c in &summary.conditions {
         println!(
             "{:<8} mean reward {:.3} (first half {:.3}, second half {:.3}), {:.0} % of trials reached a light",
             c.name,
             c.mean,
-            ssrl_lab::stats::mean(&c.first_half_means),
-            ssrl_lab::stats::mean(&c.second_half_means),
+            ssrl_lab::stats::mean(c.first_half_means.as_deref().expect(HALVES)),
+            ssrl_lab::stats::mean(c.second_half_means.as_deref().expect(HALVES)),
             100.0 * c.reached_fraction
         );
     }

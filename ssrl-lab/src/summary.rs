@@ -90,10 +90,11 @@ pub struct ConditionSummary {
     pub sd_of_trials: f64,
     /// Mean reward of each lifetime.
     pub lifetime_means: Vec<f64>,
-    /// Mean reward of each lifetime before the swap.
-    pub first_half_means: Vec<f64>,
-    /// Mean reward of each lifetime from the swap on.
-    pub second_half_means: Vec<f64>,
+    /// Mean reward of each lifetime before the swap (null: the lifetimes have no two
+    /// halves, [`Summary::no_halves`] says why).
+    pub first_half_means: Option<Vec<f64>>,
+    /// Mean reward of each lifetime from the swap on (null as the first).
+    pub second_half_means: Option<Vec<f64>>,
     /// Fraction of trials that reached a light.
     pub reached_fraction: f64,
     /// Trials that ended at the light worth 0.9 / 0.5 / 0.1 at the time, or none.
@@ -120,17 +121,25 @@ impl ConditionSummary {
     /// Summarises the lifetimes of one condition.
     pub fn of(name: &'static str, runs: &[&LifetimeRun]) -> ConditionSummary {
         let lifetime_means: Vec<f64> = runs.iter().map(|r| r.mean_reward()).collect();
-        let halves = |first: bool| -> Vec<f64> {
-            runs.iter()
-                .map(|r| {
-                    let swap = (r.layout.swap_trial as usize).min(r.trials.len());
-                    if first {
-                        r.mean_reward_in(0, swap)
-                    } else {
-                        r.mean_reward_in(swap, r.trials.len())
-                    }
-                })
-                .collect()
+        // Two halves only when every lifetime swaps after its first trial and before
+        // its last: otherwise one half would be empty, its mean NaN.
+        let halved = runs.iter().all(|r| {
+            let swap = r.layout.swap_trial as usize;
+            0 < swap && swap < r.trials.len()
+        });
+        let halves = |first: bool| -> Option<Vec<f64>> {
+            halved.then(|| {
+                runs.iter()
+                    .map(|r| {
+                        let swap = r.layout.swap_trial as usize;
+                        if first {
+                            r.mean_reward_in(0, swap)
+                        } else {
+                            r.mean_reward_in(swap, r.trials.len())
+                        }
+                    })
+                    .collect()
+            })
         };
         let all: Vec<f64> = runs
             .iter()
@@ -381,8 +390,12 @@ pub struct Summary {
     pub conditions: Vec<ConditionSummary>,
     /// Each condition against the baseline (when the baseline ran).
     pub comparisons: Vec<Comparison>,
-    /// The ideal non-learner and the classes.
+    /// The ideal non-learner and the classes (none without halves).
     pub ideal_non_learner: IdealSummary,
+    /// Why the lifetimes have no halves, no half means and no classes (absent when
+    /// they have: the paper's swap halfway, or any swap within the lifetime).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_halves: Option<&'static str>,
     /// The paper's numbers, for the reader's comparison.
     pub paper: PaperNumbers,
 }
@@ -406,6 +419,9 @@ impl Summary {
             .find(|c| c.condition == name)
     }
 }
+
+/// Why a summary has no halves ([`Summary::no_halves`]).
+pub const NO_HALVES: &str = "the lights' values do not swap within the lifetime (rewards.swap = \"never\", or \"halfway\" in a lifetime of 1 trial): there are no two halves, so no half means (null) and no good / moderate / poor classes";
 
 /// The definition of the ideal non-learner, as recorded in the summary.
 pub const IDEAL_DEFINITION: &str = "On every trial the ideal non-learner picks one of the lights uniformly at random and goes there the shortest way (noiseless body: spin in place at top speed to face the light's centre, then straight at top speed; steps counted by the same camera and reached predicate). Its expected reward per trial in a half is the mean over the light positions of (t_m - t_p)/t_m * r_v with that half's values. Good: the lifetime's half mean beats it in both halves; moderate: exactly one; poor: neither.";
@@ -534,15 +550,16 @@ pub fn summarise(
         .collect();
     let classes = summaries
         .iter()
-        .map(|s| {
+        .filter_map(|s| {
+            let (Some(first), Some(second)) = (&s.first_half_means, &s.second_half_means) else {
+                return None;
+            };
             let classes: Vec<LearnerClass> = per_lifetime
                 .iter()
                 .enumerate()
-                .map(|(i, ideal)| {
-                    LearnerClass::classify(s.first_half_means[i], s.second_half_means[i], ideal)
-                })
+                .map(|(i, ideal)| LearnerClass::classify(first[i], second[i], ideal))
                 .collect();
-            Classes {
+            Some(Classes {
                 condition: s.name,
                 counts: ClassCounts::of(&classes),
                 beats_overall: per_lifetime
@@ -551,7 +568,7 @@ pub fn summarise(
                     .map(|(i, &m)| m > i.overall)
                     .collect(),
                 classes,
-            }
+            })
         })
         .collect();
 
@@ -569,11 +586,16 @@ pub fn summarise(
             }
         })
         .collect();
+    let no_halves = summaries
+        .iter()
+        .any(|s| s.first_half_means.is_none())
+        .then_some(NO_HALVES);
     Summary {
         parameters: parameters(spec, conditions),
         lifetimes,
         conditions: summaries,
         comparisons,
+        no_halves,
         ideal_non_learner: IdealSummary {
             definition: IDEAL_DEFINITION,
             shortest_steps: steps,

@@ -60,8 +60,15 @@ pub(crate) fn print_summary(spec: &ExperimentSpec, s: &Summary, jobs: usize, sec
         jobs,
         seconds
     );
+    // A window longer than the lifetime is allowed (a snapshot for a longer run needs
+    // it), but it never fills: said here rather than passed over.
+    let never_fills = if spec.window > spec.trials as usize {
+        " (longer than the lifetime: it never fills, its unwritten slots count as 0)"
+    } else {
+        ""
+    };
     say!(
-        "arena {} cm square, lights {} cm wide, time step {} s, reward window {} trials\n",
+        "arena {} cm square, lights {} cm wide, time step {} s, reward window {} trials{never_fills}\n",
         spec.world.arena.side,
         spec.world.arena.light_width,
         spec.world.body.time_step,
@@ -86,12 +93,12 @@ pub(crate) fn print_summary(spec: &ExperimentSpec, s: &Summary, jobs: usize, sec
             + c.light_counts.none)
             .max(1) as f64;
         say!(
-            "{:<10} {:>7.3} {:>9.3} {:>9.3} {:>8.3} {:>6.1}% {:>6.1}% {:>6.1}% {:>6.1}%",
+            "{:<10} {:>7.3} {:>9.3} {:>9} {:>8} {:>6.1}% {:>6.1}% {:>6.1}% {:>6.1}%",
             c.name,
             c.mean,
             c.sd_of_lifetime_means,
-            ssrl_lab::stats::mean(&c.first_half_means),
-            ssrl_lab::stats::mean(&c.second_half_means),
+            half_mean(c.first_half_means.as_deref()),
+            half_mean(c.second_half_means.as_deref()),
             100.0 * c.reached_fraction,
             100.0 * c.light_counts.high as f64 / n,
             100.0 * c.light_counts.medium as f64 / n,
@@ -135,5 +142,13 @@ pub(crate) fn print_summary(spec: &ExperimentSpec, s: &Summary, jobs: usize, sec
             c.counts.poor
         );
     }
+    if let Some(why) = s.no_halves {
+        say!("  no halves table: {why}");
+    }
     say!("paper: learner 0.465, random 0.23, learner ahead in 28 of 30, p < 0.0001");
+}
+
+/// A half's mean over the lifetimes, `{:.3}`, or `-` when there are no halves.
+fn half_mean(means: Option<&[f64]>) -> String {
+    means.map_or("-".into(), |m| format!("{:.3}", ssrl_lab::stats::mean(m)))
 }

@@ -13,7 +13,7 @@ use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS, Parameters};
 use crate::spec::MAX_SET_CONDITIONS;
 use ssrl_arena::body::{self, Body};
 use ssrl_arena::geometry::{ArenaGeometry, MAX_LIGHTS, MAX_SIDE, MIN_LIGHT_WIDTH, PerLight};
-use ssrl_arena::lifetime::Rewards;
+use ssrl_arena::lifetime::{Rewards, Swap};
 use ssrl_arena::world::WorldConfig;
 
 use super::sections::{ConditionSection, Window};
@@ -429,8 +429,27 @@ impl ExperimentFile {
                 key: "rewards.values",
                 message: e.to_string(),
             })?,
-            swap: r.swap.swap(),
+            swap: self.check_swap()?,
         })
+    }
+
+    /// The swap, if a trial number splits the lifetime into two halves that both have
+    /// trials (a first swapped trial in 1..trials, 0-based), or `halfway`, or `never`.
+    /// A lifetime too short to have two halves (`never`, or `halfway` in 1 trial) is
+    /// allowed: its summary has no halves, and says so.
+    fn check_swap(&self) -> Result<Swap, Invalid> {
+        let trials = self.trials;
+        let swap = self.rewards.swap.swap();
+        match swap {
+            Swap::AtTrial(t) if t == 0 || t >= trials => invalid(
+                "rewards.swap",
+                format!(
+                    "the first swapped trial (0-based) must be in 1..={} for a lifetime of {trials} trials, so that both halves have trials: give \"never\" for no swap",
+                    trials.saturating_sub(1)
+                ),
+            ),
+            swap => Ok(swap),
+        }
     }
 }
 
@@ -440,7 +459,11 @@ fn leak(key: String) -> &'static str {
 }
 
 /// `window` resolved for a lifetime of `trials`, refused under `key` if it is 0 or
-/// more than the host learner holds.
+/// more than the host learner holds. A window longer than the lifetime is accepted:
+/// it never fills, its slots not yet written count as zeros (as early in every
+/// lifetime), and the learner keeps its length, as a snapshot exported from a short
+/// run for a longer one must (`learner.start` checks that the window matches;
+/// `sim-host/tests/snapshots.rs` exports a window of 800 from 400 trials).
 fn check_window(window: Window, trials: u32, key: &'static str) -> Result<usize, Invalid> {
     if let Window::Trials(0) = window {
         return invalid(key, "must be 1 or more trials");

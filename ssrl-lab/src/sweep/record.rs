@@ -116,8 +116,14 @@ impl CellRecord {
                     mean: c.mean,
                     sd_of_lifetime_means: finite(c.sd_of_lifetime_means),
                     lifetime_means: c.lifetime_means.clone(),
-                    first_half_mean: finite(stats::mean(&c.first_half_means)),
-                    second_half_mean: finite(stats::mean(&c.second_half_means)),
+                    first_half_mean: c
+                        .first_half_means
+                        .as_ref()
+                        .and_then(|m| finite(stats::mean(m))),
+                    second_half_mean: c
+                        .second_half_means
+                        .as_ref()
+                        .and_then(|m| finite(stats::mean(m))),
                     reached_fraction: c.reached_fraction,
                     good: counts.good,
                     moderate: counts.moderate,
