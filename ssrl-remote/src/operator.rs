@@ -438,6 +438,23 @@ pub fn run<T: Read + Write, O: Operator>(
                             steps,
                         }
                     }
+                    // The control loop looks for a light before it counts the
+                    // timeout, so a light seen on the last observation (t_c = t_m,
+                    // reward 0) is a reach, as in the simulator; a reach *after* t_m
+                    // is no report this loop can make (a robot built with another
+                    // t_m, say). Refused before the operator is asked: the robot
+                    // drops the trial unlearned, and the run stops, saying why.
+                    TrialReport::Reached { colour, steps } if steps > spec.limits.max_steps() => {
+                        host.abandon_trial(trial).map_err(link(trial))?;
+                        return Err(robot(
+                            trial,
+                            format!(
+                                "the robot reports reaching the {} light after {steps} steps, past the trial's limit t_m = {} (limits.max_steps): the trial had timed out; refused, and abandoned on the robot unlearned",
+                                colour_name(colour),
+                                spec.limits.max_steps()
+                            ),
+                        ));
+                    }
                     TrialReport::Reached { colour, steps } => {
                         let values = [LightColour::Red, LightColour::Green, LightColour::Blue]
                             .map(|c| layout.value(c, trial));

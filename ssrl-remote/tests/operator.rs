@@ -28,11 +28,15 @@ use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig};
 use ssrl_link::stdio::FromStd;
 use ssrl_link::textlog::LogLines;
-use ssrl_link::{Link, Refusal};
+use ssrl_link::{
+    ControllerKind, LifetimeAck, Link, Refusal, Reply, Request, Status, TrialEndAck, TrialReport,
+    Update,
+};
 use ssrl_nostd::DefaultRng;
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::paper::vision::{CameraLine, LightColour};
+use ssrl_remote::fil;
 use ssrl_remote::operator::{
     self, Operator, OperatorError, OperatorOptions, Placement, TrialAt, Verdict,
 };
@@ -81,11 +85,24 @@ impl ControlClock for Body {
     }
 }
 
-/// The robot's UART: every 7th frame written is followed by a log line ending in a
-/// NUL, as the e-puck2 writes its log between link calls.
+/// The robot's UART: after every 7th frame written, a log line ending in a NUL, as
+/// the e-puck2 writes its log between link calls. The line goes out before the next
+/// frame, not at once: after the session's last reply the host may already have
+/// closed the line, and a real UART's write would not fail then.
 struct LoggingUart<S> {
     stream: S,
     frames: u32,
+    log_due: bool,
+}
+
+impl<S> LoggingUart<S> {
+    fn new(stream: S) -> Self {
+        LoggingUart {
+            stream,
+            frames: 0,
+            log_due: false,
+        }
+    }
 }
 
 impl<S: std::io::Read> std::io::Read for LoggingUart<S> {
@@ -96,17 +113,18 @@ impl<S: std::io::Read> std::io::Read for LoggingUart<S> {
 
 impl<S: Write> Write for LoggingUart<S> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if std::mem::take(&mut self.log_due) {
+            write!(
+                self.stream,
+                "trial_log frames={} overruns=0\r\n\0",
+                self.frames
+            )?;
+        }
         let n = self.stream.write(buf)?;
         let ends = buf[..n].iter().filter(|&&b| b == 0).count() as u32;
         for _ in 0..ends {
             self.frames += 1;
-            if self.frames.is_multiple_of(7) {
-                write!(
-                    self.stream,
-                    "trial_log frames={} overruns=0\r\n\0",
-                    self.frames
-                )?;
-            }
+            self.log_due |= self.frames.is_multiple_of(7);
         }
         Ok(n)
     }
@@ -287,14 +305,11 @@ fn run_session_over(
     let (host_end, robot_end) = line(over);
     let mut body = Body(operator.world.clone());
     let robot = std::thread::spawn(move || {
-        let mut link = Link::new(FromStd(LoggingUart {
-            stream: robot_end,
-            frames: 0,
-        }));
+        let mut link = Link::new(FromStd(LoggingUart::new(robot_end)));
         // Boxed: the learner is ~4 KiB.
         let mut brain = Box::new(Brain::new());
         let served = brain.serve_operated(&mut link, &mut body);
-        (served.is_ok(), brain)
+        (served.map_err(|e| format!("{e:?}")), brain)
     });
     let rates = faults.map_or(FaultRates::NONE, |(_, r)| FaultRates::byte_error_rate(r));
     let mut faulty = Faulty::new(host_end, faults.map_or(0, |(s, _)| s), rates, rates);
@@ -325,7 +340,9 @@ fn run_session_over(
     }
     drop(host);
     let (served, brain) = robot.join().unwrap();
-    assert!(served, "the robot's session ends cleanly on Stop");
+    if let Err(e) = served {
+        panic!("the robot's session ends cleanly on Stop, not with {e}");
+    }
     let lines = lines.lock().unwrap().clone();
     (result, *brain, lines, damaged, from_robot)
 }
@@ -550,4 +567,130 @@ fn an_outcome_poll_out_of_place_is_refused() {
     ));
     host.stop().unwrap();
     assert!(robot.join().unwrap());
+}
+
+/// A robot that speaks the protocol but reports each trial's light after
+/// `steps[trial]` steps, whatever its loop's limit: what a robot built with another
+/// t_m would say. It acknowledges every reached light with Eq. 8's reward and
+/// returns the requests it saw.
+fn misreporting_robot(
+    robot_end: UnixStream,
+    steps: Vec<u32>,
+) -> std::thread::JoinHandle<Vec<Request>> {
+    std::thread::spawn(move || {
+        let mut link = Link::new(FromStd(robot_end));
+        let mut seen = Vec::new();
+        let mut done = 0;
+        loop {
+            let Ok(request) = link.recv() else {
+                return seen;
+            };
+            seen.push(request.clone());
+            let reply = match request {
+                Request::Hello { .. } => continue,
+                Request::BeginLifetime {
+                    controller,
+                    seed,
+                    window,
+                } => Reply::LifetimeBegun(LifetimeAck {
+                    controller,
+                    seed,
+                    window,
+                    digest: fil::expected_initial_digest(controller, seed, window).unwrap(),
+                }),
+                Request::BeginTrial { trial } => Reply::TrialBegun { trial },
+                Request::Outcome { trial } => Reply::Outcome {
+                    trial,
+                    report: TrialReport::Reached {
+                        colour: LightColour::Red,
+                        steps: steps[trial as usize],
+                    },
+                },
+                Request::EndTrial {
+                    trial,
+                    steps,
+                    result,
+                } => {
+                    done += 1;
+                    let (_, raw_value) = result.end(steps, 1000).reached.unwrap();
+                    Reply::TrialEnded(TrialEndAck {
+                        trial,
+                        reward: ssrl_nostd::paper::reward_for(steps, 1000, raw_value),
+                        expected_reward: Some(0.0),
+                        update: Update::Applied,
+                    })
+                }
+                Request::AbandonTrial { trial } => Reply::TrialAbandoned { trial },
+                Request::Status => Reply::Status(Status {
+                    version: ssrl_link::PROTOCOL_VERSION,
+                    controller: Some(ControllerKind::Learner),
+                    in_trial: None,
+                    trials: done,
+                    refused: 0,
+                    abandoned: 0,
+                    steps: 0,
+                    digest: 0,
+                    healthy: true,
+                    link: Default::default(),
+                }),
+                Request::Stop => {
+                    let _ = link.reply(&Reply::Stopped);
+                    return seen;
+                }
+                _ => Reply::Refused(Refusal::Unsupported),
+            };
+            if link.reply(&reply).is_err() {
+                return seen;
+            }
+        }
+    })
+}
+
+#[test]
+fn a_light_reported_after_the_trial_s_limit_is_refused_and_not_learned() {
+    // t_m = 1000: a light on the last observation (1000 steps) is a reach worth 0;
+    // one after 1001 steps cannot be, and stops the run before the operator is asked.
+    let experiment = experiment(&["learner"], 1, 2);
+    assert_eq!(experiment.spec.limits.max_steps(), 1000);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("op");
+    let (host_end, robot_end) = UnixStream::pair().unwrap();
+    host_end
+        .set_read_timeout(Some(Duration::from_millis(5)))
+        .unwrap();
+    let robot = misreporting_robot(robot_end, vec![1000, 1001]);
+    let mut operator = Scripted::new(&experiment, new_world());
+    let mut host = Host::new(host_end, HostConfig::default());
+    let options = OperatorOptions {
+        host: HostConfig::default(),
+        trial_patience: Duration::from_secs(10),
+    };
+    let result = operator::run(&experiment, &mut host, &mut operator, &options, &out);
+    let _ = host.stop();
+    let seen = robot.join().unwrap();
+    match &result {
+        Err(OperatorError::Robot { trial: 1, what, .. }) => assert!(
+            what.contains("after 1001 steps, past the trial's limit t_m = 1000")
+                && what.contains("abandoned on the robot unlearned"),
+            "{what}"
+        ),
+        other => panic!("{other:?}"),
+    }
+    // Trial 0 was learned as a reach worth 0; trial 1 was abandoned, never ended.
+    assert!(
+        seen.contains(&Request::AbandonTrial { trial: 1 }),
+        "{seen:?}"
+    );
+    assert!(
+        !seen
+            .iter()
+            .any(|r| matches!(r, Request::EndTrial { trial: 1, .. })),
+        "{seen:?}"
+    );
+    assert_eq!(operator.results.len(), 1);
+    let (_, first) = operator.results[0];
+    assert_eq!((first.steps, first.reward), (1000, 0.0));
+    assert!(first.reached.is_some());
+    let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2, "a header and trial 0: {csv}");
 }

@@ -322,7 +322,7 @@ pub fn reward_window(spec: &ExperimentSpec) -> u32 {
 
 /// The digest of the controller the host-only run builds for this lifetime: what the
 /// firmware's [`LifetimeAck::digest`] must be.
-pub(crate) fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
+pub fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
     let mut rng = DefaultRng::lifetime_start(seed);
     match kind {
         ControllerKind::Learner => {
