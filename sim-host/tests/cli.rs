@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use ssrl_lab::conditions;
+use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::reproduce::{Outputs, output_files};
 
 fn sim_host(args: &[&str]) -> Output {
@@ -57,7 +57,7 @@ fn a_tiny_reproduce_writes_every_output() {
         stdout.contains("learner") && stdout.contains("random") && stdout.contains("Welch"),
         "{stdout}"
     );
-    for file in output_files(&conditions::PAPER, Outputs::All) {
+    for file in output_files(&Experiment::paper(1), Outputs::All) {
         let path = out.join(file);
         assert!(
             path.metadata().map(|m| m.len() > 0).unwrap_or(false),
@@ -390,13 +390,13 @@ fn an_interrupted_run_says_so_and_leaves_the_previous_results_as_they_were() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path();
         // Results of an earlier run: they must survive the interrupted one whole.
-        for file in output_files(&conditions::PAPER, Outputs::All) {
+        for file in output_files(&Experiment::paper(1), Outputs::All) {
             std::fs::write(out.join(file), format!("old {file}")).unwrap();
         }
         let (code, stderr) = interrupted_run(out, signal);
         assert_eq!(code, Some(130), "{signal}: {stderr}");
         assert!(stderr.contains("interrupted"), "{signal}: {stderr}");
-        for file in output_files(&conditions::PAPER, Outputs::All) {
+        for file in output_files(&Experiment::paper(1), Outputs::All) {
             assert_eq!(
                 std::fs::read_to_string(out.join(file)).unwrap(),
                 format!("old {file}"),
@@ -461,7 +461,7 @@ fn a_run_repeats_byte_for_byte_from_its_own_experiment_toml() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    for file in output_files(&conditions::PAPER, Outputs::All) {
+    for file in output_files(&Experiment::paper(1), Outputs::All) {
         assert_eq!(
             std::fs::read(first.join(file)).unwrap(),
             std::fs::read(second.join(file)).unwrap(),

@@ -26,6 +26,9 @@ pub const FIG4: &str = "fig4_lifetimes.png";
 
 /// The resolved experiment: `reproduce --config` on it repeats the run.
 pub const EXPERIMENT_TOML: &str = "experiment.toml";
+/// The snapshot the learners started from (`learner.start`), copied beside
+/// `experiment.toml`, which names it: only when the experiment has one.
+pub const START_SNAPSHOT: &str = "start.ssrl";
 /// One row per trial.
 pub const TRIALS_CSV: &str = "trials.csv";
 /// The statistics and every parameter and seed.
@@ -43,10 +46,15 @@ pub enum Outputs {
     All,
 }
 
-/// The files a run of `conditions` writes, relative to its output folder, in the
-/// order they are moved into place.
-pub fn output_files(conditions: &[&dyn Condition], outputs: Outputs) -> Vec<&'static str> {
-    let mut files = vec![EXPERIMENT_TOML];
+/// The files a run of `experiment` writes, relative to its output folder, in the
+/// order they are moved into place ([`START_SNAPSHOT`] first, when it has one).
+pub fn output_files(experiment: &Experiment, outputs: Outputs) -> Vec<&'static str> {
+    let conditions = &experiment.conditions;
+    let mut files = Vec::new();
+    if experiment.spec.learner_start.is_some() {
+        files.push(START_SNAPSHOT);
+    }
+    files.push(EXPERIMENT_TOML);
     if outputs != Outputs::Summary {
         files.push(TRIALS_CSV);
     }
@@ -104,6 +112,9 @@ pub fn run_staged(
     let runs = run_conditions(spec, conditions, jobs, progress)?;
     interrupt::check()?;
     phase(Phase::Tables);
+    if let Some(start) = spec.learner_start {
+        write_file(&staging.path(START_SNAPSHOT), start)?;
+    }
     write_file(
         &staging.path(EXPERIMENT_TOML),
         experiment.to_toml().as_bytes(),
@@ -119,7 +130,7 @@ pub fn run_staged(
         draw_figures(spec, conditions, &runs, &summary, staging)?;
         interrupt::check()?;
     }
-    Ok((summary, output_files(conditions, outputs)))
+    Ok((summary, output_files(experiment, outputs)))
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), SimError> {

@@ -45,7 +45,7 @@ pub(crate) fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
     let summary = result?;
     print_summary(spec, &summary, jobs, started.elapsed().as_secs_f64());
     say!("\nwritten to {}:", args.out.display());
-    for file in output_files(&experiment.conditions, Outputs::All) {
+    for file in output_files(&experiment, Outputs::All) {
         say!("  {}", args.out.join(file).display());
     }
     Ok(())

@@ -65,7 +65,7 @@ pub const PAPER_TOML: &str = include_str!("../../../experiments/paper.toml");
 
 /// Keys a file may leave out with no value at all (absent from a resolved file when
 /// unset), which an override may still set.
-const OPTIONAL_KEYS: [&str; 1] = ["learner.start"];
+const OPTIONAL_KEYS: [&str; 2] = ["learner.start", "learner.start_sha256"];
 
 /// The name the built-in default goes by in messages.
 pub const PAPER_TOML_NAME: &str = "experiments/paper.toml (built in)";

@@ -11,10 +11,12 @@ use crate::controller::HOST_WINDOW_CAPACITY;
 use crate::error::SimError;
 use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS, Parameters};
 use crate::spec::MAX_SET_CONDITIONS;
+use sha2::{Digest, Sha256};
 use ssrl_arena::body::{self, Body};
 use ssrl_arena::geometry::{ArenaGeometry, MAX_LIGHTS, MAX_SIDE, MIN_LIGHT_WIDTH, PerLight};
 use ssrl_arena::lifetime::{Rewards, Swap};
 use ssrl_arena::world::WorldConfig;
+use std::path::Path;
 
 use super::sections::{ConditionSection, Window};
 use super::{Experiment, ExperimentFile, Invalid, invalid};
@@ -57,14 +59,42 @@ fn config_field(field: ConfigField) -> (&'static str, &'static str) {
 /// Reads the snapshot `learner.start` names and checks it: a snapshot of the paper's
 /// network, whose configuration and window are the experiment's. Its bytes are kept
 /// for the run's lifetime (a run reads one such file once).
-fn check_start(path: &str, config: &Config, window: usize) -> Result<&'static [u8], Invalid> {
-    let bytes = match crate::input::read_limited(path.as_ref(), crate::input::SNAPSHOT_LIMIT) {
+/// The snapshot at `path` (relative: under `dir`), checked against `config`, `window`
+/// and the digest the file gives; returns its bytes and their SHA-256 in hex.
+fn check_start(
+    dir: &Path,
+    path: &str,
+    sha256: Option<&str>,
+    config: &Config,
+    window: usize,
+) -> Result<(&'static [u8], String), Invalid> {
+    let full = dir.join(path);
+    let path = full.display();
+    let bytes = match crate::input::read_limited(&full, crate::input::SNAPSHOT_LIMIT) {
         Ok(bytes) => bytes,
         Err(SimError::Read { source, .. }) => {
             return invalid("learner.start", format!("cannot read {path}: {source}"));
         }
         Err(e) => return invalid("learner.start", e.to_string()),
     };
+    let digest: String = Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    if let Some(expected) = sha256 {
+        if expected.len() != 64 || !expected.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return invalid(
+                "learner.start_sha256",
+                "must be 64 hex digits (the SHA-256 of the start snapshot, as `sha256sum` prints it)",
+            );
+        }
+        if !expected.eq_ignore_ascii_case(&digest) {
+            return invalid(
+                "learner.start_sha256",
+                format!("{path} is not this snapshot: its SHA-256 is {digest}"),
+            );
+        }
+    }
     let summary = match crate::snapshots::summarise(&bytes) {
         Ok(summary) => summary,
         Err(e) => return invalid("learner.start", format!("{path} is refused: {e}")),
@@ -87,13 +117,18 @@ fn check_start(path: &str, config: &Config, window: usize) -> Result<&'static [u
             ),
         );
     }
-    Ok(Box::leak(bytes.into_boxed_slice()))
+    Ok((Box::leak(bytes.into_boxed_slice()), digest))
 }
 
 impl ExperimentFile {
     /// Checks every key and builds the experiment; the first problem found names its
     /// key. Every spec this accepts also passes [`ExperimentSpec::validate`].
     pub fn resolve(&self) -> Result<Experiment, Invalid> {
+        self.resolve_in(Path::new(""))
+    }
+
+    /// [`resolve`](Self::resolve), a relative `learner.start` taken from `dir`.
+    pub fn resolve_in(&self, dir: &Path) -> Result<Experiment, Invalid> {
         let conditions = self.check_conditions()?;
         if !(1..=MAX_LIFETIMES).contains(&self.lifetimes) {
             return invalid("lifetimes", format!("must be in 1..={MAX_LIFETIMES}"));
@@ -123,10 +158,23 @@ impl ExperimentFile {
         let window = check_window(l.window, self.trials, "learner.window")?;
         let condition_parameters =
             self.check_condition_parameters(&conditions, config, l.window)?;
-        let learner_start = match &l.start {
+        let start = match &l.start {
+            None if l.start_sha256.is_some() => {
+                return invalid(
+                    "learner.start_sha256",
+                    "is the digest of learner.start, which is not given",
+                );
+            }
             None => None,
-            Some(path) => Some(check_start(path, &config, window)?),
+            Some(path) => Some(check_start(
+                dir,
+                path,
+                l.start_sha256.as_deref(),
+                &config,
+                window,
+            )?),
         };
+        let learner_start = start.as_ref().map(|(bytes, _)| *bytes);
         let limits = TrialLimits::new(self.limits.max_steps).map_err(refused)?;
         let task = PaperTask::new(
             self.task.wheel_scale as f32,
@@ -160,6 +208,12 @@ impl ExperimentFile {
         }
         let mut file = self.clone();
         file.learner.window = Window::Trials(window as u32);
+        // The run writes the snapshot beside its experiment.toml, which names that
+        // copy and its digest: the results folder repeats the run wherever it goes.
+        if let Some((_, digest)) = start {
+            file.learner.start = Some(crate::reproduce::START_SNAPSHOT.to_string());
+            file.learner.start_sha256 = Some(digest);
+        }
         // Leaked, like the start snapshot: one per resolved experiment.
         let recorded = serde_json::to_value(&file).expect("an experiment file serialises");
         let spec = ExperimentSpec {

@@ -208,8 +208,16 @@ pub struct LearnerSection {
     /// A snapshot file (`sim-host export`) every learner lifetime starts from instead
     /// of a fresh learner: its μ, σ, reward window and trial count (each lifetime
     /// keeps its own generator). Its configuration and window must be this section's.
+    /// A relative path is the experiment file's folder's (an override's: the working
+    /// directory's). A resolved experiment names the copy its run writes beside it,
+    /// [`START_SNAPSHOT`](crate::reproduce::START_SNAPSHOT).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
+    /// The SHA-256 of the `start` file's bytes, 64 hex digits: when given, a file that
+    /// does not match is refused; a resolved experiment always records it, so the same
+    /// file cannot run from another snapshot tomorrow.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_sha256: Option<String>,
 }
 
 impl Default for LearnerSection {
@@ -228,6 +236,7 @@ impl Default for LearnerSection {
             mu_init_max: 1.0,
             window: Window::Percent(20.0),
             start: None,
+            start_sha256: None,
         }
     }
 }

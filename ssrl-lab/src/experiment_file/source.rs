@@ -2,7 +2,7 @@
 //! and the file with the overrides of its keys applied ([`Loaded`]).
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::SimError;
 use crate::input::{EXPERIMENT_FILE_LIMIT, read_text_limited};
@@ -117,6 +117,9 @@ pub struct Loaded {
     pub source: Source,
     /// For each overridden key, where its value came from (a flag, a sweep entry).
     pub overrides: BTreeMap<String, String>,
+    /// The folder a relative path in the file (`learner.start`) is taken from: the
+    /// file's own (`None`: the working directory, as for the built-in file).
+    pub dir: Option<PathBuf>,
 }
 
 impl Loaded {
@@ -128,7 +131,10 @@ impl Loaded {
     /// Reads and parses the experiment file at `path`.
     pub fn read(path: &Path) -> Result<Loaded, SimError> {
         let source = Source::read(path)?;
-        Loaded::parse(source)
+        Ok(Loaded {
+            dir: path.parent().map(Path::to_path_buf),
+            ..Loaded::parse(source)?
+        })
     }
 
     /// `read`, or the built-in default for `None`.
@@ -155,6 +161,7 @@ impl Loaded {
             file,
             source,
             overrides: BTreeMap::new(),
+            dir: None,
         })
     }
 
@@ -206,9 +213,15 @@ impl Loaded {
     /// Checks every key and builds the experiment. A value out of range is refused
     /// naming its key and where it came from: the file's line, the override, or the
     /// default it has when neither gave it.
+    /// A relative `learner.start` is taken from the file's folder, or from the working
+    /// directory when an override set it.
     pub fn resolve(&self) -> Result<Experiment, SimError> {
+        let dir = match &self.dir {
+            Some(dir) if !self.overrides.contains_key("learner.start") => dir.as_path(),
+            _ => Path::new(""),
+        };
         self.file
-            .resolve()
+            .resolve_in(dir)
             .map_err(|e| SimError::Experiment(self.explain(&e)))
     }
 

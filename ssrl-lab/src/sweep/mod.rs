@@ -261,7 +261,7 @@ impl Sweep {
             Ok(text) if text == cell.experiment_toml => {}
             _ => return CellStatus::Stale,
         }
-        let files = crate::reproduce::output_files(&cell.experiment.conditions, self.outputs);
+        let files = crate::reproduce::output_files(&cell.experiment, self.outputs);
         if !files.iter().all(|f| dir.join(f).is_file()) {
             return CellStatus::Partial;
         }
