@@ -122,6 +122,23 @@ fn the_cli_plans_runs_merges_and_writes_a_slurm_script() {
     assert_eq!(log.matches("finished before, skipped").count(), 4, "{log}");
     assert!(String::from_utf8_lossy(&rest.stdout).contains("8 of 8 cells in the aggregate"));
 
+    // A finished cell's summary cut short: the next run says so and runs it again.
+    let cut = Path::new(out).join("cells/0000-eta=0.25,sigma=0.05-1,seed=3/summary.json");
+    let bytes = std::fs::read(&cut).unwrap();
+    std::fs::write(&cut, &bytes[..10]).unwrap();
+    let again = sim_host(&["sweep", "--config", config, "--out", out], dir.path());
+    let log = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{log}");
+    assert!(
+        log.contains(&format!(
+            "cell 0000-eta=0.25,sigma=0.05-1,seed=3 (1 of 8): damaged (summary.json has 10 bytes, {} were written), redoing it",
+            bytes.len()
+        )),
+        "{log}"
+    );
+    assert_eq!(log.matches("finished before, skipped").count(), 7, "{log}");
+    assert_eq!(std::fs::read(&cut).unwrap(), bytes);
+
     let slurm = sim_host(
         &[
             "sweep", "slurm", "--config", config, "--out", out, "--tasks", "3",

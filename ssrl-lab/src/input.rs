@@ -50,6 +50,16 @@ pub fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>, SimError> {
     Ok(bytes)
 }
 
+/// The SHA-256 of `bytes` in lower-case hex, as `sha256sum` prints it: how the host
+/// names a file's content (a start snapshot, a sweep cell's outputs).
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 /// [`read_limited`], as UTF-8 text.
 pub fn read_text_limited(path: &Path, limit: u64) -> Result<String, SimError> {
     let bytes = read_limited(path, limit)?;

@@ -354,6 +354,79 @@ fn a_rerun_skips_finished_cells_and_redoes_partial_and_stale_ones() {
     assert_eq!(read_aggregate(out), before);
 }
 
+#[test]
+fn a_finished_cell_whose_file_was_damaged_is_run_again_and_says_why() {
+    let sweep = plan(SMALL).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    assert_eq!(run_all(&sweep, out, None, 2), 8);
+    sweep.merge(out).unwrap();
+    let before = read_aggregate(out);
+    // The record lists every file but itself, with its length and digest.
+    let CellStatus::Done(record) = sweep.status(out, &sweep.cells[0]) else {
+        panic!("cell 0 is finished");
+    };
+    let names: Vec<&str> = record.files.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["experiment.toml", "summary.json"]);
+    assert!(
+        record
+            .files
+            .iter()
+            .all(|f| f.sha256.len() == 64 && f.bytes > 0)
+    );
+
+    let summary = |cell: usize| sweep.cell_dir(out, &sweep.cells[cell]).join("summary.json");
+    // Truncated by one byte.
+    let bytes = std::fs::read(summary(2)).unwrap();
+    std::fs::write(summary(2), &bytes[..bytes.len() - 1]).unwrap();
+    let truncated = format!(
+        "summary.json has {} bytes, {} were written",
+        bytes.len() - 1,
+        bytes.len()
+    );
+    assert_eq!(
+        sweep.status(out, &sweep.cells[2]),
+        CellStatus::Damaged(truncated)
+    );
+    // Edited in place, the same length: one digit changed.
+    let mut bytes = std::fs::read(summary(3)).unwrap();
+    let digit = bytes.iter().position(|b| b.is_ascii_digit()).unwrap();
+    bytes[digit] = if bytes[digit] == b'9' {
+        b'8'
+    } else {
+        bytes[digit] + 1
+    };
+    std::fs::write(summary(3), &bytes).unwrap();
+    assert_eq!(
+        sweep.status(out, &sweep.cells[3]),
+        CellStatus::Damaged("summary.json is not the file written (SHA-256 differs)".into())
+    );
+    // Removed: not finished at all.
+    std::fs::remove_file(summary(4)).unwrap();
+    assert_eq!(sweep.status(out, &sweep.cells[4]), CellStatus::Partial);
+    // A record from before the digests (no `files`) is no finished cell's either.
+    let json = sweep.cell_dir(out, &sweep.cells[6]).join("cell.json");
+    let mut old: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    old.as_object_mut().unwrap().remove("files");
+    std::fs::write(&json, serde_json::to_string(&old).unwrap()).unwrap();
+    assert_eq!(sweep.status(out, &sweep.cells[6]), CellStatus::Partial);
+
+    assert_eq!(
+        run_all(&sweep, out, None, 1),
+        4,
+        "only the four damaged cells"
+    );
+    assert!(
+        sweep
+            .cells
+            .iter()
+            .all(|c| matches!(sweep.status(out, c), CellStatus::Done(_)))
+    );
+    sweep.merge(out).unwrap();
+    assert_eq!(read_aggregate(out), before);
+}
+
 /// Labels and names that CSV must quote: a comma, a quote, a line break, a carriage
 /// return. 2 list cells × 2 axis values, one seed, tiny lifetimes.
 const QUOTED: &str = r#"

@@ -172,6 +172,7 @@ fn run_cells(args: SweepArgs) -> Result<(), SimError> {
                 continue;
             }
             CellStatus::Missing => {}
+            CellStatus::Damaged(why) => eprintln!("{place}: damaged ({why}), redoing it"),
             other => eprintln!("{place}: {}, redoing it", other.word()),
         }
         let spec = &cell.experiment.spec;

@@ -11,7 +11,6 @@ use crate::controller::HOST_WINDOW_CAPACITY;
 use crate::error::SimError;
 use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS, Parameters};
 use crate::spec::MAX_SET_CONDITIONS;
-use sha2::{Digest, Sha256};
 use ssrl_arena::body::{self, Body};
 use ssrl_arena::geometry::{ArenaGeometry, MAX_LIGHTS, MAX_SIDE, MIN_LIGHT_WIDTH, PerLight};
 use ssrl_arena::lifetime::{Rewards, Swap};
@@ -77,10 +76,7 @@ fn check_start(
         }
         Err(e) => return invalid("learner.start", e.to_string()),
     };
-    let digest: String = Sha256::digest(&bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect();
+    let digest = crate::input::sha256_hex(&bytes);
     if let Some(expected) = sha256 {
         if expected.len() != 64 || !expected.bytes().all(|b| b.is_ascii_hexdigit()) {
             return invalid(

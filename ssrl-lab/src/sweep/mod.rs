@@ -47,7 +47,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
 use crate::experiment_file::{Experiment, Source};
-use crate::input::{CELL_JSON_LIMIT, EXPERIMENT_FILE_LIMIT, read_text_limited};
+use crate::input::{CELL_JSON_LIMIT, EXPERIMENT_FILE_LIMIT, read_text_limited, sha256_hex};
 use crate::interrupt;
 use crate::output::{Staging, prepare_output_dir, write_atomically};
 use crate::reproduce::{EXPERIMENT_TOML, Outputs, Phase, run_staged};
@@ -62,7 +62,7 @@ pub use aggregate::{Aggregate, CellRow, Merged, PointRow, Timing};
 pub use heatmaps::sweep_heatmaps;
 pub use plan::value_label;
 pub use record::{
-    CellComparison, CellRecord, CellTiming, ConditionNumbers, MissingCell, hostname,
+    CellComparison, CellFile, CellRecord, CellTiming, ConditionNumbers, MissingCell, hostname,
     process_cpu_seconds,
 };
 pub use slurm::SlurmPaths;
@@ -265,9 +265,13 @@ impl Sweep {
         if !files.iter().all(|f| dir.join(f).is_file()) {
             return CellStatus::Partial;
         }
-        match serde_json::from_str::<CellRecord>(&record) {
-            Ok(r) if r.cell == cell.name => CellStatus::Done(Box::new(r)),
-            _ => CellStatus::Partial,
+        let record = match serde_json::from_str::<CellRecord>(&record) {
+            Ok(r) if r.cell == cell.name => r,
+            _ => return CellStatus::Partial,
+        };
+        match damage(&dir, &files, &record.files) {
+            Some(why) => CellStatus::Damaged(why),
+            None => CellStatus::Done(Box::new(record)),
         }
     }
 
@@ -296,6 +300,16 @@ impl Sweep {
             progress,
             phase,
         )?;
+        let mut written = Vec::with_capacity(files.len());
+        for name in &files {
+            let path = staging.path(name);
+            let bytes = fs::read(&path).map_err(|source| SimError::Read { path, source })?;
+            written.push(CellFile {
+                name: name.to_string(),
+                bytes: bytes.len() as u64,
+                sha256: sha256_hex(&bytes),
+            });
+        }
         let record = CellRecord::new(
             self,
             cell,
@@ -310,6 +324,7 @@ impl Sweep {
                     .zip(cpu_before)
                     .map(|(after, before)| after - before),
             },
+            written,
         );
         let json = serde_json::to_string_pretty(&record).map_err(|e| SimError::Write {
             path: staging.path(CELL_JSON),
@@ -419,6 +434,39 @@ fn unix_seconds() -> f64 {
         .map_or(0.0, |d| d.as_secs_f64())
 }
 
+/// What is wrong with a finished cell's files in `dir`, if anything: its record must
+/// list exactly the files its run writes (`expected`), each with the length and the
+/// SHA-256 it was written with.
+fn damage(dir: &Path, expected: &[&str], recorded: &[CellFile]) -> Option<String> {
+    let names: Vec<&str> = recorded.iter().map(|f| f.name.as_str()).collect();
+    if names != expected {
+        return Some(format!(
+            "its record lists the files {names:?}, its run writes {expected:?}"
+        ));
+    }
+    for file in recorded {
+        let path = dir.join(&file.name);
+        let len = fs::metadata(&path).map(|m| m.len()).unwrap_or(u64::MAX);
+        if len != file.bytes {
+            return Some(format!(
+                "{} has {len} bytes, {} were written",
+                file.name, file.bytes
+            ));
+        }
+        match fs::read(&path) {
+            Ok(bytes) if sha256_hex(&bytes) == file.sha256 => {}
+            Ok(_) => {
+                return Some(format!(
+                    "{} is not the file written (SHA-256 differs)",
+                    file.name
+                ));
+            }
+            Err(e) => return Some(format!("{} cannot be read: {e}", file.name)),
+        }
+    }
+    None
+}
+
 /// Where a cell stands in an output folder.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CellStatus {
@@ -430,16 +478,19 @@ pub enum CellStatus {
     Partial,
     /// Finished for a different experiment (the sweep file or its base changed).
     Stale,
+    /// Finished, but a file is not as it was written (why): it is run again.
+    Damaged(String),
 }
 
 impl CellStatus {
-    /// One word for tables: done, missing, partial, stale.
+    /// One word for tables: done, missing, partial, stale, damaged.
     pub fn word(&self) -> &'static str {
         match self {
             CellStatus::Done(_) => "done",
             CellStatus::Missing => "missing",
             CellStatus::Partial => "partial",
             CellStatus::Stale => "stale",
+            CellStatus::Damaged(_) => "damaged",
         }
     }
 }

@@ -73,6 +73,18 @@ pub struct CellTiming {
     pub cpu_seconds: Option<f64>,
 }
 
+/// One of a finished cell's output files, as it was written: a resumed sweep reruns
+/// a cell whose file is not this any more (truncated, edited, replaced).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CellFile {
+    /// Its name in the cell's folder.
+    pub name: String,
+    /// Its length, bytes.
+    pub bytes: u64,
+    /// Its SHA-256, hex ([`sha256_hex`](crate::input::sha256_hex)).
+    pub sha256: String,
+}
+
 /// A finished cell's `cell.json`: what the aggregate needs, and how long it took.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CellRecord {
@@ -94,6 +106,8 @@ pub struct CellRecord {
     pub comparison: Option<CellComparison>,
     /// Timing.
     pub timing: CellTiming,
+    /// Every other file of the cell (`cell.json` aside), checked on resume.
+    pub files: Vec<CellFile>,
 }
 
 impl CellRecord {
@@ -102,6 +116,7 @@ impl CellRecord {
         cell: &Cell,
         summary: &Summary,
         timing: CellTiming,
+        files: Vec<CellFile>,
     ) -> CellRecord {
         let conditions = summary
             .conditions
@@ -158,6 +173,7 @@ impl CellRecord {
             conditions,
             comparison,
             timing,
+            files,
         }
     }
 }
