@@ -595,13 +595,17 @@ fn a_tiny_diagnose_writes_its_data_and_three_figures() {
     }
     let csv = std::fs::read_to_string(out.join("dynamics.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2 * 30);
-    // Only the outputs: no temporary file is left beside them.
+    // Only the outputs and their list: no temporary file is left beside them.
     let mut names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    let mut expected = vec!["dynamics.csv".to_string(), "dynamics.json".to_string()];
+    let mut expected = vec![
+        ssrl_lab::output::MANIFEST.to_string(),
+        "dynamics.csv".to_string(),
+        "dynamics.json".to_string(),
+    ];
     expected.extend(ssrl_lab::dynamics_figures::FILES.map(String::from));
     expected.sort();
     assert_eq!(names, expected);

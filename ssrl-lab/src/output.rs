@@ -3,6 +3,13 @@
 //! them are complete. A failed or interrupted run leaves the folder's previous
 //! results as they were, and no half-written file.
 //!
+//! A folder holds one run's outputs, never two mixed: each run lists its files in the
+//! folder's [`MANIFEST`], and publishing a run removes the files the previous
+//! manifest listed that the new run does not write (a figure of a condition no longer
+//! run, a start snapshot no longer used, another command's outputs). Files the
+//! project did not write are left alone, and so are outputs of a run from before
+//! manifests (this folder's files are then only replaced, name by name).
+//!
 //! ```
 //! use ssrl_lab::output::Staging;
 //!
@@ -56,6 +63,11 @@ impl Staging {
         &self.out
     }
 
+    /// The staging folder itself, for a writer that takes a folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
     /// Moves every staged file of `names` into the output folder (each rename is
     /// atomic: a reader sees the old file or the new one), then removes the staging
     /// folder. Every file must have been written.
@@ -77,8 +89,48 @@ impl Staging {
             fs::rename(self.path(name), &target).map_err(write_error(&target))?;
         }
         self.committed = true;
+        publish(&self.out, names)?;
         fs::remove_dir_all(&self.dir).map_err(write_error(&self.dir))
     }
+}
+
+/// The file in an output folder that lists the run's outputs, one name per line.
+pub const MANIFEST: &str = ".sim-host-outputs";
+
+/// The most bytes [`MANIFEST`] is read to (a run writes a few dozen names).
+const MANIFEST_LIMIT: u64 = 64 * 1024;
+
+/// The outputs the folder's manifest lists: plain file names only (a line that
+/// names a path, a hidden file or nothing is skipped: nothing outside the folder, and
+/// no staging folder, is ever removed for it). None without a readable manifest.
+pub fn manifest(out: &Path) -> Vec<String> {
+    let Ok(text) = crate::input::read_text_limited(&out.join(MANIFEST), MANIFEST_LIMIT) else {
+        return Vec::new();
+    };
+    text.lines()
+        .filter(|n| !n.is_empty() && !n.starts_with('.') && !n.contains(['/', '\\']))
+        .map(str::to_string)
+        .collect()
+}
+
+/// Makes `names` the folder's outputs: removes what the previous manifest listed and
+/// `names` does not, then writes the new manifest. A run whose files are published one
+/// by one (the operator's) calls this before its first.
+pub fn publish(out: &Path, names: &[&str]) -> Result<(), SimError> {
+    for old in manifest(out) {
+        if !names.contains(&old.as_str()) {
+            let path = out.join(&old);
+            match fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(write_error(&path)(e));
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut list = names.join("\n");
+    list.push('\n');
+    write_atomically(&out.join(MANIFEST), list.as_bytes())
 }
 
 impl Drop for Staging {

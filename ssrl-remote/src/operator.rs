@@ -41,7 +41,7 @@ use crate::fil::{self, FilError};
 use ssrl_lab::error::SimError;
 use ssrl_lab::experiment::{LifetimeRun, LifetimeSeeds, TrialRecord};
 use ssrl_lab::experiment_file::Experiment;
-use ssrl_lab::output::{prepare_output_dir, write_atomically};
+use ssrl_lab::output::{prepare_output_dir, publish, write_atomically};
 use ssrl_lab::reproduce::{EXPERIMENT_TOML, SUMMARY_JSON, TRIALS_CSV};
 use ssrl_lab::{interrupt, summary};
 
@@ -349,6 +349,9 @@ pub fn run<T: Read + Write, O: Operator>(
         .map(|&c| fil::controller_kind(c))
         .collect::<Result<Vec<ControllerKind>, _>>()?;
     prepare_output_dir(out)?;
+    // Its files appear trial by trial: the folder's previous run goes first, so the
+    // folder never holds this run's files beside another's.
+    publish(out, &[EXPERIMENT_TOML, TRIALS_CSV, SUMMARY_JSON])?;
     let mut report = OperatorReport {
         runs: Vec::new(),
         abandoned: 0,

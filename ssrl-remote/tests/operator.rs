@@ -519,12 +519,17 @@ fn the_files_hold_every_trial_done_when_the_operator_stops() {
     assert_eq!(csv.lines().count(), 8, "a header and the 7 trials done");
     // No condition is complete: no summary yet (it pairs whole lifetimes).
     assert!(!dir.path().join("op/summary.json").exists());
-    // No staging or temporary file is left behind.
+    // No staging or temporary file is left behind: only the list of the outputs.
     let names: Vec<String> = std::fs::read_dir(dir.path().join("op"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    assert!(
+        names
+            .iter()
+            .all(|n| !n.starts_with('.') || n == ssrl_lab::output::MANIFEST),
+        "{names:?}"
+    );
 }
 
 #[test]

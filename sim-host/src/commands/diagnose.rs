@@ -4,10 +4,13 @@ use std::path::PathBuf;
 
 use clap::Args;
 use ssrl_lab::error::SimError;
-use ssrl_lab::output::prepare_output_dir;
+use ssrl_lab::output::{Staging, prepare_output_dir};
 
 use super::experiment_args::ExperimentArgs;
 use super::workers::check_size;
+
+const DYNAMICS_CSV: &str = "dynamics.csv";
+const DYNAMICS_JSON: &str = "dynamics.json";
 
 #[derive(Args, Debug)]
 pub(crate) struct DiagnoseArgs {
@@ -74,14 +77,23 @@ pub(crate) fn run_diagnose(args: DiagnoseArgs) -> Result<(), SimError> {
     );
     let json =
         serde_json::to_string_pretty(&summary).map_err(|e| SimError::Experiment(e.to_string()))?;
-    let csv_path = args.out.join("dynamics.csv");
+    // All the files or none, and no other run's beside them (see ssrl_lab::output).
+    let staging = Staging::new(&args.out)?;
+    let csv_path = staging.path(DYNAMICS_CSV);
     let table = dynamics::csv(&lifetimes).map_err(|source| SimError::Csv {
-        path: csv_path.clone(),
+        path: args.out.join(DYNAMICS_CSV),
         source,
     })?;
-    ssrl_lab::output::write_atomically(&csv_path, table.as_bytes())?;
-    ssrl_lab::output::write_atomically(&args.out.join("dynamics.json"), json.as_bytes())?;
-    ssrl_lab::dynamics_figures::write_all(&args.out, &lifetimes, &summary)?;
+    let write = |path: std::path::PathBuf, bytes: &[u8]| {
+        std::fs::write(&path, bytes).map_err(|source| SimError::Write { path, source })
+    };
+    write(csv_path, table.as_bytes())?;
+    write(staging.path(DYNAMICS_JSON), json.as_bytes())?;
+    ssrl_lab::dynamics_figures::write_all(staging.dir(), &lifetimes, &summary)?;
+    ssrl_lab::interrupt::check()?;
+    let mut files = vec![DYNAMICS_CSV, DYNAMICS_JSON];
+    files.extend(ssrl_lab::dynamics_figures::FILES);
+    staging.commit(&files)?;
     say!(
         "written to {}: dynamics.csv, dynamics.json, {}",
         args.out.display(),
