@@ -83,7 +83,9 @@ fn a_slurm_job_array_gives_the_aggregate_of_a_local_run_byte_for_byte() {
     let config = smoke_sweep();
     let config = config.to_str().unwrap();
     let local = dir.path().join("local");
-    let batch = dir.path().join("slurm");
+    // A space and a percent sign in the output folder: quoted in the script's #SBATCH
+    // lines and its commands, the percent sign not taken for Slurm's %a.
+    let batch = dir.path().join("slurm out 100%");
 
     assert_ok(
         &sim_host(&[
@@ -140,16 +142,64 @@ fn a_slurm_job_array_gives_the_aggregate_of_a_local_run_byte_for_byte() {
         ]),
         "sweep merge",
     );
-    for file in AGGREGATE_FILES {
-        assert_eq!(
-            std::fs::read(local.join(file)).unwrap(),
-            std::fs::read(batch.join(file)).unwrap(),
-            "{file} differs between the local run and the Slurm array"
+    let same_as_local = |what: &str| {
+        for file in AGGREGATE_FILES {
+            assert_eq!(
+                std::fs::read(local.join(file)).unwrap(),
+                std::fs::read(batch.join(file)).unwrap(),
+                "{file} differs between the local run and the Slurm array ({what})"
+            );
+        }
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(batch.join("aggregate.json")).unwrap())
+                .unwrap();
+        assert_eq!(json["complete"], true, "{what}");
+        assert_eq!(json["cells_done"], 4, "{what}");
+    };
+    same_as_local("the whole array");
+
+    // Two tasks' cells lost, the two tasks resubmitted as a user would: task IDs 1
+    // and 3 of the same script run cells 1 and 3, nothing else.
+    let cells = batch.join("cells");
+    let mut lost = Vec::new();
+    for entry in std::fs::read_dir(&cells).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name.starts_with("0001-") || name.starts_with("0003-") {
+            std::fs::remove_dir_all(cells.join(&name)).unwrap();
+            lost.push(name);
+        }
+    }
+    assert_eq!(lost.len(), 2, "{lost:?}");
+    let resubmitted = Command::new("timeout")
+        .args(["600", "sbatch", "--wait", "--quiet", "--array=1,3"])
+        .arg(&script)
+        .output()
+        .expect("sbatch runs");
+    assert_ok(&resubmitted, "sbatch --wait --array=1,3");
+    for task in [1, 3] {
+        let log = std::fs::read_to_string(batch.join(format!("slurm/logs/task-{task}.log")))
+            .unwrap_or_else(|e| panic!("task {task} wrote no log: {e}"));
+        assert!(
+            log.contains(&format!("shard {task}/4 runs 1 of 4 cells"))
+                && log.contains(&format!("cell 000{task}-"))
+                && log.contains("running"),
+            "task {task}: {log}"
         );
     }
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(batch.join("aggregate.json")).unwrap())
-            .unwrap();
-    assert_eq!(json["complete"], true);
-    assert_eq!(json["cells_done"], 4);
+    assert!(
+        lost.iter()
+            .all(|name| cells.join(name).join("cell.json").is_file())
+    );
+    assert_ok(
+        &sim_host(&[
+            "sweep",
+            "merge",
+            "--config",
+            config,
+            "--out",
+            batch.to_str().unwrap(),
+        ]),
+        "sweep merge after the resubmission",
+    );
+    same_as_local("tasks 1 and 3 resubmitted");
 }

@@ -154,7 +154,7 @@ fn the_cli_plans_runs_merges_and_writes_a_slurm_script() {
     for line in [
         "#SBATCH --array=0-2\n",
         "#SBATCH --cpus-per-task=1\n",
-        "--shard slurm --jobs \"${SLURM_CPUS_PER_TASK:-1}\"\n",
+        "--shard \"${SLURM_ARRAY_TASK_ID}/3\" --jobs \"${SLURM_CPUS_PER_TASK:-1}\"\n",
     ] {
         assert!(script.contains(line), "{line}: {script}");
     }

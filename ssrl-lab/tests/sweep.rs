@@ -214,6 +214,28 @@ fn a_slurm_array_task_finds_its_shard() {
     ]))
     .unwrap();
     assert_eq!(shard, Some(Shard { index: 1, count: 3 }));
+    // The same whole array 4-6, its end given too.
+    let shard = Shard::from_slurm_env(env(&[
+        ("SLURM_ARRAY_TASK_ID", "6"),
+        ("SLURM_ARRAY_TASK_MIN", "4"),
+        ("SLURM_ARRAY_TASK_MAX", "6"),
+        ("SLURM_ARRAY_TASK_COUNT", "3"),
+    ]))
+    .unwrap();
+    assert_eq!(shard, Some(Shard { index: 2, count: 3 }));
+    let message = Shard::from_slurm_env(env(&[
+        ("SLURM_ARRAY_TASK_ID", "3"),
+        ("SLURM_ARRAY_TASK_MIN", "3"),
+        ("SLURM_ARRAY_TASK_MAX", "6"),
+        ("SLURM_ARRAY_TASK_COUNT", "2"),
+    ]))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        message.contains("array tasks 3..=6 are 2 tasks, not a whole array")
+            && message.contains("give --shard 3/N"),
+        "{message}"
+    );
     for bad in [
         &[("SLURM_ARRAY_TASK_ID", "2")][..],
         &[
@@ -228,6 +250,13 @@ fn a_slurm_array_task_finds_its_shard() {
             ("SLURM_ARRAY_TASK_ID", "2"),
             ("SLURM_ARRAY_TASK_COUNT", "2"),
             ("SLURM_ARRAY_TASK_STEP", "2"),
+        ],
+        // A part of an array resubmitted (--array=3,6): which shard of how many?
+        &[
+            ("SLURM_ARRAY_TASK_ID", "6"),
+            ("SLURM_ARRAY_TASK_MIN", "3"),
+            ("SLURM_ARRAY_TASK_MAX", "6"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
         ],
     ] {
         let pairs: &'static [(&'static str, &'static str)] = bad;

@@ -361,6 +361,7 @@ pub(crate) fn run_sweep_slurm(args: SlurmArgs) -> Result<(), SimError> {
         out: out.clone(),
         logs,
     };
+    paths.check().map_err(SimError::Experiment)?;
     let script = sweep.slurm_script(&paths, tasks);
     ssrl_lab::output::write_atomically(&paths.script, script.as_bytes())?;
     let merge = slurm_dir.join("merge.sbatch");

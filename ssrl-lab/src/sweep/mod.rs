@@ -174,7 +174,11 @@ impl Shard {
 
     /// The shard of a Slurm array task, from `SLURM_ARRAY_TASK_ID`,
     /// `SLURM_ARRAY_TASK_MIN`, `SLURM_ARRAY_TASK_COUNT` and `SLURM_ARRAY_TASK_STEP`
-    /// (`None` outside an array job).
+    /// (`None` outside an array job). Only for a whole array (`--array=M-N`): a
+    /// resubmitted part of one (`--array=3,6`) does not say how many tasks the whole
+    /// had, and is refused (`SLURM_ARRAY_TASK_MAX` tells); the scripts `sweep slurm`
+    /// writes give `--shard ID/N` themselves, so any part of their array runs the
+    /// cells of its task IDs.
     pub fn from_slurm_env(var: impl Fn(&str) -> Option<String>) -> Result<Option<Shard>, SimError> {
         let Some(id) = var("SLURM_ARRAY_TASK_ID") else {
             return Ok(None);
@@ -201,6 +205,15 @@ impl Shard {
         if step != 1 {
             return Err(SimError::Experiment(format!(
                 "SLURM_ARRAY_TASK_STEP={step}: submit the array with step 1 (--array=0-N), as `sweep slurm` writes it"
+            )));
+        }
+        let max = number(
+            "SLURM_ARRAY_TASK_MAX",
+            Some((min + count).saturating_sub(1)),
+        )?;
+        if max.checked_sub(min).map(|span| span + 1) != Some(count) {
+            return Err(SimError::Experiment(format!(
+                "array tasks {min}..={max} are {count} tasks, not a whole array M-N: a part of an array cannot say which shard task {id} is; give --shard {id}/N, N the whole array's tasks (the scripts `sweep slurm` writes do)"
             )));
         }
         let index = id.checked_sub(min).filter(|i| *i < count).ok_or_else(|| {

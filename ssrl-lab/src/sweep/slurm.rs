@@ -25,10 +25,13 @@ impl Sweep {
         s.push_str("#SBATCH --ntasks=1\n");
         s.push_str(&format!("#SBATCH --cpus-per-task={cpus}\n"));
         s.push_str(&format!(
-            "#SBATCH --output={}/task-%a.log\n",
-            paths.logs.display()
+            "#SBATCH --output={}\n",
+            sbatch_quote(&format!("{}/task-%a.log", slurm_escape(&paths.logs)))
         ));
-        s.push_str(&format!("#SBATCH --chdir={}\n", paths.cwd.display()));
+        s.push_str(&format!(
+            "#SBATCH --chdir={}\n",
+            sbatch_quote(&paths.cwd.display().to_string())
+        ));
         if let Some(t) = &self.slurm.time {
             s.push_str(&format!("#SBATCH --time={t}\n"));
         }
@@ -44,7 +47,7 @@ impl Sweep {
             None => String::new(),
         };
         s.push_str(&format!(
-            "exec {nice}{} sweep --config {} --out {} --shard slurm --jobs \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\"\n",
+            "exec {nice}{} sweep --config {} --out {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{tasks}\" --jobs \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\"\n",
             shell_quote(&paths.binary),
             shell_quote(&paths.config),
             shell_quote(&paths.out),
@@ -61,14 +64,14 @@ impl Sweep {
              #SBATCH --job-name=merge-{}\n\
              #SBATCH --ntasks=1\n\
              #SBATCH --cpus-per-task=1\n\
-             #SBATCH --output={}/merge.log\n\
+             #SBATCH --output={}\n\
              #SBATCH --chdir={}\n\
              set -euo pipefail\n\
              exec {} sweep merge --config {} --out {}\n",
             self.source.name,
             self.name,
-            paths.logs.display(),
-            paths.cwd.display(),
+            sbatch_quote(&format!("{}/merge.log", slurm_escape(&paths.logs))),
+            sbatch_quote(&paths.cwd.display().to_string()),
             shell_quote(&paths.binary),
             shell_quote(&paths.config),
             shell_quote(&paths.out),
@@ -91,6 +94,44 @@ pub struct SlurmPaths {
     pub script: PathBuf,
     /// Where the tasks' logs go (it must exist before the job starts).
     pub logs: PathBuf,
+}
+
+impl SlurmPaths {
+    /// Refuses a path an `#SBATCH` line cannot carry: sbatch reads a double-quoted
+    /// value up to the next `"`, and a line ends the option.
+    pub fn check(&self) -> Result<(), String> {
+        for (what, path) in [
+            ("the working folder", &self.cwd),
+            ("the logs folder", &self.logs),
+        ] {
+            let s = path.display().to_string();
+            if s.contains(['"', '\n', '\r']) {
+                return Err(format!(
+                    "{what} {s:?} holds a double quote or a line break, which an #SBATCH line cannot carry: run from, and write into, folders without them"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `value` as an `#SBATCH` option's value: double-quoted when it holds anything but
+/// safe characters (sbatch splits its lines at spaces, and honours double quotes).
+fn sbatch_quote(value: &str) -> String {
+    if value
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,%".contains(c))
+    {
+        value.to_string()
+    } else {
+        format!("\"{value}\"")
+    }
+}
+
+/// A folder in a Slurm file-name pattern: its own `%` doubled (`%%` is a literal `%`;
+/// `%a` and the like are Slurm's).
+fn slurm_escape(path: &Path) -> String {
+    path.display().to_string().replace('%', "%%")
 }
 
 fn shell_quote(path: &Path) -> String {
