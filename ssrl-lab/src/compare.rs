@@ -122,9 +122,36 @@ fn read_rewards(path: &Path) -> Result<BTreeMap<String, Vec<Vec<f32>>>, SimError
     let mut out: BTreeMap<String, Vec<Vec<f32>>> = BTreeMap::new();
     for record in reader.records() {
         let record = record.map_err(|e| bad(e.to_string()))?;
-        let field = |k: usize| record.get(k).ok_or_else(|| bad("short row".into()));
-        let lifetime: usize = field(1)?.parse().map_err(|_| bad("bad lifetime".into()))?;
-        let reward: f32 = field(3)?.parse().map_err(|_| bad("bad reward".into()))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let field = |k: usize| {
+            record.get(k).ok_or_else(|| {
+                bad(format!(
+                    "line {line}: {} fields, a trials.csv row has 7",
+                    record.len()
+                ))
+            })
+        };
+        let lifetime: usize = field(1)?
+            .parse()
+            .ok()
+            .filter(|l| *l < crate::experiment::MAX_LIFETIMES as usize)
+            .ok_or_else(|| {
+                bad(format!(
+                    "line {line}: lifetime `{}` is not a lifetime number (0..{})",
+                    record.get(1).unwrap_or(""),
+                    crate::experiment::MAX_LIFETIMES
+                ))
+            })?;
+        let reward: f32 = field(3)?
+            .parse()
+            .ok()
+            .filter(|r: &f32| r.is_finite())
+            .ok_or_else(|| {
+                bad(format!(
+                    "line {line}: reward `{}` is not a finite number",
+                    record.get(3).unwrap_or("")
+                ))
+            })?;
         let lifetimes = out.entry(field(0)?.to_string()).or_default();
         if lifetimes.len() <= lifetime {
             lifetimes.resize(lifetime + 1, Vec::new());
@@ -295,6 +322,40 @@ mod tests {
         assert_eq!(slope(&[0.0, 1.0, 0.0, 1.0]), 0.2);
         assert_eq!(slope(&[7.0]), 0.0);
         assert!(slope(&[3.0, 2.0, 1.0]) < 0.0);
+    }
+
+    #[test]
+    fn a_bad_trials_csv_row_is_refused_with_its_line_and_value() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trials.csv");
+        let header = "condition,lifetime,trial,reward,light_colour,light_value,steps\n";
+        let good = "learner,0,0,0.5,red,0.9,100\n";
+        for (row, expected) in [
+            (
+                "learner,x,1,0.5,red,0.9,100\n",
+                "line 3: lifetime `x` is not a lifetime number (0..10000)",
+            ),
+            // A lifetime number that would make the table enormous.
+            (
+                "learner,99999999999,1,0.5,red,0.9,100\n",
+                "line 3: lifetime `99999999999` is not",
+            ),
+            (
+                "learner,0,1,NaN,red,0.9,100\n",
+                "line 3: reward `NaN` is not a finite number",
+            ),
+            (
+                "learner,0,1,oops,red,0.9,100\n",
+                "line 3: reward `oops` is not a finite number",
+            ),
+        ] {
+            std::fs::write(&path, format!("{header}{good}{row}")).unwrap();
+            let message = read_rewards(&path).unwrap_err().to_string();
+            assert!(message.contains(expected), "{row}: {message}");
+            assert!(message.contains("trials.csv"), "{message}");
+        }
+        std::fs::write(&path, format!("{header}{good}")).unwrap();
+        assert_eq!(read_rewards(&path).unwrap()["learner"], [vec![0.5]]);
     }
 
     #[test]

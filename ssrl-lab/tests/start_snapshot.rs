@@ -145,6 +145,12 @@ fn a_digest_that_does_not_match_or_is_malformed_or_alone_is_refused_with_its_lin
         let message = refused(&format!("start_sha256 = \"{bad}\"\n"));
         assert!(message.contains("must be 64 hex digits"), "{message}");
     }
+    // A snapshot of another configuration: the keys that differ, both values.
+    let message = refused("eta_mu = 0.25\n");
+    assert!(
+        message.contains("holds a learner of another configuration (learner.eta_mu = 0.5 in the snapshot, 0.25 here)"),
+        "{message}"
+    );
     // A digest with no snapshot to check.
     let file = dir.path().join("alone.toml");
     std::fs::write(&file, format!("{EXPERIMENT}start_sha256 = \"{right}\"\n")).unwrap();

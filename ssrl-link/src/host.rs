@@ -154,7 +154,7 @@ impl core::fmt::Display for HostError {
                 f,
                 "the robot is not answering: no reply to request {seq} after {tries} tries"
             ),
-            HostError::Refused(code) => write!(f, "the robot refused: {code:?}"),
+            HostError::Refused(code) => write!(f, "the robot refused: {code} ({code:?})"),
             HostError::Unexpected { request, reply } => {
                 write!(f, "unexpected reply {reply:?} to {request:?}")
             }

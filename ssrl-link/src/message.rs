@@ -453,6 +453,49 @@ pub enum Refusal {
     NoLifetime,
 }
 
+impl Refusal {
+    /// What the refusal says, in words (its `Display`).
+    pub const fn describe(self) -> &'static str {
+        match self {
+            Refusal::UnsupportedVersion => "the frame or the Hello is of another protocol version",
+            Refusal::NoSession => "no Hello since the robot started (it may have restarted)",
+            Refusal::Unanswered => "the robot took the request but never answered it",
+            Refusal::UnknownRequest => "a request of a kind the robot does not know",
+            Refusal::MalformedRequest => "a request whose body does not decode",
+            Refusal::NotInTrial => "no trial is running",
+            Refusal::InTrial => "a trial is already running",
+            Refusal::OutOfOrder => "not the trial or step index the robot expects",
+            Refusal::Mismatch => "the trial's end contradicts what the robot saw",
+            Refusal::NonFiniteReward => "the learner refused the reward: not finite",
+            Refusal::RewardOutOfRange => "the learner refused the reward: beyond its bound",
+            Refusal::NonFiniteUpdate => {
+                "the learner refused the update: a parameter would become non-finite"
+            }
+            Refusal::InvalidConfig => "the robot's configuration or limits are invalid",
+            Refusal::NoSnapshot => "no snapshot can be served",
+            Refusal::OffsetOutOfRange => "a snapshot offset past its end",
+            Refusal::Unsupported => "the robot does not implement this request",
+            Refusal::Hardware => "a camera, wheel or other hardware call failed",
+            Refusal::NoLifetime => "no lifetime has begun",
+        }
+    }
+}
+
+impl core::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.describe())
+    }
+}
+
+impl core::fmt::Display for Update {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Update::Applied => f.write_str("applied"),
+            Update::Refused(why) => write!(f, "refused ({why})"),
+        }
+    }
+}
+
 impl From<ssrl_nostd::Error> for Refusal {
     /// The code of a learner's refusal, so a firmware answers
     /// `Update::Refused(err.into())`.

@@ -127,7 +127,7 @@ impl core::fmt::Display for Disagreement {
             Disagreement::UpdateRefused { trial, code } => {
                 write!(
                     f,
-                    "trial {trial}: the robot's controller refused its reward ({code:?})"
+                    "trial {trial}: the robot's controller refused its reward: {code}"
                 )
             }
             Disagreement::TrialCount { host, robot } => write!(

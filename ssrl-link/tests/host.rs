@@ -172,7 +172,10 @@ fn refusals_and_wrong_answers_are_typed() {
         Reply::Refused(Refusal::Unsupported)
     );
     let err = host.stop().unwrap_err();
-    assert_eq!(err.to_string(), "the robot refused: Unsupported");
+    assert_eq!(
+        err.to_string(),
+        "the robot refused: the robot does not implement this request (Unsupported)"
+    );
 }
 
 #[test]

@@ -433,7 +433,10 @@ pub fn run<T: Read + Write, O: Operator>(
                             ));
                         }
                         if ack.update != Update::Applied {
-                            return Err(robot(trial, format!("the update was {:?}", ack.update)));
+                            return Err(robot(
+                                trial,
+                                format!("the robot's update was {}", ack.update),
+                            ));
                         }
                         TrialRecord {
                             reward: ack.reward,
@@ -496,7 +499,10 @@ pub fn run<T: Read + Write, O: Operator>(
                             ));
                         }
                         if ack.update != Update::Applied {
-                            return Err(robot(trial, format!("the update was {:?}", ack.update)));
+                            return Err(robot(
+                                trial,
+                                format!("the robot's update was {}", ack.update),
+                            ));
                         }
                         TrialRecord {
                             reward,

@@ -58,6 +58,31 @@ fn config_field(field: ConfigField) -> (&'static str, &'static str) {
 /// Reads the snapshot `learner.start` names and checks it: a snapshot of the paper's
 /// network, whose configuration and window are the experiment's. Its bytes are kept
 /// for the run's lifetime (a run reads one such file once).
+/// Where two learner configurations differ, key by key: `learner.eta_mu = 0.25 in
+/// the snapshot, 0.5 here`.
+fn config_differences(snapshot: &Config, here: &Config) -> String {
+    let fields = |c: &Config| {
+        [
+            ("eta_mu", c.eta_mu),
+            ("eta_sigma", c.eta_sigma),
+            ("discount_mu", c.discount_mu),
+            ("discount_sigma", c.discount_sigma),
+            ("sigma_min", c.sigma_min),
+            ("sigma_max", c.sigma_max),
+            ("sigma_init", c.sigma_init),
+            ("mu_init_min", c.mu_init_min),
+            ("mu_init_max", c.mu_init_max),
+        ]
+    };
+    fields(snapshot)
+        .iter()
+        .zip(fields(here))
+        .filter(|((_, a), (_, b))| a.to_bits() != b.to_bits())
+        .map(|((key, a), (_, b))| format!("learner.{key} = {a} in the snapshot, {b} here"))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 /// The snapshot at `path` (relative: under `dir`), checked against `config`, `window`
 /// and the digest the file gives; returns its bytes and their SHA-256 in hex.
 fn check_start(
@@ -99,8 +124,8 @@ fn check_start(
         return invalid(
             "learner.start",
             format!(
-                "{path} holds a learner of another configuration ({:?}); give [learner] its values",
-                summary.config
+                "{path} holds a learner of another configuration ({}); give [learner] its values",
+                config_differences(&summary.config, config)
             ),
         );
     }
