@@ -15,14 +15,17 @@
 //!   gives the same bytes.
 //! - **Sharded for a scheduler.** Shard `I/N` owns the cells whose index is `I` modulo
 //!   `N` (round robin, so neighbouring, similarly expensive cells spread over tasks);
-//!   a Slurm array task finds its shard in `SLURM_ARRAY_TASK_ID` − `SLURM_ARRAY_TASK_MIN`
-//!   and `SLURM_ARRAY_TASK_COUNT`. Two shards never write the same file; only `merge`
-//!   writes the aggregate.
+//!   the scripts `sweep slurm` writes give each array task `--shard ID/N` (so any
+//!   part of the array, resubmitted, runs its own tasks' cells), and `--shard slurm`
+//!   finds the shard of a task of a whole array in `SLURM_ARRAY_TASK_ID` −
+//!   `SLURM_ARRAY_TASK_MIN` and `SLURM_ARRAY_TASK_COUNT`. Two shards never write the
+//!   same file; only `merge` writes the aggregate.
 //! - **Safe to kill and rerun.** A cell's files are staged and moved into place with
 //!   `cell.json` last ([`crate::output::Staging`]); a cell is finished only when its
-//!   `cell.json` is there and its `experiment.toml` is the one the sweep asks for. A
-//!   rerun skips finished cells and redoes the others (partial, interrupted, or made
-//!   by a different sweep file); Ctrl-C removes the cell being written.
+//!   `cell.json` is there, its `experiment.toml` is the one the sweep asks for, and
+//!   its other files have the lengths and SHA-256s `cell.json` records. A rerun skips
+//!   finished cells and redoes the others (partial, interrupted, made by a different
+//!   sweep file, or damaged since); Ctrl-C removes the cell being written.
 //! - **Aggregate from whatever exists.** [`Sweep::merge`] reads every finished cell,
 //!   names the missing ones, and writes `aggregate.csv` (one row per grid point,
 //!   pooled over seeds), `cells.csv` (one row per cell), `aggregate.json`,

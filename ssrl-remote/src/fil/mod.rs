@@ -321,7 +321,7 @@ pub fn reward_window(spec: &ExperimentSpec) -> u32 {
 }
 
 /// The digest of the controller the host-only run builds for this lifetime: what the
-/// firmware's [`LifetimeAck::digest`] must be.
+/// firmware's [`LifetimeAck::digest`](ssrl_link::LifetimeAck::digest) must be.
 pub fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
     let mut rng = DefaultRng::lifetime_start(seed);
     match kind {
