@@ -63,8 +63,8 @@ pub enum SimError {
         /// Why.
         source: std::io::Error,
     },
-    /// An input file larger than its kind's limit, or one that never ends
-    /// ([`crate::input::read_limited`]).
+    /// An input file larger than its kind's limit, or one that never ends (the
+    /// bounded reader of the `input` module, which is above this one, refuses it).
     #[error(
         "{path} is larger than {limit} bytes, the most this kind of file may have (or it never ends, like /dev/zero): refused without reading the rest"
     )]

@@ -28,7 +28,7 @@ pub const FIG4: &str = "fig4_lifetimes.png";
 pub const EXPERIMENT_TOML: &str = "experiment.toml";
 /// The snapshot the learners started from (`learner.start`), copied beside
 /// `experiment.toml`, which names it: only when the experiment has one.
-pub const START_SNAPSHOT: &str = "start.ssrl";
+pub use crate::experiment_file::START_SNAPSHOT;
 /// One row per trial.
 pub const TRIALS_CSV: &str = "trials.csv";
 /// The statistics and every parameter and seed.

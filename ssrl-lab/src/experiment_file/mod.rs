@@ -67,6 +67,10 @@ pub const PAPER_TOML: &str = include_str!("../../../experiments/paper.toml");
 /// unset), which an override may still set.
 const OPTIONAL_KEYS: [&str; 2] = ["learner.start", "learner.start_sha256"];
 
+/// The name of the copy of the start snapshot (`learner.start`) a run writes beside
+/// its `experiment.toml`; the resolved experiment names it.
+pub const START_SNAPSHOT: &str = "start.ssrl";
+
 /// The name the built-in default goes by in messages.
 pub const PAPER_TOML_NAME: &str = "experiments/paper.toml (built in)";
 

@@ -232,7 +232,7 @@ impl ExperimentFile {
         // The run writes the snapshot beside its experiment.toml, which names that
         // copy and its digest: the results folder repeats the run wherever it goes.
         if let Some((_, digest)) = start {
-            file.learner.start = Some(crate::reproduce::START_SNAPSHOT.to_string());
+            file.learner.start = Some(super::START_SNAPSHOT.to_string());
             file.learner.start_sha256 = Some(digest);
         }
         // Leaked, like the start snapshot: one per resolved experiment.

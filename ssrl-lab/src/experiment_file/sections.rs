@@ -210,7 +210,7 @@ pub struct LearnerSection {
     /// keeps its own generator). Its configuration and window must be this section's.
     /// A relative path is the experiment file's folder's (an override's: the working
     /// directory's). A resolved experiment names the copy its run writes beside it,
-    /// [`START_SNAPSHOT`](crate::reproduce::START_SNAPSHOT).
+    /// [`START_SNAPSHOT`](super::START_SNAPSHOT).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub start: Option<String>,
     /// The SHA-256 of the `start` file's bytes, 64 hex digits: when given, a file that
