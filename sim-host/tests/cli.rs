@@ -165,6 +165,22 @@ fn bad_numbers_are_refused_clearly() {
         ],
         "trial records exceeds",
     );
+    // A fault rate that is no rate: refused before QEMU or the serial line is touched,
+    // not taken for "no faults" (NaN and negative rates were).
+    for command in ["fil", "operator"] {
+        for (value, expected) in [
+            ("nan", "NaN is not in [0, 0.5]"),
+            ("-0.1", "-0.1 is not in [0, 0.5]"),
+            ("0.6", "0.6 is not in [0, 0.5]"),
+            ("inf", "inf is not in [0, 0.5]"),
+            ("lots", "`lots` is not a number in [0, 0.5]"),
+        ] {
+            assert_refused(
+                &[command, "--fault-rate", value, "--out", out],
+                &format!("invalid value '{value}' for '--fault-rate <FAULT_RATE>': {expected}"),
+            );
+        }
+    }
     // The default window (20 % of the lifetime) is more than the host learner holds.
     assert_refused(
         &["reproduce", "--trials", "1000000", "--out", out],

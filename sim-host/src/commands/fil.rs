@@ -35,7 +35,7 @@ pub(crate) struct LinkArgs {
     #[arg(long, default_value = "qemu-system-arm")]
     qemu: String,
     /// Inject faults into the link at this byte error rate (both ways; 0.01 = 1 %).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = ssrl_remote::fil::parse_fault_rate, allow_negative_numbers = true)]
     fault_rate: f64,
     /// The fault injector's seed.
     #[arg(long, default_value_t = 1)]

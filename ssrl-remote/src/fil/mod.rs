@@ -343,6 +343,20 @@ pub fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> 
     }
 }
 
+/// The most a byte error rate for the fault relay may be (`--fault-rate`): past it,
+/// hardly a frame would get through.
+pub const MAX_FAULT_RATE: f64 = 0.5;
+
+/// Parses `--fault-rate`: a number in [0, [`MAX_FAULT_RATE`]]; NaN, an infinity or a
+/// negative rate is refused, not taken for "no faults".
+pub fn parse_fault_rate(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(rate) if (0.0..=MAX_FAULT_RATE).contains(&rate) => Ok(rate),
+        Ok(rate) => Err(format!("{rate} is not in [0, {MAX_FAULT_RATE}]")),
+        Err(_) => Err(format!("`{text}` is not a number in [0, {MAX_FAULT_RATE}]")),
+    }
+}
+
 /// Refuses an experiment the firmware does not run.
 pub(crate) fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
     if spec.config != Config::PAPER {
