@@ -155,9 +155,13 @@ impl core::fmt::Display for HostError {
                 "the robot is not answering: no reply to request {seq} after {tries} tries"
             ),
             HostError::Refused(code) => write!(f, "the robot refused: {code} ({code:?})"),
-            HostError::Unexpected { request, reply } => {
-                write!(f, "unexpected reply {reply:?} to {request:?}")
-            }
+            // By kind: a camera line's Debug form alone is hundreds of characters.
+            HostError::Unexpected { request, reply } => write!(
+                f,
+                "the robot answered {} to {}, which does not answer it (a robot of another build, or out of step with this host)",
+                reply.name(),
+                request.name()
+            ),
             HostError::Version { robot } => write!(
                 f,
                 "the robot speaks protocol version {robot}, this host {PROTOCOL_VERSION}"

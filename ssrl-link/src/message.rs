@@ -453,6 +453,44 @@ pub enum Refusal {
     NoLifetime,
 }
 
+impl Request {
+    /// The request's kind, as messages name it.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Request::Hello { .. } => "Hello",
+            Request::BeginTrial { .. } => "BeginTrial",
+            Request::Camera { .. } => "Camera",
+            Request::EndTrial { .. } => "EndTrial",
+            Request::Status => "Status",
+            Request::Snapshot { .. } => "Snapshot",
+            Request::Stop => "Stop",
+            Request::BeginLifetime { .. } => "BeginLifetime",
+            Request::AbandonTrial { .. } => "AbandonTrial",
+            Request::Outcome { .. } => "Outcome",
+        }
+    }
+}
+
+impl Reply {
+    /// The reply's kind, as messages name it.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Reply::HelloAck(_) => "HelloAck",
+            Reply::TrialBegun { .. } => "TrialBegun",
+            Reply::Step { .. } => "Step",
+            Reply::TrialEnded(_) => "TrialEnded",
+            Reply::Status(_) => "Status",
+            Reply::Snapshot(_) => "Snapshot",
+            Reply::Stopped => "Stopped",
+            Reply::Refused(_) => "Refused",
+            Reply::LifetimeBegun(_) => "LifetimeBegun",
+            Reply::TrialAbandoned { .. } => "TrialAbandoned",
+            Reply::Garbled => "Garbled",
+            Reply::Outcome { .. } => "Outcome",
+        }
+    }
+}
+
 impl Refusal {
     /// What the refusal says, in words (its `Display`).
     pub const fn describe(self) -> &'static str {

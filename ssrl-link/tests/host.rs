@@ -161,7 +161,13 @@ fn refusals_and_wrong_answers_are_typed() {
         host.step(0, PackedLine::default()),
         Err(HostError::Refused(Refusal::NotInTrial))
     ));
-    assert!(matches!(host.status(), Err(HostError::Unexpected { .. })));
+    let err = host.status().unwrap_err();
+    assert!(matches!(err, HostError::Unexpected { .. }), "{err:?}");
+    // Said by kind, not as the messages' Debug form.
+    assert_eq!(
+        err.to_string(),
+        "the robot answered Stopped to Status, which does not answer it (a robot of another build, or out of step with this host)"
+    );
     assert!(matches!(
         host.stop(),
         Err(HostError::Refused(Refusal::Unsupported))
