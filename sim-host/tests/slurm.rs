@@ -117,31 +117,41 @@ fn a_slurm_job_array_gives_the_aggregate_of_a_local_run_byte_for_byte() {
     );
     // Blocks until every array task ended; its status is the worst of theirs. A Slurm
     // that accepts the job but never runs it is cut off after 10 minutes.
-    let submitted = Command::new("timeout")
-        .args(["600", "sbatch", "--wait", "--quiet"])
-        .arg(&script)
-        .output()
-        .expect("sbatch runs");
-    assert_ok(&submitted, "sbatch --wait of the array");
+    let submit = |options: &[&str]| {
+        let submitted = Command::new("timeout")
+            .args(["600", "sbatch", "--wait", "--quiet"])
+            .args(options)
+            .arg(&script)
+            .output()
+            .expect("sbatch runs");
+        assert_ok(&submitted, &format!("sbatch --wait {options:?}"));
+    };
+    let task_log = |task: usize| {
+        std::fs::read_to_string(batch.join(format!("slurm/logs/task-{task}.log")))
+            .unwrap_or_else(|e| panic!("task {task} wrote no log: {e}"))
+    };
+    let merge = |what: &str| {
+        assert_ok(
+            &sim_host(&[
+                "sweep",
+                "merge",
+                "--config",
+                config,
+                "--out",
+                batch.to_str().unwrap(),
+            ]),
+            what,
+        )
+    };
+    submit(&[]);
     for task in 0..4 {
-        let log = std::fs::read_to_string(batch.join(format!("slurm/logs/task-{task}.log")))
-            .unwrap_or_else(|e| panic!("task {task} wrote no log: {e}"));
+        let log = task_log(task);
         assert!(
             log.contains(&format!("shard {task}/4 runs 1 of 4 cells")) && log.contains("done in"),
             "task {task}: {log}"
         );
     }
-    assert_ok(
-        &sim_host(&[
-            "sweep",
-            "merge",
-            "--config",
-            config,
-            "--out",
-            batch.to_str().unwrap(),
-        ]),
-        "sweep merge",
-    );
+    merge("sweep merge");
     let same_as_local = |what: &str| {
         for file in AGGREGATE_FILES {
             assert_eq!(
@@ -170,15 +180,9 @@ fn a_slurm_job_array_gives_the_aggregate_of_a_local_run_byte_for_byte() {
         }
     }
     assert_eq!(lost.len(), 2, "{lost:?}");
-    let resubmitted = Command::new("timeout")
-        .args(["600", "sbatch", "--wait", "--quiet", "--array=1,3"])
-        .arg(&script)
-        .output()
-        .expect("sbatch runs");
-    assert_ok(&resubmitted, "sbatch --wait --array=1,3");
+    submit(&["--array=1,3"]);
     for task in [1, 3] {
-        let log = std::fs::read_to_string(batch.join(format!("slurm/logs/task-{task}.log")))
-            .unwrap_or_else(|e| panic!("task {task} wrote no log: {e}"));
+        let log = task_log(task);
         assert!(
             log.contains(&format!("shard {task}/4 runs 1 of 4 cells"))
                 && log.contains(&format!("cell 000{task}-"))
@@ -190,16 +194,6 @@ fn a_slurm_job_array_gives_the_aggregate_of_a_local_run_byte_for_byte() {
         lost.iter()
             .all(|name| cells.join(name).join("cell.json").is_file())
     );
-    assert_ok(
-        &sim_host(&[
-            "sweep",
-            "merge",
-            "--config",
-            config,
-            "--out",
-            batch.to_str().unwrap(),
-        ]),
-        "sweep merge after the resubmission",
-    );
+    merge("sweep merge after the resubmission");
     same_as_local("tasks 1 and 3 resubmitted");
 }

@@ -63,6 +63,12 @@ impl Staging {
         &self.out
     }
 
+    /// Writes the staged file `name` (a failure names the staged path).
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), SimError> {
+        let path = self.path(name);
+        fs::write(&path, bytes).map_err(write_error(&path))
+    }
+
     /// The staging folder itself, for a writer that takes a folder.
     pub fn dir(&self) -> &Path {
         &self.dir

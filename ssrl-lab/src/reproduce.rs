@@ -113,12 +113,9 @@ pub fn run_staged(
     interrupt::check()?;
     phase(Phase::Tables);
     if let Some(start) = spec.learner_start {
-        write_file(&staging.path(START_SNAPSHOT), start)?;
+        staging.write(START_SNAPSHOT, start)?;
     }
-    write_file(
-        &staging.path(EXPERIMENT_TOML),
-        experiment.to_toml().as_bytes(),
-    )?;
+    staging.write(EXPERIMENT_TOML, experiment.to_toml().as_bytes())?;
     if outputs != Outputs::Summary {
         summary::write_trials_csv(&staging.path(TRIALS_CSV), &runs)?;
     }
@@ -131,13 +128,6 @@ pub fn run_staged(
         interrupt::check()?;
     }
     Ok((summary, output_files(experiment, outputs)))
-}
-
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
-    std::fs::write(path, bytes).map_err(|source| SimError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
 }
 
 /// The lifetime whose mean is nearest the median of `candidates`' means.

@@ -79,16 +79,12 @@ pub(crate) fn run_diagnose(args: DiagnoseArgs) -> Result<(), SimError> {
         serde_json::to_string_pretty(&summary).map_err(|e| SimError::Experiment(e.to_string()))?;
     // All the files or none, and no other run's beside them (see ssrl_lab::output).
     let staging = Staging::new(&args.out)?;
-    let csv_path = staging.path(DYNAMICS_CSV);
     let table = dynamics::csv(&lifetimes).map_err(|source| SimError::Csv {
         path: args.out.join(DYNAMICS_CSV),
         source,
     })?;
-    let write = |path: std::path::PathBuf, bytes: &[u8]| {
-        std::fs::write(&path, bytes).map_err(|source| SimError::Write { path, source })
-    };
-    write(csv_path, table.as_bytes())?;
-    write(staging.path(DYNAMICS_JSON), json.as_bytes())?;
+    staging.write(DYNAMICS_CSV, table.as_bytes())?;
+    staging.write(DYNAMICS_JSON, json.as_bytes())?;
     ssrl_lab::dynamics_figures::write_all(staging.dir(), &lifetimes, &summary)?;
     ssrl_lab::interrupt::check()?;
     let mut files = vec![DYNAMICS_CSV, DYNAMICS_JSON];

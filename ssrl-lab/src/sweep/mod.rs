@@ -346,10 +346,7 @@ impl Sweep {
             path: staging.path(CELL_JSON),
             source: e.into(),
         })?;
-        fs::write(staging.path(CELL_JSON), json + "\n").map_err(|source| SimError::Write {
-            path: staging.path(CELL_JSON),
-            source,
-        })?;
+        staging.write(CELL_JSON, (json + "\n").as_bytes())?;
         interrupt::check()?;
         phase(Phase::Commit);
         files.push(CELL_JSON);
@@ -375,13 +372,7 @@ impl Sweep {
         }
         let aggregate = Aggregate::new(self, &records, &missing);
         let staging = Staging::new(out)?;
-        let write = |name: &str, bytes: &[u8]| {
-            fs::write(staging.path(name), bytes).map_err(|source| SimError::Write {
-                path: staging.path(name),
-                source,
-            })
-        };
-        write("sweep.toml", self.source.text.as_bytes())?;
+        staging.write("sweep.toml", self.source.text.as_bytes())?;
         for (name, table) in [
             ("cells.csv", aggregate.cells_csv()),
             ("aggregate.csv", aggregate.points_csv()),
@@ -390,9 +381,9 @@ impl Sweep {
                 path: staging.path(name),
                 source,
             })?;
-            write(name, text.as_bytes())?;
+            staging.write(name, text.as_bytes())?;
         }
-        write("aggregate.md", aggregate.markdown().as_bytes())?;
+        staging.write("aggregate.md", aggregate.markdown().as_bytes())?;
         interrupt::check()?;
         heatmaps::sweep_heatmaps(
             &staging.path(HEATMAP_DIFFERENCE),
@@ -404,7 +395,7 @@ impl Sweep {
             path: staging.path("aggregate.json"),
             source: e.into(),
         })?;
-        write("aggregate.json", (json + "\n").as_bytes())?;
+        staging.write("aggregate.json", (json + "\n").as_bytes())?;
         interrupt::check()?;
         staging.commit(&AGGREGATE_FILES)?;
         let timing = Timing::of(&records);
