@@ -24,14 +24,7 @@ impl Sweep {
         s.push_str(&format!("#SBATCH --array=0-{}\n", tasks.saturating_sub(1)));
         s.push_str("#SBATCH --ntasks=1\n");
         s.push_str(&format!("#SBATCH --cpus-per-task={cpus}\n"));
-        s.push_str(&format!(
-            "#SBATCH --output={}\n",
-            sbatch_quote(&format!("{}/task-%a.log", slurm_escape(&paths.logs)))
-        ));
-        s.push_str(&format!(
-            "#SBATCH --chdir={}\n",
-            sbatch_quote(&paths.cwd.display().to_string())
-        ));
+        s.push_str(&paths.log_and_working_folder("task-%a.log"));
         if let Some(t) = &self.slurm.time {
             s.push_str(&format!("#SBATCH --time={t}\n"));
         }
@@ -64,14 +57,12 @@ impl Sweep {
              #SBATCH --job-name=merge-{}\n\
              #SBATCH --ntasks=1\n\
              #SBATCH --cpus-per-task=1\n\
-             #SBATCH --output={}\n\
-             #SBATCH --chdir={}\n\
+             {}\
              set -euo pipefail\n\
              exec {} sweep merge --config {} --out {}\n",
             self.source.name,
             self.name,
-            sbatch_quote(&format!("{}/merge.log", slurm_escape(&paths.logs))),
-            sbatch_quote(&paths.cwd.display().to_string()),
+            paths.log_and_working_folder("merge.log"),
             shell_quote(&paths.binary),
             shell_quote(&paths.config),
             shell_quote(&paths.out),
@@ -97,6 +88,16 @@ pub struct SlurmPaths {
 }
 
 impl SlurmPaths {
+    /// The `#SBATCH` lines of a job's log, `log` in the logs folder (a Slurm file-name
+    /// pattern: `%a` is the array task), and its working folder.
+    fn log_and_working_folder(&self, log: &str) -> String {
+        format!(
+            "#SBATCH --output={}\n#SBATCH --chdir={}\n",
+            sbatch_quote(&format!("{}/{log}", slurm_escape(&self.logs))),
+            sbatch_quote(&self.cwd.display().to_string())
+        )
+    }
+
     /// Refuses a path an `#SBATCH` line cannot carry: sbatch reads a double-quoted
     /// value up to the next `"`, and a line ends the option.
     pub fn check(&self) -> Result<(), String> {
@@ -118,10 +119,7 @@ impl SlurmPaths {
 /// `value` as an `#SBATCH` option's value: double-quoted when it holds anything but
 /// safe characters (sbatch splits its lines at spaces, and honours double quotes).
 fn sbatch_quote(value: &str) -> String {
-    if value
-        .chars()
-        .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,%".contains(c))
-    {
+    if plain(value, "%") {
         value.to_string()
     } else {
         format!("\"{value}\"")
@@ -134,11 +132,15 @@ fn slurm_escape(path: &Path) -> String {
     path.display().to_string().replace('%', "%%")
 }
 
+/// Whether `s` needs no quoting: letters, digits, `/._-+=:,` and `also`.
+fn plain(s: &str, also: &str) -> bool {
+    s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,".contains(c) || also.contains(c))
+}
+
 fn shell_quote(path: &Path) -> String {
     let s = path.display().to_string();
-    if s.chars()
-        .all(|c| c.is_ascii_alphanumeric() || "/._-+=:,".contains(c))
-    {
+    if plain(&s, "") {
         s
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
