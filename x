@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The project's everyday commands, on a fresh machine or not:
 #
-#   ./x reproduce [OPTIONS]   the paper's experiment: cargo run --release -p sim-host -- reproduce
+#   ./x sim-host COMMAND ...  any sim-host command: cargo run --release -p sim-host -- COMMAND ...
+#   ./x reproduce [OPTIONS]   the paper's experiment, short for ./x sim-host reproduce
 #   ./x test [ARGS]           every test, the firmware in QEMU included: cargo test --workspace
-#   ./x setup                 only install what the two above need
+#   ./x setup                 only install what the commands above need
 #
 # Before running cargo it installs what is missing, and nothing else:
 # - the Rust toolchain that rust-toolchain.toml pins, with its thumbv7em-none-eabihf
@@ -70,6 +71,10 @@ setup_qemu() {
 command=${1:-}
 [ $# -gt 0 ] && shift
 case "$command" in
+  sim-host)
+    setup_toolchain
+    exec cargo run --release -p sim-host -- "$@"
+    ;;
   reproduce)
     setup_toolchain
     exec cargo run --release -p sim-host -- reproduce "$@"

@@ -1,15 +1,15 @@
 //! `sim-host`: the paper's experiment in the simulated e-puck arena.
 //!
 //! ```text
-//! sim-host reproduce [--config experiments/paper.toml] [--out results] [--jobs N] [overrides: --lifetimes N --trials N --seed S --conditions a,b --side CM --light-width CM --time-step S --set KEY=VALUE]
-//! sim-host trajectory --lifetime L --trial T [--config FILE] [--seed S] [--trials N] [--condition learner] [--out trajectory.png]
+//! sim-host reproduce [--config experiments/paper.toml] [--out out/reproduce] [--jobs N] [overrides: --lifetimes N --trials N --seed S --conditions a,b --side CM --light-width CM --time-step S --set KEY=VALUE]
+//! sim-host trajectory --lifetime L --trial T [--config FILE] [--seed S] [--trials N] [--condition learner] [--out out/trajectory.png]
 //! sim-host calibrate [--lifetimes 30] [--trials 1000] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
 //! sim-host calibrate --bisect-side LO,HI [--target 0.23] [--resolution 0.5] [--check-trials 4000] [--widths W] [--time-steps S]
-//! sim-host diagnose [--config FILE] [overrides as for reproduce] [--out dynamics]
+//! sim-host diagnose [--config FILE] [overrides as for reproduce] [--out out/diagnose]
 //! sim-host sweep --config sweep.toml [--out DIR] [--shard I/N | slurm | all] [--jobs N]
 //! sim-host sweep plan|merge|slurm --config sweep.toml [--out DIR]
-//! sim-host fil [--config FILE] [overrides as for reproduce] [--out fil-results] [--elf ELF] [--fault-rate 0.01]
-//! sim-host operator (--serial PATH [--baud 115200] | --tcp ADDRESS) [--config FILE] [overrides as for reproduce] [--out operator-results]
+//! sim-host fil [--config FILE] [overrides as for reproduce] [--out out/fil] [--elf ELF] [--fault-rate 0.01]
+//! sim-host operator (--serial PATH [--baud 115200] | --tcp ADDRESS) [--config FILE] [overrides as for reproduce] [--out out/operator]
 //! ```
 //!
 //! Exit status: 0 done; 1 the run failed (a file could not be written, …); 2 bad

@@ -207,7 +207,7 @@ fn bad_sweep_arguments_are_refused_with_status_2() {
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
-    assert!(!dir.path().join("sweeps").exists(), "nothing was written");
+    assert!(!dir.path().join("out").exists(), "nothing was written");
 }
 
 #[test]

@@ -17,7 +17,7 @@ pub(crate) struct DiagnoseArgs {
     #[command(flatten)]
     experiment: ExperimentArgs,
     /// Output folder (created if missing).
-    #[arg(long, default_value = "dynamics")]
+    #[arg(long, default_value = "out/diagnose")]
     out: PathBuf,
 }
 

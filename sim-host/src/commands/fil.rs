@@ -26,7 +26,7 @@ pub(crate) struct FilArgs {
 #[derive(clap::Args, Debug)]
 pub(crate) struct LinkArgs {
     /// Output folder (created if missing); files land there only when the whole run succeeded.
-    #[arg(long, default_value = "fil-results")]
+    #[arg(long, default_value = "out/fil")]
     out: PathBuf,
     /// The firmware ELF (default: build firmware-example's `fil` binary).
     #[arg(long)]

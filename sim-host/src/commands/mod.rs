@@ -3,6 +3,10 @@
 //!
 //! A subcommand module imports from the libraries and from the two shared modules,
 //! never from another subcommand's.
+//!
+//! Every default output path is under `out/` of the working directory (one folder,
+//! ignored by this repository's git): a command run in the checkout with its documented
+//! arguments writes nothing beside the sources. `--out` puts it anywhere else.
 
 pub(crate) mod calibrate;
 pub(crate) mod diagnose;

@@ -35,7 +35,7 @@ pub(crate) struct PortArgs {
     #[arg(long)]
     tcp: Option<String>,
     /// Output folder (created if missing); rewritten after every trial.
-    #[arg(long, default_value = "operator-results")]
+    #[arg(long, default_value = "out/operator")]
     out: PathBuf,
     /// How long one trial may take on the robot, s, before the link counts as failed.
     #[arg(long, default_value_t = 120)]

@@ -6,8 +6,12 @@ use std::time::Instant;
 use clap::Args;
 use ssrl_lab::error::SimError;
 use ssrl_lab::experiment::ExperimentSpec;
+use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::output::prepare_output_dir;
-use ssrl_lab::reproduce::{Outputs, output_files, reproduce};
+use ssrl_lab::reproduce::{
+    EXPERIMENT_TOML, FIG2, FIG3A, FIG4, Outputs, START_SNAPSHOT, SUMMARY_JSON, TRIALS_CSV,
+    output_files, reproduce,
+};
 use ssrl_lab::summary::Summary;
 
 use super::experiment_args::ExperimentArgs;
@@ -21,7 +25,7 @@ pub(crate) struct ReproduceArgs {
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..), allow_negative_numbers = true)]
     jobs: Option<u32>,
     /// Output folder (created if missing). Files land there only when the whole run succeeded.
-    #[arg(long, default_value = "results")]
+    #[arg(long, default_value = "out/reproduce")]
     out: PathBuf,
     /// No progress display.
     #[arg(long)]
@@ -46,9 +50,39 @@ pub(crate) fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
     print_summary(spec, &summary, jobs, started.elapsed().as_secs_f64());
     say!("\nwritten to {}:", args.out.display());
     for file in output_files(&experiment, Outputs::All) {
-        say!("  {}", args.out.join(file).display());
+        say!("  {:<28} {}", file, what_it_is(&experiment, file));
     }
+    say!(
+        "open first: {} (each lifetime's mean reward, per condition), then {} (the statistics above, with every parameter and seed)",
+        args.out.join(FIG3A).display(),
+        args.out.join(SUMMARY_JSON).display()
+    );
     Ok(())
+}
+
+/// One line on what an output file holds, for the list printed at the end of a run.
+fn what_it_is(experiment: &Experiment, file: &str) -> String {
+    let per_trial = experiment
+        .conditions
+        .iter()
+        .find(|c| c.per_trial_figure() == file);
+    if let Some(condition) = per_trial {
+        return format!(
+            "reward per trial of {}, over its lifetimes (mean and spread)",
+            condition.name()
+        );
+    }
+    match file {
+        START_SNAPSHOT => "the snapshot the learners started from",
+        EXPERIMENT_TOML => "the run, fully resolved: --config it to repeat the run byte for byte",
+        TRIALS_CSV => "one row per trial: condition, lifetime, trial, reward, light reached, steps",
+        SUMMARY_JSON => "the statistics, every parameter and seed",
+        FIG2 => "Fig. 2: one learner lifetime's first and last trial, the robot's path",
+        FIG3A => "Fig. 3a: each lifetime's mean reward, per condition",
+        FIG4 => "Fig. 4: typical lifetimes, which light each trial reached",
+        _ => "",
+    }
+    .to_string()
 }
 
 pub(crate) fn print_summary(spec: &ExperimentSpec, s: &Summary, jobs: usize, seconds: f64) {

@@ -20,7 +20,7 @@ pub(crate) struct ExportArgs {
     #[command(flatten)]
     experiment: ExperimentArgs,
     /// The snapshot file to write.
-    #[arg(long, default_value = "policy.ssrl")]
+    #[arg(long, default_value = "out/policy.ssrl")]
     out: PathBuf,
 }
 

@@ -18,7 +18,7 @@ pub(crate) struct SweepFiles {
     /// The sweep file (TOML).
     #[arg(long, value_name = "FILE", required = true)]
     config: Option<PathBuf>,
-    /// The sweep's output folder (default: sweeps/<the sweep file's stem>).
+    /// The sweep's output folder (default: out/sweeps/<the sweep file's stem>).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }
@@ -33,7 +33,7 @@ impl SweepFiles {
         let out = self
             .out
             .clone()
-            .unwrap_or_else(|| Path::new("sweeps").join(&sweep.name));
+            .unwrap_or_else(|| Path::new("out/sweeps").join(&sweep.name));
         Ok((sweep, out))
     }
 }

@@ -27,7 +27,7 @@ pub(crate) struct TrajectoryArgs {
     #[arg(long, default_value = "learner", value_parser = condition_name)]
     condition: String,
     /// The PNG to write.
-    #[arg(long, default_value = "trajectory.png")]
+    #[arg(long, default_value = "out/trajectory.png")]
     out: PathBuf,
 }
 
