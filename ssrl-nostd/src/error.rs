@@ -43,6 +43,64 @@ pub enum ConfigField {
     MuLimit,
 }
 
+impl ConfigField {
+    /// Every field, in declaration order.
+    pub const ALL: [ConfigField; 14] = [
+        ConfigField::EtaMu,
+        ConfigField::EtaSigma,
+        ConfigField::DiscountMu,
+        ConfigField::DiscountSigma,
+        ConfigField::SigmaMin,
+        ConfigField::SigmaMax,
+        ConfigField::SigmaInit,
+        ConfigField::MuInitMin,
+        ConfigField::MuInitMax,
+        ConfigField::WheelScale,
+        ConfigField::WindowLength,
+        ConfigField::MaxSteps,
+        ConfigField::TimeoutPenalty,
+        ConfigField::MuLimit,
+    ];
+
+    /// The field's name as the Rust structs spell it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            ConfigField::EtaMu => "eta_mu",
+            ConfigField::EtaSigma => "eta_sigma",
+            ConfigField::DiscountMu => "discount_mu",
+            ConfigField::DiscountSigma => "discount_sigma",
+            ConfigField::SigmaMin => "sigma_min",
+            ConfigField::SigmaMax => "sigma_max",
+            ConfigField::SigmaInit => "sigma_init",
+            ConfigField::MuInitMin => "mu_init_min",
+            ConfigField::MuInitMax => "mu_init_max",
+            ConfigField::WheelScale => "wheel_scale",
+            ConfigField::WindowLength => "window length",
+            ConfigField::MaxSteps => "max_steps",
+            ConfigField::TimeoutPenalty => "timeout_penalty",
+            ConfigField::MuLimit => "mu_limit",
+        }
+    }
+
+    /// What the field must be: the allowed range, as a message says it.
+    pub const fn requirement(self) -> &'static str {
+        match self {
+            ConfigField::EtaMu | ConfigField::EtaSigma => "must be finite and >= 0",
+            ConfigField::DiscountMu | ConfigField::DiscountSigma => "must lie in [0, 1]",
+            ConfigField::SigmaMin => "must be finite and > 0",
+            ConfigField::SigmaMax => "must be finite and >= sigma_min",
+            ConfigField::SigmaInit => "must lie in [sigma_min, sigma_max]",
+            ConfigField::MuInitMin => "must be finite",
+            ConfigField::MuInitMax => "must be finite and >= mu_init_min",
+            ConfigField::WheelScale => "must be finite and > 0",
+            ConfigField::WindowLength => "must lie in 1..=W, the window storage's capacity",
+            ConfigField::MaxSteps => "must be at least 1",
+            ConfigField::TimeoutPenalty => "must be finite and within +-MAX_ABS_REWARD (1e6)",
+            ConfigField::MuLimit => "must be > 0 (infinity for unbounded)",
+        }
+    }
+}
+
 /// Why a call was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -80,7 +138,12 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::InvalidConfig(field) => {
-                write!(f, "configuration field {field:?} is out of range")
+                write!(
+                    f,
+                    "configuration field {} is out of range: it {}",
+                    field.name(),
+                    field.requirement()
+                )
             }
             Error::NonFiniteReward => f.write_str("reward is not a finite number"),
             Error::RewardOutOfRange => f.write_str("reward magnitude exceeds MAX_ABS_REWARD"),
@@ -101,3 +164,27 @@ impl fmt::Display for Error {
 }
 
 impl core::error::Error for Error {}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::string::ToString;
+
+    #[test]
+    fn a_config_refusal_names_its_field_and_the_allowed_range() {
+        for field in ConfigField::ALL {
+            let message = Error::InvalidConfig(field).to_string();
+            assert!(message.contains(field.name()), "{message}");
+            assert!(message.ends_with(field.requirement()), "{message}");
+            assert!(!message.contains("InvalidConfig") && !message.contains("EtaMu"));
+        }
+        let names: std::collections::BTreeSet<_> =
+            ConfigField::ALL.iter().map(|f| f.name()).collect();
+        assert_eq!(names.len(), ConfigField::ALL.len(), "names are distinct");
+        assert_eq!(
+            Error::InvalidConfig(ConfigField::DiscountMu).to_string(),
+            "configuration field discount_mu is out of range: it must lie in [0, 1]"
+        );
+    }
+}
