@@ -45,9 +45,21 @@ fn the_cli_exports_inspects_and_refuses_a_damaged_file() {
     std::fs::write(&damaged, &bytes).unwrap();
     let out = sim_host(&["inspect", damaged.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("the snapshot is refused: the snapshot is damaged (CRC mismatch)"),
+        err.contains(
+            "damaged.ssrl: not a usable SSRL snapshot: the snapshot is damaged (CRC mismatch)"
+        ),
+        "{err}"
+    );
+    // Not a snapshot at all: the file is named too.
+    let text_file = dir.path().join("notes.txt");
+    std::fs::write(&text_file, "not a snapshot\n").unwrap();
+    let out = sim_host(&["inspect", text_file.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("notes.txt: not a usable SSRL snapshot: "),
         "{err}"
     );
     // An experiment that starts from it must agree with its window.

@@ -126,9 +126,17 @@ pub enum SimError {
     /// The run was stopped by SIGINT or SIGTERM; nothing it would have written was.
     #[error("interrupted: no results were written")]
     Interrupted,
-    /// A snapshot file was refused.
+    /// A snapshot could not be written (a save into a buffer too small).
     #[error("the snapshot is refused: {0}")]
     Snapshot(ssrl_nostd::snapshot::SnapshotError),
+    /// A file given as a snapshot is not one (or is damaged).
+    #[error("{path}: not a usable SSRL snapshot: {source}")]
+    SnapshotFile {
+        /// The file.
+        path: PathBuf,
+        /// Why it was refused.
+        source: ssrl_nostd::snapshot::SnapshotError,
+    },
     /// A file or folder could not be written.
     #[error("cannot write {path}: {source}")]
     Write {

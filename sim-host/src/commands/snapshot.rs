@@ -53,7 +53,10 @@ pub(crate) fn run_export(args: ExportArgs) -> Result<(), SimError> {
 
 pub(crate) fn run_inspect(args: InspectArgs) -> Result<(), SimError> {
     let bytes = ssrl_lab::input::read_limited(&args.file, ssrl_lab::input::SNAPSHOT_LIMIT)?;
-    let s = ssrl_lab::snapshots::summarise(&bytes).map_err(SimError::Snapshot)?;
+    let s = ssrl_lab::snapshots::summarise(&bytes).map_err(|source| SimError::SnapshotFile {
+        path: args.file.clone(),
+        source,
+    })?;
     let c = s.config;
     println!(
         "{}: an SSRL snapshot, {} bytes",
