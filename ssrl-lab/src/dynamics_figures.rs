@@ -10,8 +10,8 @@ use plotters::prelude::*;
 use crate::dynamics::{COLLAPSED_SIGMA, DiagnosedLifetime, DynamicsSummary};
 use crate::error::SimError;
 use crate::plot::{
-    Axes, LegendEntry, draw_axes, draw_legend, draw_swap, fit_range, legend_width, plot_error,
-    ticks, title, titled_chart,
+    Axes, LegendEntry, Swatch, draw_axes, draw_legend, draw_swap, fit_range, legend_width,
+    plot_error, ticks, title, titled_chart,
 };
 
 /// The σ-collapse figure's file.
@@ -155,22 +155,26 @@ pub fn sigma_collapse(
         LegendEntry {
             text: "mean sigma of the 38 synapses: mean over lifetimes".into(),
             colour: SIGMA_RGB.to_rgba(),
-            filled: false,
+            swatch: Swatch::Line,
         },
         LegendEntry {
             text: "± sd over lifetimes".into(),
             colour: SIGMA_RGB.mix(0.3),
-            filled: true,
+            swatch: Swatch::Area,
         },
         LegendEntry {
             text: "mean of the two bias sigma: mean over lifetimes".into(),
             colour: BIAS_RGB.to_rgba(),
-            filled: false,
+            swatch: Swatch::Line,
         },
         LegendEntry {
             text: format!("collapsed: both bias sigma <= {COLLAPSED_SIGMA}"),
             colour: BIAS_RGB.mix(0.7),
-            filled: false,
+            swatch: Swatch::Dashed {
+                dash: 3,
+                gap: 4,
+                width: 1,
+            },
         },
     ];
     match summary.median_sigma_collapse {
@@ -189,18 +193,22 @@ pub fn sigma_collapse(
                     summary.sigma_collapsed, summary.lifetimes
                 ),
                 colour: BLACK.mix(0.7),
-                filled: false,
+                swatch: Swatch::Dashed {
+                    dash: 6,
+                    gap: 4,
+                    width: 2,
+                },
             });
         }
         Some(median) => legend.push(LegendEntry {
             text: format!("median sigma-collapse trial: {median} (beyond the plot)"),
             colour: BLACK.mix(0.0),
-            filled: false,
+            swatch: Swatch::Text,
         }),
         None => legend.push(LegendEntry {
             text: "no lifetime's bias sigma collapsed".into(),
             colour: BLACK.mix(0.0),
-            filled: false,
+            swatch: Swatch::Text,
         }),
     }
     let (right, top) = chart.backend_coord(&(end, hi));
@@ -290,12 +298,12 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
         LegendEntry {
             text: "sigma collapse (both bias sigma <= 0.1)".into(),
             colour: BLACK.to_rgba(),
-            filled: true,
+            swatch: Swatch::Area,
         },
         LegendEntry {
             text: "absorbing state to the end".into(),
             colour: ABSORBED_RGB.mix(0.35),
-            filled: true,
+            swatch: Swatch::Area,
         },
     ];
     for (rank, rgb) in [
@@ -306,7 +314,7 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
         legend.push(LegendEntry {
             text: format!("locked in to the half's end on the light worth {rank}"),
             colour: rgb.to_rgba(),
-            filled: true,
+            swatch: Swatch::Area,
         });
     }
     if let Some(first) = lifetimes.first() {
@@ -405,7 +413,7 @@ pub fn credit(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimErr
         legend.push(LegendEntry {
             text: name.into(),
             colour: rgb.to_rgba(),
-            filled: false,
+            swatch: Swatch::Line,
         });
     }
     let (left, top) = chart.backend_coord(&(0.0, 1.25));

@@ -1,5 +1,6 @@
 //! The paper's figures as PNG, drawn with plotters' bitmap backend; text, axes and
-//! legends come from [`crate::plot`].
+//! legends come from [`crate::plot`]. Each returns a [`FigureLayout`]: what it drew and
+//! where, for the tests. Fig. 2 is drawn by [`crate::trajectory_figure`].
 
 use std::path::Path;
 
@@ -7,37 +8,41 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::SimError;
-use crate::experiment::{LifetimeRun, RecordedTrial, TrialRecord};
+use crate::experiment::{LifetimeRun, TrialRecord};
 use crate::ideal::IdealHalves;
+use crate::layout::{FigureLayout, PanelLayout, PixelRect, segment_marks};
 use crate::plot::{
-    Axes, LegendEntry, TextStyle, draw_axes, draw_legend, draw_swap, draw_text, fit_range,
-    plot_error, ticks, title, titled_chart,
+    Axes, LegendEntry, Swatch, draw_axes, draw_legend, draw_legend_rows, draw_swap, fit_range,
+    legend_size, plot_area, plot_error, swap_entry, ticks, title, titled_chart_with_legend,
 };
-use ssrl_arena::geometry::{ArenaGeometry, Point};
-use ssrl_arena::lifetime::LightLayout;
-use ssrl_nostd::paper::vision::LightColour;
+pub use crate::trajectory_figure::{TrajectoryPanel, trajectories};
 
 /// Trials per smoothing block in Fig. 3b/3c.
 pub const SMOOTHING_BLOCK: usize = 20;
 
-/// Colour of a light as drawn in the arena.
-fn light_rgb(colour: LightColour) -> RGBColor {
-    match colour {
-        LightColour::Red => RGBColor(220, 30, 30),
-        LightColour::Green => RGBColor(30, 160, 30),
-        LightColour::Blue => RGBColor(30, 60, 220),
+const HIGH_RGB: RGBColor = RGBColor(220, 30, 30);
+const MIDDLE_RGB: RGBColor = RGBColor(30, 160, 30);
+const LOW_RGB: RGBColor = RGBColor(30, 60, 220);
+const NO_LIGHT_RGB: RGBColor = RGBColor(0, 0, 0);
+
+/// The paper's Fig. 4 convention for a light's raw value: red = the highest (the light
+/// then worth the most), blue = the lowest, green = any other — not the light's real
+/// colour. One rule for the dots and for the caption that explains them.
+pub fn rank_rgb(value: f32, (high, low): (f32, f32)) -> RGBColor {
+    if value == high {
+        HIGH_RGB
+    } else if value == low {
+        LOW_RGB
+    } else {
+        MIDDLE_RGB
     }
 }
 
-/// The paper's Fig. 4 convention: red = the light then worth the most (0.9), green =
-/// the middle one (0.5), blue = the least (0.1) — not the light's real colour; black =
-/// no light.
-fn rank_rgb(record: &TrialRecord, (high, low): (f32, f32)) -> RGBColor {
+/// A trial's dot colour in Fig. 4: [`rank_rgb`] of the value reached; black = no light.
+fn trial_rgb(record: &TrialRecord, ranks: (f32, f32)) -> RGBColor {
     match record.reached {
-        None => RGBColor(0, 0, 0),
-        Some((_, v)) if v == high => RGBColor(220, 30, 30),
-        Some((_, v)) if v == low => RGBColor(30, 60, 220),
-        Some(_) => RGBColor(30, 160, 30),
+        None => NO_LIGHT_RGB,
+        Some((_, v)) => rank_rgb(v, ranks),
     }
 }
 
@@ -53,6 +58,11 @@ const SERIES_RGB: [RGBColor; 6] = [
     RGBColor(90, 90, 90),
 ];
 
+/// Radius of Fig. 3a's markers, px.
+const MEAN_MARKER: i32 = 4;
+/// Radius of Fig. 4's dots, px.
+const TRIAL_DOT: i32 = 2;
+
 /// The trial axis of a lifetime of `trials` trials: 0 … `trials`, whole trials.
 fn trial_axis(trials: usize) -> (f64, Vec<f64>) {
     let end = trials.max(1) as f64;
@@ -60,23 +70,63 @@ fn trial_axis(trials: usize) -> (f64, Vec<f64>) {
 }
 
 /// Fig. 3a: each lifetime's mean reward, one series per condition (`(name, means)`);
-/// the baseline (the random control) is drawn in its own colour.
-pub fn lifetime_means(path: &Path, series: &[(&str, &[f64])]) -> Result<(), SimError> {
+/// the baseline (the random control) is drawn in its own colour. Its y range is its
+/// own (means spread far less than single trials); the legend covers no point and no
+/// line ([`titled_chart_with_legend`]).
+pub fn lifetime_means(path: &Path, series: &[(&str, &[f64])]) -> Result<FigureLayout, SimError> {
     let err = plot_error(path);
-    let root = BitMapBackend::new(path, (900, 520)).into_drawing_area();
+    let size = (900, 520);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    title(&root, "Fig. 3a: mean reward per lifetime", 24.0).map_err(|e| err(&e))?;
+    let caption = "Fig. 3a: mean reward per lifetime";
+    title(&root, caption, 24.0).map_err(|e| err(&e))?;
     let n = series.iter().map(|s| s.1.len()).max().unwrap_or(0).max(1);
     let (lo, hi) = fit_range(series.iter().flat_map(|s| s.1.iter()).copied(), 0.5);
-    let mut chart = ChartBuilder::on(&root)
-        .margin_top(46)
-        .margin_right(24)
-        .margin_left(14)
-        .margin_bottom(10)
-        .x_label_area_size(52)
-        .y_label_area_size(70)
-        .build_cartesian_2d(-0.5f64..n as f64 - 0.5, lo..hi)
-        .map_err(|e| err(&e))?;
+    let mut palette = SERIES_RGB.iter().cycle();
+    let coloured: Vec<(RGBColor, Vec<(f64, f64)>)> = series
+        .iter()
+        .map(|&(name, values)| {
+            let rgb = if name == crate::conditions::BASELINE {
+                RANDOM_RGB
+            } else {
+                *palette.next().unwrap_or(&LEARNER_RGB)
+            };
+            let points = values
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (i as f64, v))
+                .collect();
+            (rgb, points)
+        })
+        .collect();
+    let legend: Vec<LegendEntry> = series
+        .iter()
+        .zip(&coloured)
+        .map(|(&(name, values), (rgb, _))| {
+            let text = format!("{name} (mean {:.3})", crate::stats::mean(values));
+            LegendEntry::new(text, *rgb, Swatch::Line)
+        })
+        .collect();
+    let marks_of = |chart: &crate::plot::Chart<'_, _>| {
+        let mut marks = Vec::new();
+        for (_, points) in &coloured {
+            let pixels: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(p)).collect();
+            marks.extend(pixels.iter().map(|&p| PixelRect::around(p, MEAN_MARKER)));
+            for pair in pixels.windows(2) {
+                marks.extend(segment_marks(pair[0], pair[1]));
+            }
+        }
+        marks
+    };
+    let (mut chart, legend_rect) = titled_chart_with_legend(
+        &root,
+        -0.5f64..n as f64 - 0.5,
+        lo..hi,
+        70,
+        legend_size(&legend, 16.0),
+        marks_of,
+    )
+    .map_err(|e| err(&e))?;
     let axes = Axes {
         x_ticks: ticks(0.0, (n - 1) as f64, 10, 1.0),
         y_ticks: ticks(lo, hi, 6, 0.0),
@@ -85,39 +135,36 @@ pub fn lifetime_means(path: &Path, series: &[(&str, &[f64])]) -> Result<(), SimE
         label_size: 16.0,
     };
     draw_axes(&root, &mut chart, &axes).map_err(|e| err(&e))?;
-    let mut palette = SERIES_RGB.iter().cycle();
-    let mut legend = Vec::new();
-    for &(name, values) in series {
-        let rgb = if name == crate::conditions::BASELINE {
-            RANDOM_RGB
-        } else {
-            *palette.next().unwrap_or(&LEARNER_RGB)
-        };
-        let points: Vec<(f64, f64)> = values
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| (i as f64, v))
-            .collect();
+    for (rgb, points) in &coloured {
         chart
             .draw_series(LineSeries::new(points.clone(), rgb.stroke_width(2)))
             .map_err(|e| err(&e))?;
         chart
-            .draw_series(points.iter().map(|&p| Circle::new(p, 4, rgb.filled())))
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&p| Circle::new(p, MEAN_MARKER as u32, rgb.filled())),
+            )
             .map_err(|e| err(&e))?;
-        legend.push(LegendEntry {
-            text: format!("{name} (mean {:.3})", crate::stats::mean(values)),
-            colour: rgb.to_rgba(),
-            filled: false,
-        });
     }
-    let (right, top) = chart.backend_coord(&(n as f64 - 0.5, hi));
-    let width = legend
-        .iter()
-        .map(|e| crate::plot::text_width(&e.text, 16.0))
-        .fold(0.0f32, f32::max) as i32
-        + 48;
-    draw_legend(&root, &legend, (right - width - 8, top + 8), 16.0).map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+    let marks = marks_of(&chart);
+    let at = (legend_rect.left, legend_rect.top);
+    let drawn = draw_legend(&root, &legend, at, 16.0).map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(FigureLayout {
+        size,
+        title: caption.into(),
+        legend: None,
+        panels: vec![PanelLayout {
+            title: String::new(),
+            plot_area: plot_area(&chart),
+            x_range: (-0.5, n as f64 - 0.5),
+            y_range: (lo, hi),
+            marks,
+            legend: Some(drawn),
+            texts: Vec::new(),
+        }],
+    })
 }
 
 /// Per-trial mean and sd over lifetimes, then averaged over blocks of
@@ -150,14 +197,38 @@ pub fn per_trial_bands(runs: &[&LifetimeRun]) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
-/// Fig. 3b / 3c: reward per trial, mean ± sd over the lifetimes of one condition.
+/// The reward axis every reward-per-trial figure of a run shares (Fig. 3b, 3c and 4),
+/// so that one reward sits at one height in each: fitted over every trial's reward of
+/// every lifetime, every condition's mean ± sd band (a band can pass the rewards: two
+/// lifetimes at 0 and 1 give 0.5 ± 0.71) and the ideal non-learner's half means.
+pub fn shared_reward_range(runs: &[LifetimeRun], ideal: &[IdealHalves]) -> (f64, f64) {
+    let mut names: Vec<&str> = runs.iter().map(|r| r.condition).collect();
+    names.dedup();
+    let bands: Vec<(f64, f64, f64)> = names
+        .iter()
+        .flat_map(|&name| {
+            let of: Vec<&LifetimeRun> = runs.iter().filter(|r| r.condition == name).collect();
+            per_trial_bands(&of)
+        })
+        .collect();
+    let rewards = runs
+        .iter()
+        .flat_map(|r| r.trials.iter().map(|t| f64::from(t.reward)));
+    let band_edges = bands.iter().flat_map(|&(_, m, s)| [m - s, m + s]);
+    let halves = ideal.iter().flat_map(|i| [i.first, i.second]);
+    fit_range(rewards.chain(band_edges).chain(halves), 0.5)
+}
+
+/// Fig. 3b / 3c: reward per trial, mean ± sd over the lifetimes of one condition, on
+/// the run's shared `y_range` ([`shared_reward_range`]).
 pub fn reward_per_trial(
     path: &Path,
     caption: &str,
     runs: &[&LifetimeRun],
     swap_trial: u32,
     learner_colour: bool,
-) -> Result<(), SimError> {
+    y_range: (f64, f64),
+) -> Result<FigureLayout, SimError> {
     let err = plot_error(path);
     let bands = per_trial_bands(runs);
     let trials = runs.iter().map(|r| r.trials.len()).min().unwrap_or(1);
@@ -166,18 +237,55 @@ pub fn reward_per_trial(
     } else {
         RANDOM_RGB
     };
-    let root = BitMapBackend::new(path, (1000, 520)).into_drawing_area();
+    let size = (1000, 520);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     title(&root, caption, 22.0).map_err(|e| err(&e))?;
     let (end, x_ticks) = trial_axis(trials);
-    let (lo, hi) = fit_range(
-        bands
+    let (lo, hi) = y_range;
+    let mut legend = vec![
+        LegendEntry::new("mean", rgb, Swatch::Line),
+        LegendEntry::new("± sd", rgb.mix(0.3), Swatch::Area),
+    ];
+    // The swap's entry is known before its line is drawn (with the data, below): the
+    // legend's place depends on its size.
+    legend.extend(swap_entry(swap_trial, trials));
+    let marks_of = |chart: &crate::plot::Chart<'_, _>| {
+        // The band between two block centres lies in the box of its four corners.
+        let mut marks = Vec::new();
+        let first = bands.first().map(|&b| (b, b));
+        let pairs = bands.windows(2).map(|w| (w[0], w[1]));
+        for ((x0, m0, s0), (x1, m1, s1)) in first.into_iter().chain(pairs) {
+            let top = (m0 + s0).max(m1 + s1);
+            let bottom = (m0 - s0).min(m1 - s1);
+            let (left, top) = chart.backend_coord(&(x0, top));
+            let (right, bottom) = chart.backend_coord(&(x1, bottom));
+            marks.push(PixelRect {
+                left,
+                top,
+                right,
+                bottom,
+            });
+        }
+        let means: Vec<(i32, i32)> = bands
             .iter()
-            .flat_map(|&(_, m, s)| [m - s, m + s])
-            .chain([0.0]),
-        0.5,
-    );
-    let mut chart = titled_chart(&root, 0f64..end, lo..hi, 70).map_err(|e| err(&e))?;
+            .map(|&(x, m, _)| chart.backend_coord(&(x, m)))
+            .collect();
+        marks.extend(means.iter().map(|&p| PixelRect::around(p, MEAN_MARKER)));
+        for pair in means.windows(2) {
+            marks.extend(segment_marks(pair[0], pair[1]));
+        }
+        marks
+    };
+    let (mut chart, legend_rect) = titled_chart_with_legend(
+        &root,
+        0f64..end,
+        lo..hi,
+        70,
+        legend_size(&legend, 16.0),
+        marks_of,
+    )
+    .map_err(|e| err(&e))?;
     let x_title = format!(
         "trial, 0-based (mean and sd over {} lifetimes, averaged per {SMOOTHING_BLOCK}-trial block)",
         runs.len()
@@ -207,26 +315,29 @@ pub fn reward_per_trial(
             .draw_series(
                 bands
                     .iter()
-                    .map(|&(x, m, _)| Circle::new((x, m), 4, rgb.filled())),
+                    .map(|&(x, m, _)| Circle::new((x, m), MEAN_MARKER as u32, rgb.filled())),
             )
             .map_err(|e| err(&e))?;
     }
-    let mut legend = vec![
-        LegendEntry {
-            text: "mean".into(),
-            colour: rgb.to_rgba(),
-            filled: false,
-        },
-        LegendEntry {
-            text: "± sd".into(),
-            colour: rgb.mix(0.3),
-            filled: true,
-        },
-    ];
-    draw_swap(&mut chart, swap_trial, trials, (lo, hi), &mut legend).map_err(|e| err(&e))?;
-    let (left, top) = chart.backend_coord(&(0.0, hi));
-    draw_legend(&root, &legend, (left + 8, top + 8), 16.0).map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+    draw_swap(&mut chart, swap_trial, trials, (lo, hi), &mut Vec::new()).map_err(|e| err(&e))?;
+    let marks = marks_of(&chart);
+    let at = (legend_rect.left, legend_rect.top);
+    let drawn = draw_legend(&root, &legend, at, 16.0).map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(FigureLayout {
+        size,
+        title: caption.into(),
+        legend: None,
+        panels: vec![PanelLayout {
+            title: String::new(),
+            plot_area: plot_area(&chart),
+            x_range: (0.0, end),
+            y_range: (lo, hi),
+            marks,
+            legend: Some(drawn),
+            texts: Vec::new(),
+        }],
+    })
 }
 
 /// One panel of Fig. 4.
@@ -239,42 +350,101 @@ pub struct LifetimePanel<'a> {
     pub ideal: Option<IdealHalves>,
 }
 
-/// Fig. 4: one lifetime per panel, reward per trial coloured by the light reached.
-pub fn lifetimes(path: &Path, panels: &[LifetimePanel<'_>]) -> Result<(), SimError> {
+/// How Fig. 4 draws the ideal non-learner's half means: black, dashed longer and
+/// thicker than the grey swap line, and horizontal where that is vertical.
+const IDEAL_LINE: Swatch = Swatch::Dashed {
+    dash: 10,
+    gap: 5,
+    width: 2,
+};
+
+/// Fig. 4's legend of the dot colours, from the experiment's `light_values` (the raw
+/// values, as the run's parameters give them): red the highest, blue the lowest,
+/// green each other, by [`rank_rgb`], the rule the dots are drawn by.
+fn light_value_entries(light_values: &[f32]) -> Vec<LegendEntry> {
+    let high = light_values
+        .iter()
+        .copied()
+        .fold(f32::NEG_INFINITY, f32::max);
+    let low = light_values.iter().copied().fold(f32::INFINITY, f32::min);
+    let mut values: Vec<f32> = light_values.to_vec();
+    values.sort_by(|a, b| b.total_cmp(a));
+    values.dedup();
+    values
+        .iter()
+        .map(|&v| {
+            let text = if high == low {
+                format!("reached the light (worth {v})")
+            } else if v == high || v == low {
+                format!("reached the light then worth {v}")
+            } else {
+                format!("reached the light worth {v}")
+            };
+            LegendEntry::new(text, rank_rgb(v, (high, low)), Swatch::Dot)
+        })
+        .collect()
+}
+
+/// Fig. 4: one lifetime per panel, reward per trial coloured by the light reached, on
+/// the run's shared `y_range` ([`shared_reward_range`]). The legend, under the title
+/// and outside every panel, names each colour by the run's `light_values`.
+pub fn lifetimes(
+    path: &Path,
+    panels: &[LifetimePanel<'_>],
+    light_values: &[f32],
+    y_range: (f64, f64),
+) -> Result<FigureLayout, SimError> {
     let err = plot_error(path);
     let rows = panels.len().max(1);
-    let root = BitMapBackend::new(path, (1000, 310 * rows as u32 + 44)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (header, body) = root.split_vertically(44);
-    title(
-        &header,
-        "Fig. 4: reward per trial (red: the light then worth 0.9, green: 0.5, blue: 0.1, black: none; dashed: ideal non-learner)",
-        16.0,
-    )
-    .map_err(|e| err(&e))?;
-    // One trial axis and one reward axis for every panel, an empty one (no lifetime
-    // of its kind) included.
+    let mut legend = light_value_entries(light_values);
+    legend.push(LegendEntry::new(
+        "no light (timeout)",
+        NO_LIGHT_RGB,
+        Swatch::Dot,
+    ));
+    if panels.iter().any(|p| p.ideal.is_some()) {
+        legend.push(LegendEntry::new(
+            "ideal non-learner, mean per half",
+            BLACK,
+            IDEAL_LINE,
+        ));
+    }
     let trials = panels
         .iter()
         .filter_map(|p| p.run)
         .map(|r| r.trials.len())
         .max()
         .unwrap_or(1);
-    let rewards = panels
-        .iter()
-        .filter_map(|p| p.run)
-        .flat_map(|r| r.trials.iter().map(|t| f64::from(t.reward)))
-        .chain(
-            panels
-                .iter()
-                .filter_map(|p| p.ideal)
-                .flat_map(|i| [i.first, i.second]),
-        );
-    let (lo, hi) = fit_range(rewards, 0.5);
-    for (area, panel) in body.split_evenly((rows, 1)).iter().zip(panels) {
-        draw_lifetime_panel(area, panel, trials, (lo, hi)).map_err(|e| err(&e))?;
+    if let Some(run) = panels.iter().find_map(|p| p.run) {
+        legend.extend(swap_entry(run.layout.swap_trial, trials));
     }
-    root.present().map_err(|e| err(&e))
+    let width = 1000;
+    let (header_height, legend_width) = (36 + legend_height(&legend, width), width as i32 - 40);
+    let size = (width, 310 * rows as u32 + header_height);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (header, body) = root.split_vertically(header_height);
+    let caption = "Fig. 4: reward per trial of typical lifetimes, each dot a trial coloured by the light it reached";
+    title(&header, caption, 17.0).map_err(|e| err(&e))?;
+    let drawn =
+        draw_legend_rows(&header, &legend, (20, 36), 15.0, legend_width).map_err(|e| err(&e))?;
+    let mut layouts = Vec::new();
+    for (area, panel) in body.split_evenly((rows, 1)).iter().zip(panels) {
+        layouts.push(draw_lifetime_panel(area, panel, trials, y_range).map_err(|e| err(&e))?);
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(FigureLayout {
+        size,
+        title: caption.into(),
+        legend: Some(drawn),
+        panels: layouts,
+    })
+}
+
+/// The height of Fig. 4's legend rows and the room under them, px.
+fn legend_height(legend: &[LegendEntry], figure_width: u32) -> u32 {
+    let probe = crate::plot::legend_rows_size(legend, 15.0, figure_width as i32 - 40);
+    probe.1.max(0) as u32 + 8
 }
 
 fn draw_lifetime_panel<DB: DrawingBackend>(
@@ -282,7 +452,7 @@ fn draw_lifetime_panel<DB: DrawingBackend>(
     panel: &LifetimePanel<'_>,
     trials: usize,
     (lo, hi): (f64, f64),
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+) -> Result<PanelLayout, DrawingAreaErrorKind<DB::ErrorType>> {
     title(area, &panel.title, 17.0)?;
     let (end, x_ticks) = trial_axis(trials);
     let mut chart = ChartBuilder::on(area)
@@ -301,134 +471,56 @@ fn draw_lifetime_panel<DB: DrawingBackend>(
         label_size: 14.0,
     };
     draw_axes(area, &mut chart, &axes)?;
+    let mut drawn = PanelLayout {
+        title: panel.title.clone(),
+        plot_area: plot_area(&chart),
+        x_range: (0.0, end),
+        y_range: (lo, hi),
+        marks: Vec::new(),
+        legend: None,
+        texts: Vec::new(),
+    };
     let Some(run) = panel.run else {
-        return Ok(());
+        return Ok(drawn);
     };
     let ranks = run.layout.high_and_low;
-    chart.draw_series(run.trials.iter().enumerate().map(|(t, r)| {
-        Circle::new(
-            (t as f64, f64::from(r.reward)),
-            2,
-            rank_rgb(r, ranks).filled(),
-        )
-    }))?;
+    let points: Vec<((f64, f64), RGBColor)> = run
+        .trials
+        .iter()
+        .enumerate()
+        .map(|(t, r)| ((t as f64, f64::from(r.reward)), trial_rgb(r, ranks)))
+        .collect();
+    chart.draw_series(
+        points
+            .iter()
+            .map(|&(p, rgb)| Circle::new(p, TRIAL_DOT as u32, rgb.filled())),
+    )?;
+    drawn.marks = points
+        .iter()
+        .map(|(p, _)| PixelRect::around(chart.backend_coord(p), TRIAL_DOT))
+        .collect();
     if let Some(ideal) = panel.ideal {
         let swap = f64::from(run.layout.swap_trial.min(run.trials.len() as u32));
+        let Swatch::Dashed { dash, gap, width } = IDEAL_LINE else {
+            unreachable!("the ideal line is dashed")
+        };
         for (from, to, y) in [(0.0, swap, ideal.first), (swap, end, ideal.second)] {
             if to > from {
                 chart.draw_series(DashedLineSeries::new(
                     vec![(from, y), (to, y)],
-                    8,
-                    5,
-                    BLACK.stroke_width(2),
+                    dash,
+                    gap,
+                    BLACK.stroke_width(width),
                 ))?;
             }
         }
     }
-    Ok(())
-}
-
-/// One panel of Fig. 2.
-pub struct TrajectoryPanel<'a> {
-    /// The panel's title.
-    pub title: String,
-    /// The recorded trial.
-    pub trial: &'a RecordedTrial,
-}
-
-/// Fig. 2: recorded trials in the arena: walls, lights, each step's position
-/// (light grey early, dark grey late) and heading, start in red, end in green.
-pub fn trajectories(
-    path: &Path,
-    arena: &ArenaGeometry,
-    layout: &LightLayout,
-    body_radius: f32,
-    panels: &[TrajectoryPanel<'_>],
-) -> Result<(), SimError> {
-    let err = plot_error(path);
-    let cols = panels.len().max(1);
-    let root = BitMapBackend::new(path, (560 * cols as u32, 640)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    for (area, panel) in root.split_evenly((1, cols)).iter().zip(panels) {
-        draw_trajectory(area, arena, layout, body_radius, panel).map_err(|e| err(&e))?;
-    }
-    root.present().map_err(|e| err(&e))
-}
-
-fn draw_trajectory<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    arena: &ArenaGeometry,
-    layout: &LightLayout,
-    body_radius: f32,
-    panel: &TrajectoryPanel<'_>,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let side = f64::from(arena.side);
-    let (plot, footer) = area.split_vertically(560);
-    title(&plot, &panel.title, 18.0)?;
-    let mut chart = ChartBuilder::on(&plot)
-        .margin(12)
-        .margin_top(36)
-        .build_cartesian_2d(-2.0..side + 2.0, -2.0..side + 2.0)?;
-    chart.draw_series(std::iter::once(Rectangle::new(
-        [(0.0, 0.0), (side, side)],
-        RGBColor(150, 150, 150).stroke_width(3),
-    )))?;
-    for (position, &colour) in layout.colours.as_slice().iter().enumerate() {
-        // The light's segment, drawn 3 cm thick across its wall.
-        let (left, right) = arena.light_span(position);
-        let corner = |x: f32, y: f32| {
-            let p = arena
-                .light_wall
-                .to_world_frame(Point::new(x, y), arena.side);
-            (f64::from(p.x), f64::from(p.y))
-        };
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [
-                corner(left, arena.side - 1.5),
-                corner(right, arena.side + 1.5),
-            ],
-            light_rgb(colour).filled(),
-        )))?;
-    }
-    let poses = &panel.trial.poses;
-    let n = poses.len().max(2) as f64;
-    let r = f64::from(body_radius);
-    for (i, pose) in poses.iter().enumerate() {
-        let shade = (210.0 - 170.0 * i as f64 / (n - 1.0)) as u8;
-        let grey = RGBColor(shade, shade, shade);
-        let (x, y) = (f64::from(pose.position.x), f64::from(pose.position.y));
-        let (sin, cos) = f64::from(pose.heading).sin_cos();
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(x, y), (x + r * cos, y + r * sin)],
-            grey.stroke_width(1),
-        )))?;
-        chart.draw_series(std::iter::once(Circle::new((x, y), 2, grey.filled())))?;
-    }
-    if let (Some(first), Some(last)) = (poses.first(), poses.last()) {
-        for (pose, rgb) in [
-            (last, RGBColor(20, 170, 20)),
-            (first, RGBColor(220, 20, 20)),
-        ] {
-            let (x, y) = (f64::from(pose.position.x), f64::from(pose.position.y));
-            chart.draw_series(std::iter::once(Circle::new((x, y), 6, rgb.filled())))?;
-        }
-    }
-    let outcome = &panel.trial.outcome;
-    let reached = match outcome.reached {
-        Some((_, v)) => format!("r = {:.3} ({v})", outcome.reward),
-        None => format!("r = {:.2} (no light)", outcome.reward),
-    };
-    let surprise = panel
-        .trial
-        .expected_reward
-        .map(|e| format!("   r − R = {:.3}", outcome.reward - e))
-        .unwrap_or_default();
-    let base = footer.get_base_pixel();
-    draw_text(
-        &footer,
-        &format!("Timestep: {}   {reached}{surprise}", outcome.steps),
-        (base.0 + 20, base.1 + 20),
-        TextStyle::new(18.0),
+    draw_swap(
+        &mut chart,
+        run.layout.swap_trial,
+        trials,
+        (lo, hi),
+        &mut Vec::new(),
     )?;
-    Ok(())
+    Ok(drawn)
 }

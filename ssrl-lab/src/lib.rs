@@ -25,13 +25,15 @@
 //! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
 //! | [`spec`] | what an experiment is: sizes, seeds, world, learner and per-condition parameters; the records a run gives |
 //! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
+//! | [`layout`] | what a drawn figure shows, in pixels (for its tests); where a legend goes so it covers no data |
 //! | [`plot`] | the figures' text, axes and legends |
 //! | [`condition`] | the one trait every condition is behind; where a condition's parameters come from |
 //! | [`experiment`] | the runner: lifetimes of any condition, in parallel, from one master seed |
 //! | [`conditions`] | the conditions table: each condition's name, seed stream, parameters, controller |
 //! | [`calibration`] | the sweep that chose the geometry the paper does not give |
 //! | [`dynamics`] | `sim-host diagnose`: the learner's updates trial by trial, absorbing state and lock-in |
-//! | [`figures`] | the paper's Fig. 2, 3 and 4 as PNG |
+//! | [`trajectory_figure`] | the paper's Fig. 2 as PNG |
+//! | [`figures`] | the paper's Fig. 3 and 4 as PNG (and Fig. 2's, from [`trajectory_figure`]) |
 //! | [`snapshots`] | learners as files: export at any trial, inspect, start from one |
 //! | [`summary`] | `trials.csv` and `summary.json` |
 //! | [`dynamics_figures`] | the three figures `diagnose` draws for `docs/dynamics.md` |
@@ -55,6 +57,7 @@ pub mod figures;
 pub mod ideal;
 pub mod input;
 pub mod interrupt;
+pub mod layout;
 pub mod output;
 pub mod plot;
 pub mod reproduce;
@@ -63,6 +66,7 @@ pub mod spec;
 pub mod stats;
 pub mod summary;
 pub mod sweep;
+pub mod trajectory_figure;
 pub mod variants;
 
 pub use conditions::Condition;

@@ -18,6 +18,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::error::SimError;
+use crate::layout::{LegendLayout, PixelRect, place_legend};
 
 /// Where a text's anchor sits in its box.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,13 +80,18 @@ fn font() -> Option<&'static FontRef<'static>> {
         .as_ref()
 }
 
+/// The combining macron (r̄, the paper's expected reward): the font has no glyph for
+/// it, so it is drawn as a spacing macron centred over the letter before it.
+const COMBINING_MACRON: char = '\u{304}';
+const MACRON: char = '\u{af}';
+
 /// The width of `text` at `size` px.
 pub fn text_width(text: &str, size: f32) -> f32 {
     let Some(font) = font() else { return 0.0 };
     let scaled = font.as_scaled(PxScale::from(size));
     let mut caret = 0.0;
     let mut previous = None;
-    for c in text.chars() {
+    for c in text.chars().filter(|&c| c != COMBINING_MACRON) {
         let id = scaled.glyph_id(c);
         if let Some(p) = previous {
             caret += scaled.kern(p, id);
@@ -120,14 +126,23 @@ pub fn draw_text<DB: DrawingBackend>(
     let base = area.get_base_pixel();
     let mut caret = 0.0;
     let mut previous = None;
+    // Where the last letter started and its advance: a macron is centred on it.
+    let mut last_letter = (0.0, 0.0);
     for c in text.chars() {
-        let id = scaled.glyph_id(c);
-        if let Some(p) = previous {
-            caret += scaled.kern(p, id);
-        }
-        previous = Some(id);
-        let glyph = id.with_scale_and_position(scale, point(caret, ascent));
-        caret += scaled.h_advance(id);
+        let glyph = if c == COMBINING_MACRON {
+            let id = scaled.glyph_id(MACRON);
+            let x = last_letter.0 + 0.5 * (last_letter.1 - scaled.h_advance(id));
+            id.with_scale_and_position(scale, point(x, ascent))
+        } else {
+            let id = scaled.glyph_id(c);
+            if let Some(p) = previous {
+                caret += scaled.kern(p, id);
+            }
+            previous = Some(id);
+            last_letter = (caret, scaled.h_advance(id));
+            caret += scaled.h_advance(id);
+            id.with_scale_and_position(scale, point(last_letter.0, ascent))
+        };
         let Some(outline) = font.outline_glyph(glyph) else {
             continue; // a space
         };
@@ -245,9 +260,20 @@ pub fn titled_chart<'a, DB: DrawingBackend>(
     y: Range<f64>,
     y_label_area: u32,
 ) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    chart_with_right_margin(root, x, y, y_label_area, 30)
+}
+
+/// A [`titled_chart`] with `right` px to the right of its plot area.
+fn chart_with_right_margin<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    x: Range<f64>,
+    y: Range<f64>,
+    y_label_area: u32,
+    right: u32,
+) -> Result<Chart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
     ChartBuilder::on(root)
         .margin_top(44)
-        .margin_right(30)
+        .margin_right(right)
         .margin_left(14)
         .margin_bottom(10)
         .x_label_area_size(52)
@@ -255,8 +281,19 @@ pub fn titled_chart<'a, DB: DrawingBackend>(
         .build_cartesian_2d(x, y)
 }
 
-/// The high/low swap of a lifetime of `trials` trials as a dashed vertical line from
-/// `lo` to `hi`, with its `legend` entry; nothing when the swap is not inside the plot.
+/// How the high/low swap is drawn in every figure (and its legend swatch): a grey
+/// dashed vertical line; one style, so a reader learns it once.
+pub const SWAP_LINE: Swatch = Swatch::Dashed {
+    dash: 6,
+    gap: 4,
+    width: 2,
+};
+/// The swap line's colour.
+pub const SWAP_RGB: RGBColor = RGBColor(110, 110, 110);
+
+/// The high/low swap of a lifetime of `trials` trials as a [`SWAP_LINE`] from `lo` to
+/// `hi`, with its `legend` entry (which names the trial); nothing when the swap is not
+/// inside the plot.
 pub fn draw_swap<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     swap_trial: u32,
@@ -264,22 +301,33 @@ pub fn draw_swap<DB: DrawingBackend>(
     (lo, hi): (f64, f64),
     legend: &mut Vec<LegendEntry>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    if swap_trial == 0 || swap_trial as usize >= trials {
+    let Some(entry) = swap_entry(swap_trial, trials) else {
         return Ok(());
-    }
+    };
     let swap = f64::from(swap_trial);
+    let Swatch::Dashed { dash, gap, width } = SWAP_LINE else {
+        unreachable!("the swap line is dashed")
+    };
     chart.draw_series(DashedLineSeries::new(
         vec![(swap, lo), (swap, hi)],
-        6,
-        4,
-        BLACK.mix(0.6).stroke_width(1),
+        dash,
+        gap,
+        SWAP_RGB.stroke_width(width),
     ))?;
-    legend.push(LegendEntry {
-        text: "high/low swap".into(),
-        colour: BLACK.mix(0.6),
-        filled: false,
-    });
+    legend.push(entry);
     Ok(())
+}
+
+/// The legend entry of [`draw_swap`]'s line, which names the first swapped trial;
+/// `None` when the swap is not inside a lifetime of `trials` trials.
+pub fn swap_entry(swap_trial: u32, trials: usize) -> Option<LegendEntry> {
+    (swap_trial != 0 && (swap_trial as usize) < trials).then(|| {
+        LegendEntry::new(
+            format!("high/low swap (from trial {swap_trial})"),
+            SWAP_RGB,
+            SWAP_LINE,
+        )
+    })
 }
 
 /// The axes of a chart: grid, frame, tick labels and titles.
@@ -366,14 +414,47 @@ pub fn draw_axes<DB: DrawingBackend>(
     Ok(())
 }
 
+/// What a legend entry's swatch looks like: as the data it names is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Swatch {
+    /// A solid line.
+    Line,
+    /// A dashed line: `dash` px drawn, `gap` px left, `width` px thick.
+    Dashed {
+        /// Drawn length of each dash.
+        dash: u32,
+        /// Length between dashes.
+        gap: u32,
+        /// Thickness.
+        width: u32,
+    },
+    /// A filled box (an area).
+    Area,
+    /// A filled dot (a marker).
+    Dot,
+    /// No swatch: the entry is text only.
+    Text,
+}
+
 /// One legend entry: a swatch and its text.
 pub struct LegendEntry {
     /// The text.
     pub text: String,
     /// The swatch colour.
     pub colour: RGBAColor,
-    /// A filled box (an area) rather than a line.
-    pub filled: bool,
+    /// The swatch's kind.
+    pub swatch: Swatch,
+}
+
+impl LegendEntry {
+    /// An entry with a `swatch` of `colour`.
+    pub fn new(text: impl Into<String>, colour: impl Color, swatch: Swatch) -> LegendEntry {
+        LegendEntry {
+            text: text.into(),
+            colour: colour.to_rgba(),
+            swatch,
+        }
+    }
 }
 
 /// The width of [`draw_legend`]'s box, px: the widest text, the swatch and the padding.
@@ -385,17 +466,82 @@ pub fn legend_width(entries: &[LegendEntry], size: f32) -> i32 {
         + 48
 }
 
-/// Draws a legend box with its top-left corner at `at` (pixels).
+/// The size of [`draw_legend`]'s box, px.
+pub fn legend_size(entries: &[LegendEntry], size: f32) -> (i32, i32) {
+    let row = (1.5 * size) as i32;
+    (legend_width(entries, size), row * entries.len() as i32 + 10)
+}
+
+/// Draws a legend box with its top-left corner at `at` (pixels), one entry a row, and
+/// says where.
 pub fn draw_legend<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     at: (i32, i32),
     size: f32,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+) -> Result<LegendLayout, DrawingAreaErrorKind<DB::ErrorType>> {
     let row = (1.5 * size) as i32;
-    let width = legend_width(entries, size);
-    let height = row * entries.len() as i32 + 10;
+    let places: Vec<(i32, i32)> = (0..entries.len()).map(|i| (0, row * i as i32)).collect();
+    draw_legend_at(root, entries, at, size, legend_size(entries, size), &places)
+}
+
+/// Draws a legend box with its top-left corner at `at` whose entries run left to
+/// right, a new row whenever the next would pass `max_width` px: a caption-wide legend
+/// under a title or a figure.
+pub fn draw_legend_rows<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    at: (i32, i32),
+    size: f32,
+    max_width: i32,
+) -> Result<LegendLayout, DrawingAreaErrorKind<DB::ErrorType>> {
+    let (places, box_size) = legend_rows(entries, size, max_width);
+    draw_legend_at(root, entries, at, size, box_size, &places)
+}
+
+/// The size of [`draw_legend_rows`]'s box, px.
+pub fn legend_rows_size(entries: &[LegendEntry], size: f32, max_width: i32) -> (i32, i32) {
+    legend_rows(entries, size, max_width).1
+}
+
+/// Where each entry of [`draw_legend_rows`] sits in its box, and the box's size.
+fn legend_rows(
+    entries: &[LegendEntry],
+    size: f32,
+    max_width: i32,
+) -> (Vec<(i32, i32)>, (i32, i32)) {
+    let row = (1.5 * size) as i32;
+    let (mut x, mut y, mut widest) = (0, 0, 0);
+    let mut places = Vec::new();
+    for entry in entries {
+        // Swatch and padding, as in `legend_width`, then room before the next entry.
+        let width = text_width(&entry.text, size) as i32 + 48;
+        if x > 0 && x + width > max_width {
+            (x, y) = (0, y + row);
+        }
+        places.push((x, y));
+        x += width + 8;
+        widest = widest.max(x - 8);
+    }
+    let rows = if entries.is_empty() { 0 } else { y + row };
+    (places, (widest, rows + 10))
+}
+
+/// Draws the box, then each entry at its place (relative to the box's top left).
+fn draw_legend_at<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    at: (i32, i32),
+    size: f32,
+    (width, height): (i32, i32),
+    places: &[(i32, i32)],
+) -> Result<LegendLayout, DrawingAreaErrorKind<DB::ErrorType>> {
+    let row = (1.5 * size) as i32;
     let base = root.get_base_pixel();
+    let drawn = LegendLayout {
+        entries: entries.iter().map(|e| e.text.clone()).collect(),
+        rect: PixelRect::at(at, (width, height)),
+    };
     let at = (at.0 - base.0, at.1 - base.1);
     root.draw(&Rectangle::new(
         [at, (at.0 + width, at.1 + height)],
@@ -405,25 +551,84 @@ pub fn draw_legend<DB: DrawingBackend>(
         [at, (at.0 + width, at.1 + height)],
         BLACK.stroke_width(1),
     ))?;
-    for (i, entry) in entries.iter().enumerate() {
-        let y = at.1 + 5 + row * i as i32 + row / 2;
-        let swatch = [(at.0 + 8, y - 5), (at.0 + 32, y + 5)];
-        if entry.filled {
-            root.draw(&Rectangle::new(swatch, entry.colour.filled()))?;
-        } else {
-            root.draw(&PathElement::new(
-                vec![(at.0 + 8, y), (at.0 + 32, y)],
+    for (entry, &(dx, dy)) in entries.iter().zip(places) {
+        let y = at.1 + 5 + dy + row / 2;
+        let (from, to) = (at.0 + dx + 8, at.0 + dx + 32);
+        match entry.swatch {
+            Swatch::Area => {
+                root.draw(&Rectangle::new(
+                    [(from, y - 5), (to, y + 5)],
+                    entry.colour.filled(),
+                ))?;
+            }
+            Swatch::Line => root.draw(&PathElement::new(
+                vec![(from, y), (to, y)],
                 entry.colour.stroke_width(3),
-            ))?;
+            ))?,
+            Swatch::Dashed { dash, gap, width } => {
+                let mut x = from;
+                while x < to {
+                    let end = (x + dash as i32).min(to);
+                    root.draw(&PathElement::new(
+                        vec![(x, y), (end, y)],
+                        entry.colour.stroke_width(width),
+                    ))?;
+                    x = end + gap as i32;
+                }
+            }
+            Swatch::Dot => {
+                root.draw(&Circle::new(((from + to) / 2, y), 4, entry.colour.filled()))?
+            }
+            Swatch::Text => {}
         }
         draw_text(
             root,
             &entry.text,
-            (at.0 + 40 + base.0, y + base.1),
+            (at.0 + dx + 40 + base.0, y + base.1),
             TextStyle::new(size).anchored(Anchor::Start, Anchor::Middle),
         )?;
     }
-    Ok(())
+    Ok(drawn)
+}
+
+/// The pixel rectangle of `chart`'s plot area (inside its frame).
+pub fn plot_area<DB: DrawingBackend>(chart: &Chart<'_, DB>) -> PixelRect {
+    let (x, y) = (chart.x_range(), chart.y_range());
+    let (left, top) = chart.backend_coord(&(x.start, y.end));
+    let (right, bottom) = chart.backend_coord(&(x.end, y.start));
+    PixelRect {
+        left,
+        top,
+        right,
+        bottom,
+    }
+}
+
+/// Pixels between a legend and the plot's frame.
+pub const LEGEND_GAP: i32 = 8;
+
+/// A [`titled_chart`] and where its legend of `legend_size` px goes so that it covers
+/// no data: the first plot corner clear of every box `marks` gives for the chart
+/// ([`place_legend`]), else to the right of the plot area, the chart narrowed to make
+/// room. Either way no data mark is under it, whatever the data.
+pub fn titled_chart_with_legend<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    x: Range<f64>,
+    y: Range<f64>,
+    y_label_area: u32,
+    legend_size: (i32, i32),
+    marks: impl Fn(&Chart<'_, DB>) -> Vec<PixelRect>,
+) -> Result<(Chart<'a, DB>, PixelRect), DrawingAreaErrorKind<DB::ErrorType>> {
+    let chart = titled_chart(root, x.clone(), y.clone(), y_label_area)?;
+    let inside = place_legend(plot_area(&chart), legend_size, LEGEND_GAP, &marks(&chart));
+    if let Some(rect) = inside {
+        return Ok((chart, rect));
+    }
+    let right = 30 + legend_size.0.max(0) as u32 + LEGEND_GAP as u32;
+    let chart = chart_with_right_margin(root, x, y, y_label_area, right)?;
+    let plot = plot_area(&chart);
+    let rect = PixelRect::at((plot.right + 2 * LEGEND_GAP, plot.top), legend_size);
+    Ok((chart, rect))
 }
 
 #[cfg(test)]
@@ -460,6 +665,19 @@ mod tests {
         let w = text_width("lifetimes", 16.0);
         assert!(w > 40.0 && w < 90.0, "{w}");
         assert!(text_width("ab", 16.0) < text_width("a b", 16.0));
+    }
+
+    #[test]
+    fn r_bar_is_drawn_with_the_font_s_own_macron() {
+        let font = font().expect("the font loads");
+        assert_eq!(
+            font.glyph_id(COMBINING_MACRON).0,
+            0,
+            "the font has no combining macron: if it gains one, draw it"
+        );
+        assert_ne!(font.glyph_id(MACRON).0, 0);
+        // The macron sits on the r and takes no room of its own.
+        assert_eq!(text_width("r̄ = 1", 16.0), text_width("r = 1", 16.0));
     }
 
     #[test]

@@ -195,6 +195,9 @@ fn draw_figures(
         .collect();
     figures::lifetime_means(&staging.path(FIG3A), &series)?;
     let swap = spec.world.rewards.swap.first_trial(spec.trials);
+    // Fig. 3b, 3c and 4 are read side by side: one reward axis for all of them.
+    let ideal = &summary.ideal_non_learner;
+    let rewards = figures::shared_reward_range(runs, &ideal.per_lifetime);
     for condition in conditions {
         interrupt::check()?;
         figures::reward_per_trial(
@@ -211,6 +214,7 @@ fn draw_figures(
             &of(condition.name()),
             swap,
             condition.name() != BASELINE,
+            rewards,
         )?;
     }
 
@@ -218,7 +222,6 @@ fn draw_figures(
     let learner = main_learner(conditions);
     let learner_runs = learner.map(|c| of(c.name())).unwrap_or_default();
     let baseline_runs = of(BASELINE);
-    let ideal = &summary.ideal_non_learner;
     let mut panels = Vec::new();
     let all_baseline: Vec<usize> = (0..baseline_runs.len()).collect();
     if let Some(i) = typical(&baseline_runs, &all_baseline) {
@@ -260,7 +263,8 @@ fn draw_figures(
             });
         }
     }
-    figures::lifetimes(&staging.path(FIG4), &panels)?;
+    let light_values = spec.world.rewards.values.as_slice();
+    figures::lifetimes(&staging.path(FIG4), &panels, light_values, rewards)?;
 
     interrupt::check()?;
     // Fig. 2: the first and last trial of the showcase lifetime, replayed.
@@ -289,5 +293,6 @@ fn draw_figures(
         &replay.layout,
         spec.world.body.radius,
         &panels,
-    )
+    )?;
+    Ok(())
 }
