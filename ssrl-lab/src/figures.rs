@@ -12,8 +12,9 @@ use crate::experiment::{LifetimeRun, TrialRecord};
 use crate::ideal::IdealHalves;
 use crate::layout::{FigureLayout, PanelLayout, PixelRect, segment_marks};
 use crate::plot::{
-    Axes, LegendEntry, Swatch, draw_axes, draw_legend, draw_legend_rows, draw_swap, fit_range,
-    legend_size, plot_area, plot_error, swap_entry, ticks, title, titled_chart_with_legend,
+    Axes, Chart, LegendEntry, Swatch, draw_axes, draw_legend, draw_legend_rows, draw_swap,
+    fit_range, legend_rows_size, legend_size, plot_area, plot_error, swap_entry, ticks, title,
+    titled_chart_with_legend,
 };
 pub use crate::trajectory_figure::{TrajectoryPanel, trajectories};
 
@@ -107,7 +108,7 @@ pub fn lifetime_means(path: &Path, series: &[(&str, &[f64])]) -> Result<FigureLa
             LegendEntry::new(text, *rgb, Swatch::Line)
         })
         .collect();
-    let marks_of = |chart: &crate::plot::Chart<'_, _>| {
+    let marks_of = |chart: &Chart<'_, _>| {
         let mut marks = Vec::new();
         for (_, points) in &coloured {
             let pixels: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(p)).collect();
@@ -250,7 +251,7 @@ pub fn reward_per_trial(
     // The swap's entry is known before its line is drawn (with the data, below): the
     // legend's place depends on its size.
     legend.extend(swap_entry(swap_trial, trials));
-    let marks_of = |chart: &crate::plot::Chart<'_, _>| {
+    let marks_of = |chart: &Chart<'_, _>| {
         // The band between two block centres lies in the box of its four corners.
         let mut marks = Vec::new();
         let first = bands.first().map(|&b| (b, b));
@@ -419,7 +420,10 @@ pub fn lifetimes(
         legend.extend(swap_entry(run.layout.swap_trial, trials));
     }
     let width = 1000;
-    let (header_height, legend_width) = (36 + legend_height(&legend, width), width as i32 - 40);
+    let legend_width = width as i32 - 40;
+    let legend_height = legend_rows_size(&legend, 15.0, legend_width).1.max(0) as u32;
+    // The title, the legend rows and 8 px under them.
+    let header_height = 36 + legend_height + 8;
     let size = (width, 310 * rows as u32 + header_height);
     let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
@@ -439,12 +443,6 @@ pub fn lifetimes(
         legend: Some(drawn),
         panels: layouts,
     })
-}
-
-/// The height of Fig. 4's legend rows and the room under them, px.
-fn legend_height(legend: &[LegendEntry], figure_width: u32) -> u32 {
-    let probe = crate::plot::legend_rows_size(legend, 15.0, figure_width as i32 - 40);
-    probe.1.max(0) as u32 + 8
 }
 
 fn draw_lifetime_panel<DB: DrawingBackend>(
