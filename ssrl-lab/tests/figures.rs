@@ -58,7 +58,8 @@ fn run(
 }
 
 fn entries(figure: &FigureLayout) -> Vec<String> {
-    let legend = figure.legend.as_ref().or(figure.panels[0].legend.as_ref());
+    let own = || figure.panels.first().and_then(|p| p.legend.as_ref());
+    let legend = figure.legend.as_ref().or_else(own);
     legend.expect("a legend").entries.clone()
 }
 
@@ -107,6 +108,28 @@ fn fig4_s_caption_gives_the_run_s_light_values_not_the_paper_s() {
 }
 
 #[test]
+fn fig4_s_caption_has_one_colour_per_distinct_value_of_two_lights_or_one() {
+    let caption = |values: &[f32]| {
+        let path = out("fig4_values.png");
+        entries(&figures::lifetimes(&path, &[], values, (0.0, 1.0)).unwrap())
+    };
+    assert_eq!(
+        caption(&[0.3, 0.7]),
+        [
+            "reached the light then worth 0.7",
+            "reached the light then worth 0.3",
+            "no light (timeout)"
+        ],
+        "two lights: the high and the low, no middle one"
+    );
+    assert_eq!(
+        caption(&[0.6]),
+        ["reached the light (worth 0.6)", "no light (timeout)"]
+    );
+    assert_eq!(caption(&[0.9, 0.5, 0.5]).len(), 3, "0.5 named once");
+}
+
+#[test]
 fn fig4_names_the_swap_only_when_the_lifetime_has_one() {
     let legend = entries(&fig4([0.9, 0.5, 0.1], 10));
     assert!(
@@ -125,6 +148,7 @@ fn fig4_s_legend_is_outside_every_panel() {
     for panel in &figure.panels {
         assert!(!panel.plot_area.intersects(&legend), "{legend:?} {panel:?}");
         assert_eq!(panel.marks.len(), 20);
+        assert_data_inside_the_axes(panel);
     }
 }
 
@@ -135,10 +159,20 @@ fn fig3a(name: &str, means: &[f64]) -> FigureLayout {
     figures::lifetime_means(&out(name), &series).unwrap()
 }
 
+/// The centre of every mark is inside the plot area: the y range holds the data.
+fn assert_data_inside_the_axes(panel: &ssrl_lab::layout::PanelLayout) {
+    let area = panel.plot_area;
+    for m in &panel.marks {
+        let centre = PixelRect::around(((m.left + m.right) / 2, (m.top + m.bottom) / 2), 0);
+        assert!(area.contains(&centre), "{m:?} outside {area:?}");
+    }
+}
+
 fn assert_legend_covers_no_mark(figure: &FigureLayout) {
     let panel = &figure.panels[0];
     let legend = panel.legend.as_ref().unwrap().rect;
     assert!(!panel.marks.is_empty());
+    assert_data_inside_the_axes(panel);
     let covered: Vec<&PixelRect> = panel
         .marks
         .iter()
