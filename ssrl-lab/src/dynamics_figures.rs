@@ -9,6 +9,7 @@ use plotters::prelude::*;
 
 use crate::dynamics::{COLLAPSED_SIGMA, DiagnosedLifetime, DynamicsSummary};
 use crate::error::SimError;
+use crate::figures::{light_value_entries, rank_rgb};
 use crate::plot::{
     Axes, LegendEntry, Swatch, draw_axes, draw_legend, draw_swap, fit_range, legend_width,
     plot_error, ticks, title, titled_chart,
@@ -217,18 +218,6 @@ pub fn sigma_collapse(
     root.present().map_err(|e| err(&e))
 }
 
-/// Colour of a lock-in by the light's value in that half: red the high light (0.9),
-/// blue the low (0.1), green the middle, as Fig. 4 colours by rank.
-fn lock_rgb(value: f32, (high, low): (f32, f32)) -> RGBColor {
-    if value == high {
-        RGBColor(220, 30, 30)
-    } else if value == low {
-        RGBColor(30, 60, 220)
-    } else {
-        RGBColor(30, 160, 30)
-    }
-}
-
 /// One row per lifetime over its whole length: a bar from the absorbing state's start
 /// to the end, each half's lock-in span (coloured by the light's rank in that half), a
 /// mark at the σ-collapse trial, and the high/low swap as a dashed vertical line.
@@ -280,7 +269,7 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
             chart
                 .draw_series(std::iter::once(Rectangle::new(
                     [(f64::from(lock.from), y - 0.15), (to, y + 0.15)],
-                    lock_rgb(lock.value, l.run.layout.high_and_low).filled(),
+                    rank_rgb(lock.value, l.run.layout.high_and_low).filled(),
                 )))
                 .map_err(|e| err(&e))?;
         }
@@ -294,6 +283,20 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
                 .map_err(|e| err(&e))?;
         }
     }
+    let mut legend = timeline_legend(lifetimes);
+    if let Some(first) = lifetimes.first() {
+        let swap = first.run.layout.swap_trial;
+        draw_swap(&mut chart, swap, trials, (lo, hi), &mut legend).map_err(|e| err(&e))?;
+    }
+    let (left, top) = chart.backend_coord(&(0.0, hi));
+    draw_legend(&root, &legend, (left + 8, top + 6), 15.0).map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}
+
+/// The timeline's legend before the swap entry: the σ collapse, the absorbing state and
+/// a lock-in colour per light value of the run (its first lifetime's values, which
+/// every lifetime of a run shares in another order).
+pub fn timeline_legend(lifetimes: &[DiagnosedLifetime]) -> Vec<LegendEntry> {
     let mut legend = vec![
         LegendEntry {
             text: "sigma collapse (both bias sigma <= 0.1)".into(),
@@ -306,24 +309,22 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
             swatch: Swatch::Area,
         },
     ];
-    for (rank, rgb) in [
-        ("0.9 (then the high light)", RGBColor(220, 30, 30)),
-        ("0.5", RGBColor(30, 160, 30)),
-        ("0.1 (then the low light)", RGBColor(30, 60, 220)),
-    ] {
-        legend.push(LegendEntry {
-            text: format!("locked in to the half's end on the light worth {rank}"),
-            colour: rgb.to_rgba(),
-            swatch: Swatch::Area,
-        });
-    }
     if let Some(first) = lifetimes.first() {
-        let swap = first.run.layout.swap_trial;
-        draw_swap(&mut chart, swap, trials, (lo, hi), &mut legend).map_err(|e| err(&e))?;
+        let values: Vec<f32> = first
+            .run
+            .layout
+            .first_half_values
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        legend.extend(light_value_entries(
+            &values,
+            "locked in to the half's end on the light",
+            Swatch::Area,
+        ));
     }
-    let (left, top) = chart.backend_coord(&(0.0, hi));
-    draw_legend(&root, &legend, (left + 8, top + 6), 15.0).map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+    legend
 }
 
 /// Per block of [`CREDIT_BLOCK`] trials over every lifetime: the share of Σ|Δμ| on the

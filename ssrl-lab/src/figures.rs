@@ -359,10 +359,11 @@ const IDEAL_LINE: Swatch = Swatch::Dashed {
     width: 2,
 };
 
-/// Fig. 4's legend of the dot colours, from the experiment's `light_values` (the raw
-/// values, as the run's parameters give them): red the highest, blue the lowest,
-/// green each other, by [`rank_rgb`], the rule the dots are drawn by.
-fn light_value_entries(light_values: &[f32]) -> Vec<LegendEntry> {
+/// A legend entry per distinct light value of the run (`light_values`, the raw values
+/// as the run's parameters give them), each `"{what} then worth {v}"` in the colour
+/// [`rank_rgb`] gives it: red the highest, blue the lowest, green each other. Fig. 4
+/// names its dots with it, the dynamics timeline its lock-in bars.
+pub fn light_value_entries(light_values: &[f32], what: &str, swatch: Swatch) -> Vec<LegendEntry> {
     let high = light_values
         .iter()
         .copied()
@@ -375,13 +376,13 @@ fn light_value_entries(light_values: &[f32]) -> Vec<LegendEntry> {
         .iter()
         .map(|&v| {
             let text = if high == low {
-                format!("reached the light (worth {v})")
+                format!("{what} (worth {v})")
             } else if v == high || v == low {
-                format!("reached the light then worth {v}")
+                format!("{what} then worth {v}")
             } else {
-                format!("reached the light worth {v}")
+                format!("{what} worth {v}")
             };
-            LegendEntry::new(text, rank_rgb(v, (high, low)), Swatch::Dot)
+            LegendEntry::new(text, rank_rgb(v, (high, low)), swatch)
         })
         .collect()
 }
@@ -397,7 +398,7 @@ pub fn lifetimes(
 ) -> Result<FigureLayout, SimError> {
     let err = plot_error(path);
     let rows = panels.len().max(1);
-    let mut legend = light_value_entries(light_values);
+    let mut legend = light_value_entries(light_values, "reached the light", Swatch::Dot);
     legend.push(LegendEntry::new(
         "no light (timeout)",
         NO_LIGHT_RGB,

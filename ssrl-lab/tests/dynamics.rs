@@ -49,3 +49,28 @@ fn a_window_full_of_timeouts_is_absorbing_from_the_trial_after_it_filled() {
     let last = watched.updates.last().unwrap();
     assert_eq!((last.dmu_bias, last.dmu_light), (0.0, 0.0));
 }
+
+#[test]
+fn the_timeline_legend_names_the_run_s_light_values_not_the_paper_s() {
+    let spec = spec("lifetimes = 1\ntrials = 40\nseed = 5\n[rewards]\nvalues = [0.8, 0.4, 0.2]\n");
+    let lifetime = diagnose_lifetime(&spec, 0).unwrap();
+    let texts: Vec<String> = ssrl_lab::dynamics_figures::timeline_legend(&[lifetime])
+        .into_iter()
+        .map(|e| e.text)
+        .collect();
+    let on = |v: &str| {
+        texts
+            .iter()
+            .any(|t| t.contains("locked in") && t.ends_with(v))
+    };
+    assert!(
+        on("then worth 0.8") && on("worth 0.4") && on("then worth 0.2"),
+        "{texts:?}"
+    );
+    let locks: Vec<&String> = texts.iter().filter(|t| t.contains("locked in")).collect();
+    assert_eq!(locks.len(), 3, "{texts:?}");
+    assert!(
+        !locks.iter().any(|t| t.contains("0.9") || t.contains("0.1")),
+        "{texts:?}"
+    );
+}
