@@ -27,7 +27,7 @@ setup_toolchain() {
   pinned=$(sed -n 's/^channel *= *"\(.*\)"/\1/p' rust-toolchain.toml)
   if ! rustup run "$pinned" rustc --print sysroot >/dev/null 2>&1 ||
      [ ! -d "$(rustup run "$pinned" rustc --print sysroot)/lib/rustlib/thumbv7em-none-eabihf" ]; then
-    say "installing the pinned toolchain $pinned with its thumbv7em-none-eabihf target (rustup toolchain install; your default stays as it is)"
+    say "installing the pinned toolchain $pinned with its thumbv7em-none-eabihf target (rustup toolchain install; your default stays as it is): about 670 MB on disk, under a minute here"
     rustup toolchain install || {
       say "could not install the pinned toolchain $pinned (rustup's message is above): check the network to static.rust-lang.org, then run ./x again"
       exit 1
@@ -49,7 +49,7 @@ setup_qemu() {
     say "qemu-system-arm is missing and there is no apt-get: install QEMU's ARM system emulator (qemu-system-arm) with your package manager; the firmware tests skip until then"
     return 0
   fi
-  say "installing qemu-system-arm (Debian's package, about a minute)"
+  say "installing qemu-system-arm (Debian's package: 9 MB to download, about 43 MB installed, with the packages it needs; about a minute)"
   local status=0
   "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update -qq || status=$?
   if [ "$status" -eq 0 ]; then
@@ -68,20 +68,34 @@ setup_qemu() {
   fi
 }
 
+# Before a first build, what it will take (measured on this project's 2-core machines).
+say_first_build() {
+  local target=${CARGO_TARGET_DIR:-target}
+  case "$1" in
+    release) [ -e "$target/release/sim-host" ] ||
+      say "first build of sim-host (release): about 100 CPU-seconds, 1-2 min on 2 cores, 0.5 GB in $target/" ;;
+    test) [ -d "$target/debug/deps" ] ||
+      say "first build of every test: about 300 CPU-seconds (3-5 min on 2 cores), then the tests run (about 4 min); about 3 GB in $target/" ;;
+  esac
+}
+
 command=${1:-}
 [ $# -gt 0 ] && shift
 case "$command" in
   sim-host)
     setup_toolchain
+    say_first_build release
     exec cargo run --release -p sim-host -- "$@"
     ;;
   reproduce)
     setup_toolchain
+    say_first_build release
     exec cargo run --release -p sim-host -- reproduce "$@"
     ;;
   test)
     setup_toolchain
     setup_qemu
+    say_first_build test
     exec cargo test --workspace "$@"
     ;;
   setup)
