@@ -8,7 +8,7 @@
 #
 # Before running cargo it installs what is missing, and nothing else:
 # - the Rust toolchain that rust-toolchain.toml pins, with its thumbv7em-none-eabihf
-#   target, through `rustup toolchain install`. It goes beside your other toolchains:
+#   target, through `rustup toolchain install --no-self-update`. It goes beside your other toolchains:
 #   your default toolchain is never changed (rustup uses the pin inside this folder only);
 # - for `test`, Debian's qemu-system-arm when it is missing and this runs as root (or
 #   with password-less sudo); otherwise it says how to install it, and the firmware
@@ -28,7 +28,8 @@ setup_toolchain() {
   if ! rustup run "$pinned" rustc --print sysroot >/dev/null 2>&1 ||
      [ ! -d "$(rustup run "$pinned" rustc --print sysroot)/lib/rustlib/thumbv7em-none-eabihf" ]; then
     say "installing the pinned toolchain $pinned with its thumbv7em-none-eabihf target (rustup toolchain install; your default stays as it is): about 670 MB on disk, under a minute here"
-    rustup toolchain install || {
+    # --no-self-update: installing a toolchain must not update the user's rustup itself.
+    rustup toolchain install --no-self-update || {
       say "could not install the pinned toolchain $pinned (rustup's message is above): check the network to static.rust-lang.org, then run ./x again"
       exit 1
     }
