@@ -72,3 +72,46 @@ fn an_apt_get_that_succeeds_without_installing_qemu_is_a_failure_too() {
         "{stderr}"
     );
 }
+
+/// A stand-in `rustup` for which the pinned toolchain is missing: it logs every call.
+const MISSING_TOOLCHAIN_RUSTUP: &str = r#"echo "$*" >> "$RUSTUP_LOG"
+[ "$1" = run ] && exit 1
+[ "$1 $2" = "toolchain install" ] && exit 0
+exit 1"#;
+
+#[test]
+fn installing_the_pinned_toolchain_never_updates_rustup_itself() {
+    let bin = tempfile::tempdir().unwrap();
+    for tool in ["sed", "id", "env", "dirname"] {
+        symlink(on_path(tool), bin.path().join(tool)).unwrap();
+    }
+    script(&bin.path().join("rustup"), MISSING_TOOLCHAIN_RUSTUP);
+    let log = bin.path().join("rustup.log");
+    let x = Path::new(env!("CARGO_MANIFEST_DIR")).join("../x");
+    // `setup` installs the toolchain, then QEMU; QEMU is none of this test's business
+    // (a stand-in that is already there).
+    script(&bin.path().join("qemu-system-arm"), "exit 0");
+    let out = Command::new(on_path("bash"))
+        .arg(&x)
+        .arg("setup")
+        .env("PATH", bin.path())
+        .env("RUSTUP_LOG", &log)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let calls = std::fs::read_to_string(&log).unwrap_or_default();
+    let install: Vec<&str> = calls
+        .lines()
+        .filter(|c| c.starts_with("toolchain install"))
+        .collect();
+    assert_eq!(
+        install,
+        ["toolchain install --no-self-update"],
+        "{calls}\n{stderr}"
+    );
+    assert!(
+        stderr.contains("installing the pinned toolchain"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("MB on disk"), "{stderr}");
+}
