@@ -229,10 +229,10 @@ pub fn fit_range(values: impl Iterator<Item = f64>, min_span: f64) -> (f64, f64)
 pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Turns a plotters error while drawing `path` into the [`SimError`] that names it.
-pub fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Debug) -> SimError + '_ {
+pub fn plot_error(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> SimError + '_ {
     move |e| SimError::Plot {
         path: path.to_path_buf(),
-        message: format!("{e:?}"),
+        message: e.to_string(),
     }
 }
 
