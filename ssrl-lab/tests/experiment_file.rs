@@ -275,3 +275,30 @@ fn overrides_are_named_by_their_origin_and_refuse_unknown_keys() {
         "{err}"
     );
 }
+
+#[test]
+fn a_rule_between_two_keys_says_the_other_key_s_value() {
+    // The mistake is sigma_min's, but sigma_max is the field refused: say both.
+    let mut loaded = Loaded::builtin();
+    loaded
+        .set(
+            "learner.sigma_min",
+            toml::Value::Float(2.0),
+            "--set learner.sigma_min=2",
+        )
+        .unwrap();
+    let err = loaded.resolve().unwrap_err().to_string();
+    assert!(
+        err.contains("learner.sigma_max = 1.0: must be finite and >= learner.sigma_min (learner.sigma_min is 2)"),
+        "{err}"
+    );
+    let mut loaded = Loaded::builtin();
+    loaded
+        .set("learner.sigma_init", toml::Value::Float(5.0), "--set")
+        .unwrap();
+    let err = loaded.resolve().unwrap_err().to_string();
+    assert!(
+        err.contains("(learner.sigma_min is 0.05, learner.sigma_max 1)"),
+        "{err}"
+    );
+}

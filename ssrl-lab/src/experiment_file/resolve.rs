@@ -175,7 +175,7 @@ impl ExperimentFile {
             mu_init_min: l.mu_init_min as f32,
             mu_init_max: l.mu_init_max as f32,
         };
-        config.validate().map_err(refused)?;
+        config.validate().map_err(|e| refused_config(e, &config))?;
         let window = check_window(l.window, self.trials, "learner.window")?;
         let condition_parameters =
             self.check_condition_parameters(&conditions, config, l.window)?;
@@ -324,7 +324,7 @@ impl ExperimentFile {
         }
         let prefix = format!("condition.{name}.");
         config.validate().map_err(|e| {
-            let mut refusal = refused(e);
+            let mut refusal = refused_config(e, &config);
             if let Some(key) = refusal.key.strip_prefix("learner.") {
                 refusal.key = leak(format!("{prefix}{key}"));
                 refusal.message = refusal.message.replace("learner.", "");
@@ -557,6 +557,28 @@ fn check_window(window: Window, trials: u32, key: &'static str) -> Result<usize,
         );
     }
     Ok(resolved)
+}
+
+/// [`refused`] for a learner configuration: a rule that names other keys
+/// (`>= learner.sigma_min`) says their values too, since the refused key's own value
+/// may be fine and the other one the mistake (`--set learner.sigma_min=2`).
+fn refused_config(e: ssrl_nostd::Error, config: &Config) -> Invalid {
+    let mut refusal = refused(e);
+    let others = match e {
+        ssrl_nostd::Error::InvalidConfig(ConfigField::SigmaMax) => {
+            format!("learner.sigma_min is {}", config.sigma_min)
+        }
+        ssrl_nostd::Error::InvalidConfig(ConfigField::SigmaInit) => format!(
+            "learner.sigma_min is {}, learner.sigma_max {}",
+            config.sigma_min, config.sigma_max
+        ),
+        ssrl_nostd::Error::InvalidConfig(ConfigField::MuInitMax) => {
+            format!("learner.mu_init_min is {}", config.mu_init_min)
+        }
+        _ => return refusal,
+    };
+    refusal.message = format!("{} ({others})", refusal.message);
+    refusal
 }
 
 fn refused(e: ssrl_nostd::Error) -> Invalid {
