@@ -178,7 +178,14 @@ fn bad_sweep_arguments_are_refused_with_status_2() {
     let duplicate = dir.path().join("duplicate.toml");
     std::fs::write(&duplicate, "seeds = [1, 2, 1]\n[set]\ntrials = 20\n").unwrap();
     let duplicate = duplicate.to_str().unwrap();
+    let no_seeds = dir.path().join("no-seeds.toml");
+    std::fs::write(&no_seeds, "seeds = []\n").unwrap();
+    let no_seeds = no_seeds.to_str().unwrap();
     for (args, expected) in [
+        (
+            vec!["sweep", "plan", "--config", no_seeds],
+            "no-seeds.toml line 1, column 9: seeds = [] runs nothing",
+        ),
         (
             vec!["sweep", "plan", "--config", duplicate],
             "duplicate.toml line 1 (seeds): seed 1 is given twice",

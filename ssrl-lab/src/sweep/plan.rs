@@ -30,8 +30,7 @@ struct AxisEntry {
 #[serde(deny_unknown_fields)]
 struct SweepFileText {
     experiment: Option<String>,
-    #[serde(default)]
-    seeds: Vec<toml::Spanned<u64>>,
+    seeds: Option<toml::Spanned<Vec<toml::Spanned<u64>>>>,
     outputs: Option<Outputs>,
     tasks: Option<toml::Spanned<u32>>,
     #[serde(default)]
@@ -252,16 +251,23 @@ impl Sweep {
                 origins,
             });
         }
-        let seeds: Vec<(u64, String)> = if text.seeds.is_empty() {
-            vec![(
+        // No `seeds`: the base experiment's seed. An empty list is a mistake, not that.
+        let seeds: Vec<(u64, String)> = match &text.seeds {
+            None => vec![(
                 base.file.seed,
                 format!("{} (the base experiment's seed)", source.name),
-            )]
-        } else {
-            text.seeds
+            )],
+            Some(list) if list.get_ref().is_empty() => {
+                return Err(fail(
+                    list.span(),
+                    "seeds = [] runs nothing: give at least one master seed, or leave `seeds` out for the base experiment's seed".into(),
+                ));
+            }
+            Some(list) => list
+                .get_ref()
                 .iter()
                 .map(|s| (*s.get_ref(), format!("{} (seeds)", at(s.span()))))
-                .collect()
+                .collect(),
         };
 
         let points: usize = dims.iter().map(|d| d.options.len()).product();
