@@ -626,3 +626,46 @@ fn a_tiny_diagnose_writes_its_data_and_three_figures() {
     expected.sort();
     assert_eq!(names, expected);
 }
+
+#[test]
+fn fil_refuses_a_missing_qemu_and_a_bad_elf_before_building_anything() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = dir.path().join("notes.txt");
+    std::fs::write(&text, "not firmware, but long enough for an ELF header\n").unwrap();
+    let tiny = dir.path().join("tiny.bin");
+    std::fs::write(&tiny, b"\x7fE").unwrap();
+    let out = dir.path().join("fil");
+    let out = out.to_str().unwrap();
+    // `--qemu /bin/sh`: a program that exists, so the ELF is what is refused whether or
+    // not this machine has QEMU.
+    for (args, expected) in [
+        (
+            vec!["--qemu", "/bin/sh", "--elf", "/nonexistent/fil.elf"],
+            "the firmware ELF /nonexistent/fil.elf does not exist",
+        ),
+        (
+            vec!["--qemu", "/bin/sh", "--elf", text.to_str().unwrap()],
+            "notes.txt is not an ELF file (it does not start with 0x7f 'E' 'L' 'F')",
+        ),
+        (
+            vec!["--qemu", "/bin/sh", "--elf", tiny.to_str().unwrap()],
+            "tiny.bin is not an ELF file (shorter than an ELF header)",
+        ),
+        (
+            vec!["--qemu", "no-such-qemu-here"],
+            "the QEMU program `no-such-qemu-here` is not found on PATH",
+        ),
+        (
+            vec!["--qemu", "/nonexistent/qemu-system-arm"],
+            "the QEMU program `/nonexistent/qemu-system-arm` is not found: install",
+        ),
+    ] {
+        let args = [&["fil", "--trials", "2", "--out", out], &args[..]].concat();
+        let output = sim_host(&args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!stderr.contains("Compiling"), "nothing is built: {stderr}");
+    }
+    assert!(!Path::new(out).exists(), "nothing was written");
+}

@@ -108,10 +108,11 @@ pub enum FilError {
     /// A condition the firmware does not run.
     #[error("the firmware runs the conditions `learner` and `random`; `{0}` is not one of them")]
     Condition(String),
-    /// A bad option.
+    /// A bad option: a fault rate out of range, a missing QEMU, an `--elf` that is
+    /// missing or not an ELF file.
     #[error("{0}")]
     Option(String),
-    /// The firmware could not be built, or the ELF given is missing.
+    /// The firmware could not be built.
     #[error("{0}")]
     Firmware(String),
     /// QEMU could not start, connect or be waited for.
@@ -242,6 +243,46 @@ impl Default for FilOptions {
 /// layout's for *this* trial index, whatever attempts it took (`SimWorld`'s own
 /// `raw_value` counts trials begun, which a retried trial would advance).
 ///
+/// Whether `program` can be started: a path that is a file, or a bare name found in a
+/// folder of `PATH` (as `Command` looks it up).
+fn program_exists(program: &str) -> bool {
+    if program.contains('/') {
+        return Path::new(program).is_file();
+    }
+    std::env::var_os("PATH")
+        .is_some_and(|path| std::env::split_paths(&path).any(|dir| dir.join(program).is_file()))
+}
+
+/// Refuses a `--elf` that is missing or not an ELF file (QEMU would run its bytes as
+/// code and the link would just fail later).
+fn check_elf(elf: &Path) -> Result<(), FilError> {
+    let mut magic = [0u8; 4];
+    let read = std::fs::File::open(elf).and_then(|mut f| {
+        use std::io::Read as _;
+        f.read_exact(&mut magic)
+    });
+    let short = |e: &std::io::Error| e.kind() == std::io::ErrorKind::UnexpectedEof;
+    match read {
+        Ok(()) if magic == *b"\x7fELF" => Ok(()),
+        Ok(()) => Err(FilError::Option(format!(
+            "{} is not an ELF file (it does not start with 0x7f 'E' 'L' 'F'): give --elf the firmware's ELF, e.g. firmware-example/target/thumbv7em-none-eabihf/release/fil",
+            elf.display()
+        ))),
+        Err(e) if short(&e) => Err(FilError::Option(format!(
+            "{} is not an ELF file (shorter than an ELF header)",
+            elf.display()
+        ))),
+        Err(e) if elf.is_file() => Err(FilError::Option(format!(
+            "cannot read the firmware ELF {}: {e}",
+            elf.display()
+        ))),
+        Err(_) => Err(FilError::Option(format!(
+            "the firmware ELF {} does not exist",
+            elf.display()
+        ))),
+    }
+}
+
 /// A trial run again (its first attempt given up or abandoned on purpose) starts
 /// from the world as it was when that trial first began: the motor noise the failed
 /// attempt drew is drawn again, so the trial — and every trial after it — is the
@@ -412,15 +453,24 @@ pub fn run(
             f.rate
         )));
     }
+    // Both checked before the firmware's build (minutes on a fresh machine).
+    if !program_exists(&options.qemu) {
+        return Err(FilError::Option(format!(
+            "the QEMU program `{}` is not found{}: install qemu-system-arm (./x setup) or give --qemu PATH",
+            options.qemu,
+            if options.qemu.contains('/') {
+                ""
+            } else {
+                " on PATH"
+            }
+        )));
+    }
+    if let Some(elf) = &options.elf {
+        check_elf(elf)?;
+    }
     let staging = Staging::new(out)?;
     let elf = match &options.elf {
-        Some(elf) if elf.is_file() => elf.clone(),
-        Some(elf) => {
-            return Err(FilError::Firmware(format!(
-                "the firmware ELF {} does not exist",
-                elf.display()
-            )));
-        }
+        Some(elf) => elf.clone(),
         None => build_firmware(Path::new(FIRMWARE_TARGET_DIR))?,
     };
     interrupt::check()?;
