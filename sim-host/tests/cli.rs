@@ -152,6 +152,13 @@ fn bad_numbers_are_refused_clearly() {
         ],
         "more than this machine can use",
     );
+    // A baud rate no serial line runs at: refused by the parser, not by the port.
+    for baud in ["0", "49", "12000001"] {
+        assert_refused(
+            &["operator", "--serial", "/dev/null", "--baud", baud],
+            &format!("invalid value '{baud}' for '--baud <BAUD>': {baud} is not in 50..=12000000"),
+        );
+    }
     // Refused before a byte of the 10¹⁰ trial records is allocated.
     assert_refused(
         &[

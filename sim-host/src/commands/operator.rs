@@ -29,7 +29,7 @@ pub(crate) struct PortArgs {
     #[arg(long, conflicts_with = "tcp", required_unless_present = "tcp")]
     serial: Option<PathBuf>,
     /// Baud rate of the serial port (the e-puck2's UART passthrough: 115200).
-    #[arg(long, default_value_t = 115_200)]
+    #[arg(long, default_value_t = 115_200, value_parser = clap::value_parser!(u32).range(50..=12_000_000))]
     baud: u32,
     /// A TCP address instead of a serial port (a robot in software, a serial server).
     #[arg(long)]
