@@ -6,6 +6,7 @@
 use ssrl_nostd::Config;
 
 use crate::error::SimError;
+use crate::observe::Observer;
 use crate::spec::{ExperimentSpec, LifetimeRun, Parameters, window_for};
 
 /// A condition's parameters when the experiment file does not set them
@@ -62,12 +63,13 @@ pub trait Condition: Sync {
     fn defaults(&self) -> Defaults;
     /// The file name of its reward-per-trial figure (paper Fig. 3b/3c).
     fn per_trial_figure(&self) -> &'static str;
-    /// Runs one lifetime, recording the poses of the trials in `record`.
+    /// Runs one lifetime, recording the poses of the trials in `record`, telling
+    /// `observer` of its trials, the poses it asks for and the lifetime's end.
     fn run_lifetime(
         &self,
         spec: &ExperimentSpec,
         lifetime: u32,
         record: &[u32],
-        progress: &(dyn Fn(u64) + Sync),
+        observer: &dyn Observer,
     ) -> Result<LifetimeRun, SimError>;
 }

@@ -26,6 +26,7 @@ use ssrl_nostd::{Controller, DefaultRng, LearnerOptions, SigmaEligibility};
 use crate::baselines::{build_reinforce, build_srv};
 use crate::error::SimError;
 use crate::experiment::run_controller_lifetime;
+use crate::observe::Observer;
 use crate::spec::{ExperimentSpec, LifetimeRun};
 use crate::variants::{ExpectationKind, MU_LIMIT, Variant};
 use ssrl_nostd::Config;
@@ -74,9 +75,9 @@ where
         spec: &ExperimentSpec,
         lifetime: u32,
         record: &[u32],
-        progress: &(dyn Fn(u64) + Sync),
+        observer: &dyn Observer,
     ) -> Result<LifetimeRun, SimError> {
-        run_controller_lifetime(spec, self, self.build, lifetime, record, progress)
+        run_controller_lifetime(spec, self, self.build, lifetime, record, observer)
     }
 }
 

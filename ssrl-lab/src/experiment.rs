@@ -17,6 +17,7 @@ use ssrl_nostd::{Controller, DefaultRng, LoopError, TrialOutcome, TrialRng, run_
 use crate::condition::Condition;
 use crate::controller::Build;
 use crate::error::SimError;
+use crate::observe::{LifetimeWatch, Observer, WatchedTrial};
 use ssrl_arena::world::SimWorld;
 
 pub use crate::spec::{
@@ -24,21 +25,21 @@ pub use crate::spec::{
     Parameters, RecordedTrial, TrialRecord, derive_seed, window_for,
 };
 
-/// How often a long run reports progress, in trials.
+/// How often a long run reports trials done to its observer, in trials.
 const PROGRESS_EVERY: u32 = 50;
 
 /// Runs one lifetime of `condition`, recording the poses of the trials in `record`
-/// (0-based indices). `progress` is told how many trials were completed since its
-/// last call.
+/// (0-based indices). `observer` is told of trials done, of the trials whose poses it
+/// asks for, and of the lifetime when it ends.
 pub fn run_lifetime(
     spec: &ExperimentSpec,
     condition: &dyn Condition,
     lifetime: u32,
     record: &[u32],
-    progress: &(dyn Fn(u64) + Sync),
+    observer: &dyn Observer,
 ) -> Result<LifetimeRun, SimError> {
     spec.validate()?;
-    condition.run_lifetime(spec, lifetime, record, progress)
+    condition.run_lifetime(spec, lifetime, record, observer)
 }
 
 /// One lifetime of a controller built by `build`: what every [`Condition`] made of a
@@ -51,9 +52,9 @@ pub fn run_controller_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
     lifetime: u32,
     record: &[u32],
-    progress: &(dyn Fn(u64) + Sync),
+    observer: &dyn Observer,
 ) -> Result<LifetimeRun, SimError> {
-    run_built_lifetime(spec, condition, build, lifetime, record, progress).map(|(run, _)| run)
+    run_built_lifetime(spec, condition, build, lifetime, record, observer).map(|(run, _)| run)
 }
 
 /// [`run_controller_lifetime`], also handing back the controller at the lifetime's end
@@ -64,7 +65,7 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
     lifetime: u32,
     record: &[u32],
-    progress: &(dyn Fn(u64) + Sync),
+    observer: &dyn Observer,
 ) -> Result<(LifetimeRun, C), SimError> {
     let seeds = spec.seeds(lifetime).condition(condition.seed_stream());
     let layout = spec.layout(lifetime);
@@ -77,13 +78,19 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     };
     let mut start = DefaultRng::lifetime_start(seeds.controller);
     let mut controller = build(&context, &mut start).map_err(SimError::Controller)?;
+    let watch = LifetimeWatch {
+        observer,
+        condition: condition.name(),
+        lifetime,
+        layout,
+    };
     let (trials, recorded) = run_trials(
         &mut controller,
         &mut world,
         seeds.controller,
         spec,
         record,
-        progress,
+        &watch,
     )?;
     let run = LifetimeRun {
         condition: condition.name(),
@@ -92,6 +99,7 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
         trials,
         recorded,
     };
+    observer.lifetime_done(&run);
     Ok((run, controller))
 }
 
@@ -103,12 +111,14 @@ pub(crate) fn run_trials<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     seed: u64,
     spec: &ExperimentSpec,
     record: &[u32],
-    progress: &(dyn Fn(u64) + Sync),
+    watch: &LifetimeWatch<'_>,
 ) -> Result<(Vec<TrialRecord>, Vec<RecordedTrial>), SimError> {
-    run_trials_until(controller, world, seed, spec, spec.trials, record, progress)
+    run_trials_until(controller, world, seed, spec, spec.trials, record, watch)
 }
 
-/// [`run_trials`] for trials `0..end` of the lifetime (`end` ≤ its trials).
+/// [`run_trials`] for trials `0..end` of the lifetime (`end` ≤ its trials). A trial
+/// is recorded when `record` holds it or the observer asks for it; only those in
+/// `record` are returned (a result does not depend on who watched).
 pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     controller: &mut C,
     world: &mut SimWorld,
@@ -116,7 +126,7 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     spec: &ExperimentSpec,
     end: u32,
     record: &[u32],
-    progress: &(dyn Fn(u64) + Sync),
+    watch: &LifetimeWatch<'_>,
 ) -> Result<(Vec<TrialRecord>, Vec<RecordedTrial>), SimError> {
     let mut trials = Vec::with_capacity(end as usize);
     let mut recorded = Vec::new();
@@ -124,7 +134,11 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     let mut task = spec.task;
     for trial in 0..end.min(spec.trials) {
         crate::interrupt::check()?;
-        let recording = record.contains(&trial);
+        let wanted = record.contains(&trial);
+        let watched = watch
+            .observer
+            .wants_poses(watch.condition, watch.lifetime, trial);
+        let recording = wanted || watched;
         world.set_recording(recording);
         let mut rng = DefaultRng::for_trial(seed, trial);
         let outcome: TrialOutcome<LightColour, f32> =
@@ -139,7 +153,17 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
             reached: outcome.reached,
             steps: outcome.steps,
         };
-        if recording {
+        if watched {
+            watch.observer.trial_poses(&WatchedTrial {
+                condition: watch.condition,
+                lifetime: watch.lifetime,
+                layout: &watch.layout,
+                trial,
+                poses: world.trajectory(),
+                outcome: record,
+            });
+        }
+        if wanted {
             recorded.push(RecordedTrial {
                 trial,
                 poses: world.trajectory().to_vec(),
@@ -150,11 +174,11 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
         trials.push(record);
         unreported += 1;
         if unreported == PROGRESS_EVERY {
-            progress(u64::from(unreported));
+            watch.observer.trials_done(u64::from(unreported));
             unreported = 0;
         }
     }
-    progress(u64::from(unreported));
+    watch.observer.trials_done(u64::from(unreported));
     world.set_recording(false);
     Ok((trials, recorded))
 }
@@ -172,7 +196,7 @@ pub fn run_conditions(
     spec: &ExperimentSpec,
     conditions: &[&dyn Condition],
     jobs: usize,
-    progress: &(dyn Fn(u64) + Sync),
+    observer: &dyn Observer,
 ) -> Result<Vec<LifetimeRun>, SimError> {
     spec.validate()?;
     if jobs == 0 {
@@ -189,7 +213,7 @@ pub fn run_conditions(
         .collect();
     pool.install(|| {
         work.par_iter()
-            .map(|&(condition, lifetime)| condition.run_lifetime(spec, lifetime, &[], progress))
+            .map(|&(condition, lifetime)| condition.run_lifetime(spec, lifetime, &[], observer))
             .collect()
     })
 }

@@ -24,6 +24,7 @@
 //! | [`baselines`] | other learners on the paper's network: Gullapalli's SRV, Williams' REINFORCE |
 //! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
 //! | [`spec`] | what an experiment is: sizes, seeds, world, learner and per-condition parameters; the records a run gives |
+//! | [`observe`] | watching a run: the observer of trials done, lifetimes finished, a trial's poses |
 //! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
 //! | [`plot`] | the figures' text, axes and legends |
 //! | [`condition`] | the one trait every condition is behind; where a condition's parameters come from |
@@ -55,6 +56,7 @@ pub mod figures;
 pub mod ideal;
 pub mod input;
 pub mod interrupt;
+pub mod observe;
 pub mod output;
 pub mod plot;
 pub mod reproduce;

@@ -14,6 +14,7 @@ use crate::experiment_file::Experiment;
 use crate::figures::{self, LifetimePanel, TrajectoryPanel};
 use crate::ideal::LearnerClass;
 use crate::interrupt;
+use crate::observe::Observer;
 use crate::output::Staging;
 use crate::summary::{self, Summary};
 
@@ -78,19 +79,20 @@ pub enum Phase {
     Commit,
 }
 
-/// Runs the experiment and writes every output into `out`. `progress` is told of
-/// completed trials, `phase` of the output phases. Nothing lands in `out` unless
+/// Runs the experiment and writes every output into `out`. `observer` is told of
+/// the run as it goes (trials, lifetimes, poses it asks for), `phase` of the output
+/// phases. Nothing lands in `out` unless
 /// everything was written: on any error, or an interrupt, `out` keeps what it held.
 pub fn reproduce(
     experiment: &Experiment,
     jobs: usize,
     out: &Path,
-    progress: &(dyn Fn(u64) + Sync),
+    observer: &dyn Observer,
     phase: &dyn Fn(Phase),
 ) -> Result<Summary, SimError> {
     experiment.spec.validate()?;
     let staging = Staging::new(out)?;
-    let (summary, files) = run_staged(experiment, jobs, Outputs::All, &staging, progress, phase)?;
+    let (summary, files) = run_staged(experiment, jobs, Outputs::All, &staging, observer, phase)?;
     interrupt::check()?;
     phase(Phase::Commit);
     staging.commit(&files)?;
@@ -104,12 +106,12 @@ pub fn run_staged(
     jobs: usize,
     outputs: Outputs,
     staging: &Staging,
-    progress: &(dyn Fn(u64) + Sync),
+    observer: &dyn Observer,
     phase: &dyn Fn(Phase),
 ) -> Result<(Summary, Vec<&'static str>), SimError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
     spec.validate()?;
-    let runs = run_conditions(spec, conditions, jobs, progress)?;
+    let runs = run_conditions(spec, conditions, jobs, observer)?;
     interrupt::check()?;
     phase(Phase::Tables);
     if let Some(start) = spec.learner_start {

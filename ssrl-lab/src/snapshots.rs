@@ -12,6 +12,7 @@ use crate::conditions::LEARNER;
 use crate::controller::{Build, HOST_WINDOW_CAPACITY};
 use crate::error::SimError;
 use crate::experiment::run_trials_until;
+use crate::observe::{LifetimeWatch, Unwatched};
 use crate::spec::ExperimentSpec;
 use ssrl_arena::world::SimWorld;
 
@@ -37,11 +38,8 @@ pub fn export(spec: &ExperimentSpec, lifetime: u32, trial: u32) -> Result<Vec<u8
     let seeds = spec
         .seeds(lifetime)
         .condition(crate::condition::Condition::seed_stream(&LEARNER));
-    let mut world = SimWorld::new(
-        spec.world,
-        spec.layout(lifetime),
-        DefaultRng::seed_from_u64(seeds.world),
-    );
+    let layout = spec.layout(lifetime);
+    let mut world = SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world));
     let parameters = crate::condition::parameters_of(spec, &LEARNER);
     let build = Build {
         config: parameters.config,
@@ -57,7 +55,12 @@ pub fn export(spec: &ExperimentSpec, lifetime: u32, trial: u32) -> Result<Vec<u8
         spec,
         trial,
         &[],
-        &|_| {},
+        &LifetimeWatch {
+            observer: &Unwatched,
+            condition: crate::condition::Condition::name(&LEARNER),
+            lifetime,
+            layout,
+        },
     )?;
     let mut bytes = vec![0u8; snapshot::max_len::<19, 2, HOST_WINDOW_CAPACITY>()];
     let len = snapshot::save::<19, 2, HOST_WINDOW_CAPACITY, DefaultRng>(

@@ -52,6 +52,7 @@ use crate::error::SimError;
 use crate::experiment_file::{Experiment, Source};
 use crate::input::{CELL_JSON_LIMIT, EXPERIMENT_FILE_LIMIT, read_text_limited, sha256_hex};
 use crate::interrupt;
+use crate::observe::Observer;
 use crate::output::{Staging, prepare_output_dir, write_atomically};
 use crate::reproduce::{EXPERIMENT_TOML, Outputs, Phase, run_staged};
 
@@ -299,7 +300,7 @@ impl Sweep {
         out: &Path,
         cell: &Cell,
         jobs: usize,
-        progress: &(dyn Fn(u64) + Sync),
+        observer: &dyn Observer,
         phase: &dyn Fn(Phase),
     ) -> Result<CellRecord, SimError> {
         let dir = self.cell_dir(out, cell);
@@ -313,7 +314,7 @@ impl Sweep {
             jobs,
             self.outputs,
             &staging,
-            progress,
+            observer,
             phase,
         )?;
         let mut written = Vec::with_capacity(files.len());
