@@ -1,7 +1,7 @@
 //! `sim-host`: the paper's experiment in the simulated e-puck arena.
 //!
 //! ```text
-//! sim-host reproduce [--config experiments/paper.toml] [--out results] [--jobs N] [overrides: --lifetimes N --trials N --seed S --conditions a,b --side CM --light-width CM --time-step S --set KEY=VALUE]
+//! sim-host reproduce [--config experiments/paper.toml] [--out results] [--jobs N] [--watch | --quiet] [overrides: --lifetimes N --trials N --seed S --conditions a,b --side CM --light-width CM --time-step S --set KEY=VALUE]
 //! sim-host trajectory --lifetime L --trial T [--config FILE] [--seed S] [--trials N] [--condition learner] [--out trajectory.png]
 //! sim-host calibrate [--lifetimes 30] [--trials 1000] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
 //! sim-host calibrate --bisect-side LO,HI [--target 0.23] [--resolution 0.5] [--check-trials 4000] [--widths W] [--time-steps S]
@@ -18,7 +18,7 @@
 //!
 //! This crate is the command line only: each subcommand parses its options and calls
 //! the libraries (`ssrl-arena`, `ssrl-lab`, `ssrl-remote`) in its own module of
-//! [`commands`]. Nothing else may depend on it; what it does for a user of the
+//! [`commands`]; `--watch`'s live view of a run is [`watch`], below them. Nothing else may depend on it; what it does for a user of the
 //! libraries belongs in them.
 
 use std::process::ExitCode;
@@ -51,6 +51,7 @@ macro_rules! say {
 }
 
 mod commands;
+mod watch;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -91,7 +92,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let handler = ctrlc::set_handler(|| {
         if interrupt::requested() {
-            // A second signal: stop at once (the staging folder may stay behind).
+            // A second signal: stop at once (the staging folder may stay behind),
+            // leaving the live view's terminal as it was found.
+            watch::terminal::leave();
             eprintln!("\ninterrupted again: exiting now");
             std::process::exit(130);
         }

@@ -157,6 +157,8 @@ fn each_host_crate_depends_only_on_what_its_lib_rs_allows() {
                 "statrs",
                 "indicatif",
                 "ctrlc",
+                "ratatui",
+                "crossterm",
             ],
         ),
         (
@@ -168,9 +170,21 @@ fn each_host_crate_depends_only_on_what_its_lib_rs_allows() {
                 "clap",
                 "indicatif",
                 "ctrlc",
+                "ratatui",
+                "crossterm",
             ],
         ),
-        ("ssrl-remote", &["sim-host", "clap", "indicatif", "ctrlc"]),
+        (
+            "ssrl-remote",
+            &[
+                "sim-host",
+                "clap",
+                "indicatif",
+                "ctrlc",
+                "ratatui",
+                "crossterm",
+            ],
+        ),
     ];
     for (name, refused) in refused {
         let deps = dependencies(name);

@@ -11,7 +11,7 @@ use ssrl_lab::reproduce::{Outputs, output_files, reproduce};
 use ssrl_lab::summary::Summary;
 
 use super::experiment_args::ExperimentArgs;
-use super::workers::{Progress, check_size, jobs};
+use super::workers::{check_size, displayed, jobs};
 
 #[derive(Args, Debug)]
 pub(crate) struct ReproduceArgs {
@@ -26,6 +26,9 @@ pub(crate) struct ReproduceArgs {
     /// No progress display.
     #[arg(long)]
     quiet: bool,
+    /// Show the run live in the terminal: lifetimes finished, running mean reward and reward curve per condition, the latest trial's trajectory. q or Ctrl-C stops the run (status 130, nothing written); once it finished, q closes the view. With stdout not a terminal: the plain progress.
+    #[arg(long, conflicts_with = "quiet")]
+    watch: bool,
 }
 
 pub(crate) fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
@@ -34,15 +37,15 @@ pub(crate) fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
     check_size(spec.lifetimes, spec.trials, experiment.conditions.len())?;
     let jobs = jobs(args.jobs)?;
     prepare_output_dir(&args.out)?;
-    let total =
-        experiment.conditions.len() as u64 * u64::from(spec.lifetimes) * u64::from(spec.trials);
-    let progress = Progress::new(total, args.quiet);
     let started = Instant::now();
-    let result = reproduce(&experiment, jobs, &args.out, &|n| progress.add(n), &|p| {
-        progress.phase(p)
-    });
-    progress.finish();
-    let summary = result?;
+    let title = format!("reproduce into {}", args.out.display());
+    let summary = displayed(
+        args.watch,
+        args.quiet,
+        title,
+        &experiment,
+        |observer, phase| reproduce(&experiment, jobs, &args.out, observer, phase),
+    )?;
     print_summary(spec, &summary, jobs, started.elapsed().as_secs_f64());
     say!("\nwritten to {}:", args.out.display());
     for file in output_files(&experiment, Outputs::All) {

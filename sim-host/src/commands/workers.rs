@@ -1,5 +1,5 @@
 //! How a run uses the machine: its worker threads, the most it may hold in memory,
-//! and its progress on the terminal or in a log.
+//! and its progress on the terminal or in a log, or its live view (`--watch`).
 
 use std::io::IsTerminal;
 use std::sync::Mutex;
@@ -7,7 +7,11 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use ssrl_lab::error::SimError;
+use ssrl_lab::experiment_file::Experiment;
+use ssrl_lab::observe::Observer;
 use ssrl_lab::reproduce::Phase;
+
+use crate::watch::{self, Watcher, terminal};
 
 /// The most trial records one run keeps in memory (≈ 20 B each: ~1 GB).
 pub(crate) const MAX_TRIAL_RECORDS: u64 = 50_000_000;
@@ -143,4 +147,40 @@ impl Progress {
             bar.finish_and_clear();
         }
     }
+}
+
+impl Observer for Progress {
+    fn trials_done(&self, n: u64) {
+        self.add(n);
+    }
+}
+
+/// Runs `work` shown live (`watch` on a terminal: [`crate::watch`], titled `title`)
+/// or with the plain progress (the bar, the log's lines, nothing when `quiet`);
+/// `work` is handed the observer and the phase callback to run with.
+pub(crate) fn displayed<T: Send>(
+    watch: bool,
+    quiet: bool,
+    title: String,
+    experiment: &Experiment,
+    work: impl FnOnce(&dyn Observer, &dyn Fn(Phase)) -> Result<T, SimError> + Send,
+) -> Result<T, SimError> {
+    if watch::can_show(watch) {
+        match terminal::enter() {
+            Ok(screen) => {
+                let watcher = Watcher::new(title, experiment);
+                return terminal::show(screen, &watcher, || work(&watcher, &|p| watcher.phase(p)));
+            }
+            Err(e) => eprintln!(
+                "--watch: cannot take the terminal ({e}); showing the plain progress instead"
+            ),
+        }
+    }
+    let spec = &experiment.spec;
+    let total =
+        experiment.conditions.len() as u64 * u64::from(spec.lifetimes) * u64::from(spec.trials);
+    let progress = Progress::new(total, quiet);
+    let result = work(&progress, &|p| progress.phase(p));
+    progress.finish();
+    result
 }
