@@ -20,7 +20,7 @@ use portable_pty::{Child, CommandBuilder, MasterPty, PtySize, SlavePty, native_p
 const ROWS: u16 = 40;
 const COLS: u16 = 130;
 /// Far longer than any wait needs on a loaded machine; only a hang reaches it.
-const DEADLINE: Duration = Duration::from_secs(300);
+const DEADLINE: Duration = Duration::from_secs(120);
 const ENTER_ALTERNATE: &[u8] = b"\x1b[?1049h";
 const LEAVE_ALTERNATE: &[u8] = b"\x1b[?1049l";
 const SHOW_CURSOR: &[u8] = b"\x1b[?25h";
@@ -39,6 +39,10 @@ struct Watched {
 
 impl Watched {
     fn spawn(args: &[&str]) -> Watched {
+        Watched::spawn_in(args, None)
+    }
+
+    fn spawn_in(args: &[&str], dir: Option<&Path>) -> Watched {
         let pair = native_pty_system()
             .openpty(PtySize {
                 rows: ROWS,
@@ -54,6 +58,10 @@ impl Watched {
         let mut command = CommandBuilder::new(env!("CARGO_BIN_EXE_sim-host"));
         command.args(args);
         command.env("TERM", "xterm-256color");
+        command.env_remove("SLURM_ARRAY_TASK_ID");
+        if let Some(dir) = dir {
+            command.cwd(dir);
+        }
         let child = pair.slave.spawn_command(command).unwrap();
         let mut reader = pair.master.try_clone_reader().unwrap();
         let output = Arc::new(Mutex::new(Vec::new()));
@@ -334,4 +342,76 @@ fn watch_and_quiet_together_are_refused() {
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("cannot be used with"), "{stderr}");
+}
+
+/// Two cells of two tiny lifetimes each.
+const SWEEP: &str = r#"
+seeds = [3, 4]
+[set]
+lifetimes = 2
+trials = 60
+"#;
+
+#[test]
+fn a_watched_sweep_shows_each_cell_and_writes_what_an_unwatched_sweep_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tiny.toml"), SWEEP).unwrap();
+    fn sweep(out: &str) -> [&str; 7] {
+        [
+            "sweep",
+            "--config",
+            "tiny.toml",
+            "--jobs",
+            "1",
+            "--out",
+            out,
+        ]
+    }
+    let mut watched = sweep("watched").to_vec();
+    watched.push("--watch");
+    let mut view = Watched::spawn_in(&watched, Some(dir.path()));
+    let done = view.wait_for("the finished sweep", |s| {
+        s.contains("finished, results written")
+    });
+    assert!(
+        done.contains("(2 of 2)"),
+        "the last cell is not shown: {done}"
+    );
+    assert!(done.contains("2 / 2"), "{done}");
+    assert!(!done.contains("no trial recorded yet"), "{done}");
+    view.press(b"q");
+    assert_eq!(view.exit_code(), 0, "{}", view.screen());
+    view.assert_terminal_restored();
+    let after = view.wait_for("the sweep's lines and merge", |s| {
+        s.contains("in the aggregate")
+    });
+    assert!(after.contains("(1 of 2): done in"), "{after}");
+
+    let plain = Command::new(env!("CARGO_BIN_EXE_sim-host"))
+        .args(sweep("plain"))
+        .current_dir(dir.path())
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert!(plain.status.success(), "{plain:?}");
+    let cells = |out: &str| -> Vec<(String, Vec<u8>)> {
+        let mut files = Vec::new();
+        for cell in std::fs::read_dir(dir.path().join(out).join("cells")).unwrap() {
+            let cell = cell.unwrap().path();
+            for name in ["summary.json", "experiment.toml"] {
+                let name_in = format!("{}/{name}", cell.file_name().unwrap().to_string_lossy());
+                files.push((name_in, std::fs::read(cell.join(name)).unwrap()));
+            }
+        }
+        files.sort();
+        files
+    };
+    let (a, b) = (cells("watched"), cells("plain"));
+    assert_eq!(
+        a.len(),
+        4,
+        "{:?}",
+        a.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    assert!(a == b, "a cell's files differ with --watch");
 }

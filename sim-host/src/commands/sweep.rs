@@ -8,9 +8,27 @@ use clap::{Args, Subcommand};
 use ssrl_lab::error::SimError;
 use ssrl_lab::interrupt;
 use ssrl_lab::output::prepare_output_dir;
-use ssrl_lab::sweep::{CellStatus, Shard, SlurmPaths, Sweep};
+use ssrl_lab::sweep::{Cell, CellStatus, Shard, SlurmPaths, Sweep};
 
 use super::workers::{Progress, check_size, jobs};
+use crate::watch::{self, Watcher, terminal};
+
+/// Where a sweep's cells show their progress: the plain progress (`quiet`: none),
+/// one line per cell on stderr; or a live view, each cell in turn, its lines under
+/// the view's header (and on stderr once the view is gone).
+enum Shown<'a> {
+    Plain { quiet: bool },
+    Live(&'a Watcher),
+}
+
+impl Shown<'_> {
+    fn say(&self, line: String) {
+        match self {
+            Shown::Plain { .. } => eprintln!("{line}"),
+            Shown::Live(watcher) => watcher.note(line),
+        }
+    }
+}
 
 /// The sweep file and its output folder.
 #[derive(Args, Debug)]
@@ -53,6 +71,9 @@ pub(crate) struct SweepArgs {
     /// No progress display.
     #[arg(long)]
     quiet: bool,
+    /// Show each cell's run live in the terminal (as `reproduce --watch`): q or Ctrl-C stops the sweep (status 130; finished cells stay, the cell under way writes nothing). With stdout not a terminal: the plain progress.
+    #[arg(long, conflicts_with = "quiet")]
+    watch: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -163,45 +184,37 @@ fn run_cells(args: SweepArgs) -> Result<(), SimError> {
         ),
     }
     let started = Instant::now();
-    for (k, cell) in mine.iter().enumerate() {
-        interrupt::check()?;
-        let place = format!("cell {} ({} of {})", cell.name, k + 1, mine.len());
-        match sweep.status(&out, cell) {
-            CellStatus::Done(_) => {
-                eprintln!("{place}: finished before, skipped");
-                continue;
+    let live = match mine.first() {
+        Some(first) if watch::can_show(args.watch) => match terminal::enter() {
+            Ok(screen) => Some((screen, first)),
+            Err(e) => {
+                eprintln!(
+                    "--watch: cannot take the terminal ({e}); showing the plain progress instead"
+                );
+                None
             }
-            CellStatus::Missing => {}
-            CellStatus::Damaged(why) => eprintln!("{place}: damaged ({why}), redoing it"),
-            other => eprintln!("{place}: {}, redoing it", other.word()),
+        },
+        _ => None,
+    };
+    match live {
+        Some((screen, first)) => {
+            let watcher = Watcher::new(format!("sweep {}", sweep.source.name), &first.experiment);
+            let result = terminal::show(screen, &watcher, || {
+                sweep_cells(&sweep, &out, &mine, jobs, &Shown::Live(&watcher))
+            });
+            // The cells' lines, for the log the view did not leave.
+            for line in watcher.take_notes() {
+                eprintln!("{line}");
+            }
+            result?;
         }
-        let spec = &cell.experiment.spec;
-        let total = cell.experiment.conditions.len() as u64
-            * u64::from(spec.lifetimes)
-            * u64::from(spec.trials);
-        eprintln!("{place}: running {total} trials");
-        let progress = Progress::new(total, args.quiet);
-        let result = sweep.run_cell(&out, cell, jobs, &|n| progress.add(n), &|p| {
-            progress.phase(p)
-        });
-        progress.finish();
-        let record = result?;
-        let outcome = match &record.comparison {
-            Some(c) => format!(
-                "{} - {} = {:+.3}, ahead in {} of {}",
-                c.condition, c.baseline, c.difference, c.ahead, c.lifetimes
-            ),
-            None => record
-                .conditions
-                .iter()
-                .map(|c| format!("{} {:.3}", c.name, c.mean))
-                .collect::<Vec<_>>()
-                .join(", "),
-        };
-        eprintln!(
-            "{place}: done in {:.1} s: {outcome}",
-            record.timing.wall_seconds
-        );
+        None => sweep_cells(
+            &sweep,
+            &out,
+            &mine,
+            jobs,
+            &Shown::Plain { quiet: args.quiet },
+        )?,
     }
     eprintln!(
         "sweep: {} cells handled in {:.1} s",
@@ -219,6 +232,65 @@ fn run_cells(args: SweepArgs) -> Result<(), SimError> {
             Ok(())
         }
     }
+}
+
+/// Runs `mine`, the cells of `sweep` this process runs, into `out`, skipping those
+/// finished before.
+fn sweep_cells(
+    sweep: &Sweep,
+    out: &Path,
+    mine: &[&Cell],
+    jobs: usize,
+    shown: &Shown<'_>,
+) -> Result<(), SimError> {
+    for (k, cell) in mine.iter().enumerate() {
+        interrupt::check()?;
+        let place = format!("cell {} ({} of {})", cell.name, k + 1, mine.len());
+        match sweep.status(out, cell) {
+            CellStatus::Done(_) => {
+                shown.say(format!("{place}: finished before, skipped"));
+                continue;
+            }
+            CellStatus::Missing => {}
+            CellStatus::Damaged(why) => shown.say(format!("{place}: damaged ({why}), redoing it")),
+            other => shown.say(format!("{place}: {}, redoing it", other.word())),
+        }
+        let spec = &cell.experiment.spec;
+        let total = cell.experiment.conditions.len() as u64
+            * u64::from(spec.lifetimes)
+            * u64::from(spec.trials);
+        shown.say(format!("{place}: running {total} trials"));
+        let record = match shown {
+            Shown::Plain { quiet } => {
+                let progress = Progress::new(total, *quiet);
+                let result = sweep.run_cell(out, cell, jobs, &progress, &|p| progress.phase(p));
+                progress.finish();
+                result?
+            }
+            Shown::Live(watcher) => {
+                let title = format!("sweep {}, {place}", sweep.source.name);
+                watcher.restart(title, &cell.experiment);
+                sweep.run_cell(out, cell, jobs, *watcher, &|p| watcher.phase(p))?
+            }
+        };
+        let outcome = match &record.comparison {
+            Some(c) => format!(
+                "{} - {} = {:+.3}, ahead in {} of {}",
+                c.condition, c.baseline, c.difference, c.ahead, c.lifetimes
+            ),
+            None => record
+                .conditions
+                .iter()
+                .map(|c| format!("{} {:.3}", c.name, c.mean))
+                .collect::<Vec<_>>()
+                .join(", "),
+        };
+        shown.say(format!(
+            "{place}: done in {:.1} s: {outcome}",
+            record.timing.wall_seconds
+        ));
+    }
+    Ok(())
 }
 
 pub(crate) fn print_merge(sweep: &Sweep, out: &Path) -> Result<(), SimError> {

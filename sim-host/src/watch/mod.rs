@@ -43,6 +43,8 @@ pub(crate) fn can_show(watch: bool) -> bool {
 pub(crate) struct Watcher {
     model: Mutex<Model>,
     last_poses: Mutex<Option<Instant>>,
+    /// Every note, in order, for the log once the view is gone.
+    notes: Mutex<Vec<String>>,
 }
 
 impl Watcher {
@@ -51,6 +53,7 @@ impl Watcher {
         Watcher {
             model: Mutex::new(model_of(title, experiment)),
             last_poses: Mutex::new(None),
+            notes: Mutex::new(Vec::new()),
         }
     }
 
@@ -59,12 +62,36 @@ impl Watcher {
         self.model.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// The view shows another run (a sweep's next cell) from now on.
+    pub(crate) fn restart(&self, title: String, experiment: &Experiment) {
+        let note = std::mem::take(&mut self.model().note);
+        let mut model = model_of(title, experiment);
+        model.note = note;
+        *self.model() = model;
+        // The new run's first trial is drawn at once.
+        *self.last_poses.lock().unwrap_or_else(|e| e.into_inner()) = None;
+    }
+
     /// The output phase the run is in.
     pub(crate) fn phase(&self, phase: Phase) {
         let mut model = self.model();
         if model.state != RunState::Stopping {
             model.state = RunState::Writing(phase);
         }
+    }
+
+    /// A line for the user under the header (kept for [`take_notes`](Self::take_notes)).
+    pub(crate) fn note(&self, note: String) {
+        self.model().note = note.clone();
+        self.notes
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(note);
+    }
+
+    /// The notes so far, taken (to print them once the view is gone).
+    pub(crate) fn take_notes(&self) -> Vec<String> {
+        std::mem::take(&mut *self.notes.lock().unwrap_or_else(|e| e.into_inner()))
     }
 }
 
