@@ -12,13 +12,21 @@
 //!   motor noise the failed attempt drew is drawn again. Before that rewind, the
 //!   rerun went on from the noise stream where the failed attempt left it, and
 //!   trials.csv differed from the first rerun trial on.
+//! - Watched (`sim-host fil --watch`): the observer is told every trial, the
+//!   lifetime, and the poses of every trial — a trial run again too — which are the
+//!   host-only run's; trials.csv is unchanged.
 
 use std::os::unix::net::UnixStream;
 use std::path::Path;
+use std::sync::Mutex;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
+use ssrl_arena::geometry::Pose;
+use ssrl_lab::conditions::LEARNER;
+use ssrl_lab::experiment::{LifetimeRun, run_lifetime};
 use ssrl_lab::experiment_file::{Experiment, ExperimentFile};
+use ssrl_lab::observe::{Observer, Unwatched, WatchedTrial};
 use ssrl_lab::output::Staging;
 use ssrl_lab::reproduce::{Outputs, run_staged};
 use ssrl_lab::summary;
@@ -75,6 +83,15 @@ fn robot() -> (UnixStream, Robot) {
 }
 
 fn session(experiment: &Experiment, aimed: &[(Way, u64, Aimed)], out: &Path) -> Session {
+    watched_session(experiment, aimed, out, &Unwatched)
+}
+
+fn watched_session(
+    experiment: &Experiment,
+    aimed: &[(Way, u64, Aimed)],
+    out: &Path,
+    observer: &dyn Observer,
+) -> Session {
     let (host_end, robot) = robot();
     let mut relay = Faulty::new(host_end, 0, FaultRates::NONE, FaultRates::NONE);
     for &(way, index, fault) in aimed {
@@ -89,8 +106,8 @@ fn session(experiment: &Experiment, aimed: &[(Way, u64, Aimed)], out: &Path) -> 
         ..FilOptions::default()
     };
     let mut host = Host::new(relay, options.host);
-    let (runs, lifetimes) =
-        fil::run_lifetimes(experiment, &options, &mut host).unwrap_or_else(|e| panic!("{e}"));
+    let (runs, lifetimes) = fil::run_lifetimes_observed(experiment, &options, &mut host, observer)
+        .unwrap_or_else(|e| panic!("{e}"));
     host.stop().unwrap();
     let from = *host.transport().from_peer();
     drop(host);
@@ -183,4 +200,61 @@ fn a_trial_run_again_after_its_replies_were_lost_is_the_host_only_trial() {
     println!(
         "{runs} sessions, 3 replies cut in each ({lost} replies, {bytes_lost} bytes), {reruns} trials run again: trials.csv identical"
     );
+}
+
+/// Asks for every trial's poses.
+#[derive(Default)]
+struct Everything {
+    trials: Mutex<u64>,
+    lifetimes: Mutex<Vec<LifetimeRun>>,
+    poses: Mutex<Vec<(u32, Vec<Pose>)>>,
+}
+
+impl Observer for Everything {
+    fn trials_done(&self, n: u64) {
+        *self.trials.lock().unwrap() += n;
+    }
+    fn lifetime_done(&self, run: &LifetimeRun) {
+        self.lifetimes.lock().unwrap().push(run.clone());
+    }
+    fn wants_poses(&self, _condition: &'static str, _lifetime: u32, _trial: u32) -> bool {
+        true
+    }
+    fn trial_poses(&self, trial: &WatchedTrial<'_>) {
+        self.poses
+            .lock()
+            .unwrap()
+            .push((trial.trial, trial.poses.to_vec()));
+    }
+}
+
+#[test]
+fn a_watched_session_tells_every_trial_and_its_poses_even_a_trial_run_again() {
+    let experiment = experiment(3);
+    let dir = tempfile::tempdir().unwrap();
+    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
+    let host_only = run_lifetime(&experiment.spec, &LEARNER, 0, &[0, 1, 2], &|_| {}).unwrap();
+    // Replies 40.. cut three times: a trial given up and run again.
+    let observer = Everything::default();
+    let s = watched_session(
+        &experiment,
+        &[(Way::FromPeer, 40, Aimed::Cut { frames: 3 })],
+        &dir.path().join("watched"),
+        &observer,
+    );
+    assert!(s.failed_attempts > 0, "no trial was run again");
+    assert!(s.csv == reference, "watching changed trials.csv");
+    assert_eq!(*observer.trials.lock().unwrap(), 3);
+    let lifetimes = observer.lifetimes.into_inner().unwrap();
+    assert_eq!(lifetimes.len(), 1);
+    assert_eq!(lifetimes[0].trials, host_only.trials);
+    let poses = observer.poses.into_inner().unwrap();
+    assert_eq!(poses.len(), 3);
+    for ((trial, poses), recorded) in poses.iter().zip(&host_only.recorded) {
+        assert_eq!(*trial, recorded.trial);
+        assert!(
+            *poses == recorded.poses,
+            "trial {trial}: not the host-only poses"
+        );
+    }
 }

@@ -63,6 +63,7 @@ use ssrl_lab::conditions::{self, Condition};
 use ssrl_lab::error::SimError;
 use ssrl_lab::experiment::{ExperimentSpec, LifetimeRun, LifetimeSeeds, TrialRecord};
 use ssrl_lab::experiment_file::Experiment;
+use ssrl_lab::observe::{Observer, Unwatched, WatchedTrial};
 use ssrl_lab::output::Staging;
 use ssrl_lab::reproduce::{EXPERIMENT_TOML, SUMMARY_JSON, TRIALS_CSV};
 use ssrl_lab::{interrupt, summary};
@@ -397,6 +398,18 @@ pub fn run(
     options: &FilOptions,
     out: &Path,
 ) -> Result<FilReport, FilError> {
+    run_observed(experiment, options, out, &Unwatched)
+}
+
+/// [`run`], telling `observer` of every trial, of each lifetime as it ends and of the
+/// poses of the trials it asks for (as `reproduce` tells its observer; the outputs
+/// are the same whoever watches).
+pub fn run_observed(
+    experiment: &Experiment,
+    options: &FilOptions,
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<FilReport, FilError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
     spec.validate()?;
     check_paper(spec)?;
@@ -444,9 +457,15 @@ pub fn run(
     let transport = Transport { inner: relay };
     let mut host = Host::new(transport, options.host);
     let started = Instant::now();
-    let (runs, lifetimes) = session(spec, conditions, &kinds, options, &mut host, &mut || {
-        qemu.log.text()
-    })?;
+    let (runs, lifetimes) = session(
+        spec,
+        conditions,
+        &kinds,
+        options,
+        &mut host,
+        observer,
+        &mut || qemu.log.text(),
+    )?;
     // The last exchange over a clean line, so every counter is exact.
     host.transport_mut()
         .inner
@@ -527,6 +546,16 @@ pub fn run_lifetimes<T: Read + Write, C: ssrl_link::host::Clock>(
     options: &FilOptions,
     host: &mut Host<T, C>,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
+    run_lifetimes_observed(experiment, options, host, &Unwatched)
+}
+
+/// [`run_lifetimes`], telling `observer` as [`run_observed`] does.
+pub fn run_lifetimes_observed<T: Read + Write, C: ssrl_link::host::Clock>(
+    experiment: &Experiment,
+    options: &FilOptions,
+    host: &mut Host<T, C>,
+    observer: &dyn Observer,
+) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
     spec.validate()?;
     check_paper(spec)?;
@@ -534,17 +563,28 @@ pub fn run_lifetimes<T: Read + Write, C: ssrl_link::host::Clock>(
         .iter()
         .map(|&c| controller_kind(c))
         .collect::<Result<Vec<_>, _>>()?;
-    session(spec, conditions, &kinds, options, host, &mut String::new)
+    session(
+        spec,
+        conditions,
+        &kinds,
+        options,
+        host,
+        observer,
+        &mut String::new,
+    )
 }
 
 /// The session: Hello, every lifetime, in `run_conditions`' order (condition, then
-/// lifetime). `log` gives the robot's log for an error message.
+/// lifetime), told to `observer` trial by trial (a trial through the firmware takes
+/// milliseconds: the call is nothing beside it). `log` gives the robot's log for an
+/// error message.
 fn session<T: Read + Write, C: ssrl_link::host::Clock>(
     spec: &ExperimentSpec,
     conditions: &[&dyn Condition],
     kinds: &[ControllerKind],
     options: &FilOptions,
     host: &mut Host<T, C>,
+    observer: &dyn Observer,
     log: &mut dyn FnMut() -> String,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
     let qemu = log;
@@ -606,6 +646,10 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
                     .iter()
                     .find(|a| a.condition == name && a.lifetime == lifetime && a.trial == trial)
                     .map(|a| a.step);
+                // Set before the trial begins, so that a retried attempt, which starts
+                // from the world as the first one began, records too.
+                let watched = observer.wants_poses(name, lifetime, trial);
+                world.world.set_recording(watched);
                 let completed = remote::drive_trial_recovering(
                     host,
                     &mut world,
@@ -619,11 +663,23 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
                 .map_err(|e| link(name, lifetime, e, qemu))?;
                 failed_attempts += completed.failed_attempts;
                 forced.extend(completed.forced);
-                trials.push(TrialRecord {
+                let record = TrialRecord {
                     reward: completed.outcome.reward,
                     reached: completed.outcome.reached,
                     steps: completed.outcome.steps,
-                });
+                };
+                if watched {
+                    observer.trial_poses(&WatchedTrial {
+                        condition: name,
+                        lifetime,
+                        layout: &layout,
+                        trial,
+                        poses: world.world.trajectory(),
+                        outcome: record,
+                    });
+                }
+                trials.push(record);
+                observer.trials_done(1);
                 done += 1;
                 if options.progress && last_progress.elapsed() >= Duration::from_secs(5) {
                     last_progress = Instant::now();
@@ -657,13 +713,15 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
             if !status.healthy {
                 return Err(robot("μ is not finite or σ is out of bounds".to_string()));
             }
-            runs.push(LifetimeRun {
+            let run = LifetimeRun {
                 condition: name,
                 lifetime,
                 layout,
                 trials,
                 recorded: Vec::new(),
-            });
+            };
+            observer.lifetime_done(&run);
+            runs.push(run);
             lifetimes.push(FilLifetime {
                 condition: name,
                 lifetime,
