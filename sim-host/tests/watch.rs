@@ -3,7 +3,8 @@
 //! `q` once the run finished, and leaves the terminal as it found it (its termios,
 //! the alternate screen left, the cursor shown). A watched run writes the same bytes
 //! as a run nobody watched; with stdout not a terminal `--watch` falls back to the
-//! plain progress.
+//! plain progress. `fil --watch` likewise, with the firmware in QEMU (skipped
+//! without QEMU unless `SSRL_REQUIRE_QEMU=1`).
 //!
 //! The pseudo-terminal is `portable-pty`'s (it makes the pty the child's controlling
 //! terminal); the screen is read back with `vt100`, since the view rewrites only the
@@ -414,4 +415,57 @@ fn a_watched_sweep_shows_each_cell_and_writes_what_an_unwatched_sweep_writes() {
         a.iter().map(|f| &f.0).collect::<Vec<_>>()
     );
     assert!(a == b, "a cell's files differ with --watch");
+}
+
+#[test]
+fn a_watched_fil_run_shows_the_firmwares_lifetime_and_writes_reproduces_files() {
+    let test = "a_watched_fil_run_shows_the_firmwares_lifetime_and_writes_reproduces_files";
+    if !ssrl_tests::qemu::ready(test, true) {
+        return;
+    }
+    let elf = ssrl_remote::fil::build_firmware(Path::new(ssrl_remote::fil::FIRMWARE_TARGET_DIR))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let dir = tempfile::tempdir().unwrap();
+    let (watched, host) = (dir.path().join("fil"), dir.path().join("host"));
+    let run: [&str; 7] = [
+        "--lifetimes",
+        "1",
+        "--trials",
+        "4",
+        "--conditions",
+        "learner",
+        "--out",
+    ];
+    let (watched_str, elf_str) = (watched.display().to_string(), elf.display().to_string());
+    let mut args = vec!["fil", "--watch", "--elf", &elf_str];
+    args.extend(run);
+    args.push(&watched_str);
+    let mut view = Watched::spawn(&args);
+    let done = view.wait_for("the finished FIL run", |s| {
+        s.contains("finished, results written")
+    });
+    assert!(done.contains("fil into"), "{done}");
+    assert!(
+        done.contains("1 / 1") && done.contains("trials 4 / 4"),
+        "{done}"
+    );
+    assert!(done.contains("learner lifetime 0, trial"), "{done}");
+    view.press(b"q");
+    assert_eq!(view.exit_code(), 0, "{}", view.screen());
+    view.assert_terminal_restored();
+
+    let output = Command::new(env!("CARGO_BIN_EXE_sim-host"))
+        .arg("reproduce")
+        .args(run)
+        .arg(&host)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    for file in ["trials.csv", "summary.json", "experiment.toml"] {
+        let read = |d: &Path| std::fs::read(d.join(file)).unwrap();
+        assert!(
+            read(&watched) == read(&host),
+            "{file}: the watched FIL run's differs"
+        );
+    }
 }

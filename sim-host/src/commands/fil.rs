@@ -1,15 +1,20 @@
 //! `sim-host fil`: firmware in the loop, the real firmware in QEMU as the brain.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::Args;
 use ssrl_lab::error::SimError;
 use ssrl_lab::experiment_file::Experiment;
-use ssrl_remote::fil::{Faults, FilError, FilOptions, OUTPUT_FILES, run};
+use ssrl_remote::fil::{
+    FIRMWARE_TARGET_DIR, Faults, FilError, FilOptions, OUTPUT_FILES, build_firmware, run,
+    run_observed,
+};
 
 use super::experiment_args::ExperimentArgs;
+use super::workers::displayed;
+use crate::watch;
 
 #[derive(Args, Debug)]
 pub(crate) struct FilArgs {
@@ -49,6 +54,9 @@ pub(crate) struct LinkArgs {
     /// No progress lines.
     #[arg(long)]
     quiet: bool,
+    /// Show the run live in the terminal, as `reproduce --watch` does (the firmware is built first, before the view). q or Ctrl-C stops the run and QEMU (status 130, nothing written). With stdout not a terminal: the progress lines.
+    #[arg(long, conflicts_with = "quiet")]
+    watch: bool,
 }
 
 /// `sim-host fil`: runs `experiment`, prints what it measured, returns the exit
@@ -91,7 +99,22 @@ fn command_result(experiment: &Experiment, args: LinkArgs) -> Result<(), FilErro
     if let Some(tries) = args.tries {
         options.host.tries = tries;
     }
-    let report = run(experiment, &options, &args.out)?;
+    let watching = watch::can_show(args.watch);
+    if watching && options.elf.is_none() {
+        // Cargo's lines would land on the view: the build goes first.
+        options.elf = Some(build_firmware(Path::new(FIRMWARE_TARGET_DIR))?);
+    }
+    let report = if watching {
+        // The view replaces the progress lines (they would land on it).
+        options.progress = false;
+        let title = format!("fil into {}", args.out.display());
+        displayed(true, false, title, experiment, |observer, _| {
+            run_observed(experiment, &options, &args.out, observer)
+        })?
+    } else {
+        // FIL's own progress lines, as before: no bar fed by an observer.
+        run(experiment, &options, &args.out)?
+    };
     for warning in &report.warnings {
         eprintln!("warning: {warning}");
     }

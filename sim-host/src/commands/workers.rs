@@ -158,13 +158,13 @@ impl Observer for Progress {
 /// Runs `work` shown live (`watch` on a terminal: [`crate::watch`], titled `title`)
 /// or with the plain progress (the bar, the log's lines, nothing when `quiet`);
 /// `work` is handed the observer and the phase callback to run with.
-pub(crate) fn displayed<T: Send>(
+pub(crate) fn displayed<T: Send, E: Send>(
     watch: bool,
     quiet: bool,
     title: String,
     experiment: &Experiment,
-    work: impl FnOnce(&dyn Observer, &dyn Fn(Phase)) -> Result<T, SimError> + Send,
-) -> Result<T, SimError> {
+    work: impl FnOnce(&dyn Observer, &dyn Fn(Phase)) -> Result<T, E> + Send,
+) -> Result<T, E> {
     if watch::can_show(watch) {
         match terminal::enter() {
             Ok(screen) => {
