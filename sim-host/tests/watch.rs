@@ -44,6 +44,10 @@ impl Watched {
     }
 
     fn spawn_in(args: &[&str], dir: Option<&Path>) -> Watched {
+        Watched::spawn_with(args, dir, &[])
+    }
+
+    fn spawn_with(args: &[&str], dir: Option<&Path>, env: &[(&str, &str)]) -> Watched {
         let pair = native_pty_system()
             .openpty(PtySize {
                 rows: ROWS,
@@ -60,6 +64,11 @@ impl Watched {
         command.args(args);
         command.env("TERM", "xterm-256color");
         command.env_remove("SLURM_ARRAY_TASK_ID");
+        // A panic's message, not pages of backtrace, on the 40 rows.
+        command.env("RUST_BACKTRACE", "0");
+        for (key, value) in env {
+            command.env(key, value);
+        }
         if let Some(dir) = dir {
             command.cwd(dir);
         }
@@ -236,6 +245,24 @@ fn q_stops_a_watched_run_and_restores_the_terminal() {
 fn ctrl_c_stops_a_watched_run_and_restores_the_terminal() {
     // Raw mode: Ctrl-C reaches the view as the byte 0x03, not as SIGINT.
     stop_with(&[0x03]);
+}
+
+#[test]
+fn a_panic_under_the_view_leaves_the_terminal_as_it_was_found() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let args = long_run(&out);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    // The view's observer panics on a worker thread when the first lifetime ends.
+    let env = [("SIM_HOST_WATCH_PANIC_FOR_TESTS", "1")];
+    let mut view = Watched::spawn_with(&args, None, &env);
+    assert_eq!(view.exit_code(), 101, "{}", view.screen());
+    view.assert_terminal_restored();
+    let after = view.wait_for("the panic's message", |s| s.contains("panicked"));
+    assert!(
+        after.contains("SIM_HOST_WATCH_PANIC_FOR_TESTS is set"),
+        "{after}"
+    );
 }
 
 fn run_files(dir: &Path) -> Vec<(String, Vec<u8>)> {

@@ -29,6 +29,11 @@ use model::{Model, RunState};
 /// The least time between two trials recorded for the view.
 pub(crate) const POSES_EVERY: Duration = Duration::from_millis(250);
 
+/// Set (to anything) in the environment, the view's observer panics when the first
+/// lifetime finishes, on the run's worker thread: how `tests/watch.rs` checks that a
+/// panic leaves the terminal as it was found. Nothing else reads it.
+pub(crate) const PANIC_FOR_TESTS: &str = "SIM_HOST_WATCH_PANIC_FOR_TESTS";
+
 /// Whether `--watch` can show its view: only when stdout is a terminal. When it is
 /// not (a log, a pipe), says so on stderr: the run then shows the plain progress.
 pub(crate) fn can_show(watch: bool) -> bool {
@@ -45,6 +50,8 @@ pub(crate) struct Watcher {
     last_poses: Mutex<Option<Instant>>,
     /// Every note, in order, for the log once the view is gone.
     notes: Mutex<Vec<String>>,
+    /// [`PANIC_FOR_TESTS`] was set.
+    panic_for_tests: bool,
 }
 
 impl Watcher {
@@ -54,6 +61,7 @@ impl Watcher {
             model: Mutex::new(model_of(title, experiment)),
             last_poses: Mutex::new(None),
             notes: Mutex::new(Vec::new()),
+            panic_for_tests: std::env::var_os(PANIC_FOR_TESTS).is_some(),
         }
     }
 
@@ -106,6 +114,7 @@ impl Observer for Watcher {
     }
 
     fn lifetime_done(&self, run: &LifetimeRun) {
+        assert!(!self.panic_for_tests, "{PANIC_FOR_TESTS} is set");
         self.model().lifetime_done(run);
     }
 

@@ -59,10 +59,12 @@ impl Drop for Screen {
 pub(crate) fn enter() -> io::Result<Screen> {
     static HOOK: Once = Once::new();
     // A panic on any thread (a worker's too) restores the terminal before its message
-    // is printed, so that the message is readable.
+    // is printed, so that the message is readable, and stops the rest of the run: the
+    // panic ends it anyway (rayon hands it on once the lifetimes under way are done).
     HOOK.call_once(|| {
         let previous = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
+            interrupt::request();
             leave();
             previous(info);
         }));
