@@ -6,9 +6,9 @@
 //! sim-host calibrate [--lifetimes 30] [--trials 1000] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
 //! sim-host calibrate --bisect-side LO,HI [--target 0.23] [--resolution 0.5] [--check-trials 4000] [--widths W] [--time-steps S]
 //! sim-host diagnose [--config FILE] [overrides as for reproduce] [--out dynamics]
-//! sim-host sweep --config sweep.toml [--out DIR] [--shard I/N | slurm | all] [--jobs N]
+//! sim-host sweep --config sweep.toml [--out DIR] [--shard I/N | slurm | all] [--jobs N] [--watch | --quiet]
 //! sim-host sweep plan|merge|slurm --config sweep.toml [--out DIR]
-//! sim-host fil [--config FILE] [overrides as for reproduce] [--out fil-results] [--elf ELF] [--fault-rate 0.01]
+//! sim-host fil [--config FILE] [overrides as for reproduce] [--out fil-results] [--elf ELF] [--fault-rate 0.01] [--watch | --quiet]
 //! sim-host operator (--serial PATH [--baud 115200] | --tcp ADDRESS) [--config FILE] [overrides as for reproduce] [--out operator-results]
 //! ```
 //!

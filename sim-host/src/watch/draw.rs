@@ -8,7 +8,7 @@ use ratatui::style::{Color, Style, Stylize};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::canvas::{self, Canvas, Points};
-use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph};
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, LegendPosition, Paragraph};
 use ssrl_lab::reproduce::Phase;
 use ssrl_nostd::paper::vision::LightColour;
 
@@ -125,7 +125,9 @@ fn draw_curve(frame: &mut Frame<'_>, area: Rect, model: &Model) {
         })
         .collect();
     let trials = f64::from(model.trials_per_lifetime);
+    // Top left: a learning curve starts low, so that corner is the emptiest.
     let chart = Chart::new(datasets)
+        .legend_position(Some(LegendPosition::TopLeft))
         .block(Block::bordered().title(format!(
             "reward per trial, mean over finished lifetimes, blocks of {}",
             model.block
