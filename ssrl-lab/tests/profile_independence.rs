@@ -1,6 +1,6 @@
 //! The default run gives the same bytes whatever the build profile: this test is built
 //! with the test profile (opt-level 1, no LTO, debug assertions on) and compares its run
-//! with `docs/figures/`, which the release profile wrote (`./x reproduce --out
+//! with `docs/figures/`, which the release profile wrote (`./x sim-host reproduce --out
 //! docs/figures`). Rust does not reorder or fuse floating-point operations at any
 //! optimisation level, so a difference here is a real dependence on the profile (or a
 //! stale `docs/figures/`: regenerate it with that command).
@@ -35,7 +35,7 @@ fn the_default_run_in_the_test_profile_equals_the_release_run_in_docs_figures() 
     assert!(
         differing.is_empty(),
         "these files of the default run differ from docs/figures/ (written by the release \
-         profile): {differing:?}; regenerate with `./x reproduce --out docs/figures` if the \
+         profile): {differing:?}; regenerate with `./x sim-host reproduce --out docs/figures` if the \
          change is meant"
     );
 }
