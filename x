@@ -74,9 +74,9 @@ say_first_build() {
   local target=${CARGO_TARGET_DIR:-target}
   case "$1" in
     release) [ -e "$target/release/sim-host" ] ||
-      say "first build of sim-host (release): about 100 CPU-seconds, 1-2 min on 2 cores, 0.5 GB in $target/" ;;
+      say "first build of sim-host (release): about 150 CPU-seconds, 1.5 min on 2 idle cores, 0.6 GB in $target/" ;;
     test) [ -d "$target/debug/deps" ] ||
-      say "first build of every test: about 300 CPU-seconds (3-5 min on 2 cores), then the tests run (about 4 min); about 3 GB in $target/" ;;
+      say "first build of every test: about 3 min on 2 idle cores, then the tests run (about 3.5 min); about 3.6 GB in $target/" ;;
   esac
 }
 
