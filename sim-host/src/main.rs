@@ -1,7 +1,7 @@
 //! `sim-host`: the paper's experiment in the simulated e-puck arena.
 //!
 //! ```text
-//! sim-host reproduce [--config experiments/paper.toml] [--out out/reproduce] [--jobs N] [--watch | --quiet] [overrides: --lifetimes N --trials N --seed S --conditions a,b --side CM --light-width CM --time-step S --set KEY=VALUE]
+//! sim-host reproduce [--config experiments/paper.toml] [--out out/reproduce] [--jobs N] [--watch | --quiet] [--verbose] [overrides: --lifetimes N --trials N --seed S --conditions a,b --side CM --light-width CM --time-step S --set KEY=VALUE]
 //! sim-host trajectory --lifetime L --trial T [--config FILE] [--seed S] [--trials N] [--condition learner] [--out out/trajectory.png]
 //! sim-host calibrate [--lifetimes 30] [--trials 1000] [--seed 1] [--sides ..] [--widths ..] [--time-steps ..]
 //! sim-host calibrate --bisect-side LO,HI [--target 0.23] [--resolution 0.5] [--check-trials 4000] [--widths W] [--time-steps S]

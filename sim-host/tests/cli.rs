@@ -676,3 +676,62 @@ fn fil_refuses_a_missing_qemu_and_a_bad_elf_before_building_anything() {
     }
     assert!(!Path::new(out).exists(), "nothing was written");
 }
+
+#[test]
+fn verbose_says_where_the_time_went_phase_by_phase_and_nothing_else_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |verbose: bool, out: &str| {
+        let out = dir.path().join(out);
+        let mut args = vec!["reproduce", "--lifetimes", "2", "--trials", "40", "--quiet"];
+        args.extend(["--out", out.to_str().unwrap()]);
+        if verbose {
+            args.push("--verbose");
+        }
+        let output = sim_host(&args);
+        assert!(output.status.success(), "{output:?}");
+        (String::from_utf8_lossy(&output.stdout).into_owned(), out)
+    };
+    let (plain, plain_out) = run(false, "plain");
+    let (verbose, verbose_out) = run(true, "verbose");
+    assert!(!plain.contains("where the time went"), "{plain}");
+    let table: Vec<&str> = verbose
+        .lines()
+        .skip_while(|l| !l.starts_with("where the time went"))
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .collect();
+    let phases: Vec<&str> = table
+        .iter()
+        .map(|l| {
+            l.split("  ")
+                .map(str::trim)
+                .find(|s| !s.is_empty())
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(
+        phases,
+        [
+            "simulate",
+            "statistics and tables",
+            "figures",
+            "moving into place"
+        ],
+        "{verbose}"
+    );
+    for line in &table {
+        // "  name   CPU / wall": two non-negative numbers (CPU may be "-" where the
+        // system does not tell).
+        let (cpu, wall) = line.rsplit_once(" / ").unwrap();
+        let cpu = cpu.split_whitespace().last().unwrap();
+        assert!(cpu == "-" || cpu.parse::<f64>().unwrap() >= 0.0, "{line}");
+        assert!(wall.trim().parse::<f64>().unwrap() >= 0.0, "{line}");
+    }
+    for file in ["trials.csv", "summary.json", "experiment.toml"] {
+        assert_eq!(
+            std::fs::read(plain_out.join(file)).unwrap(),
+            std::fs::read(verbose_out.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+}

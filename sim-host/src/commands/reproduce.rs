@@ -1,6 +1,7 @@
 //! `sim-host reproduce`: an experiment file's run, its files and its summary.
 
 use std::path::PathBuf;
+use std::sync::Mutex;
 use std::time::Instant;
 
 use clap::Args;
@@ -9,10 +10,11 @@ use ssrl_lab::experiment::ExperimentSpec;
 use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::output::prepare_output_dir;
 use ssrl_lab::reproduce::{
-    EXPERIMENT_TOML, FIG2, FIG3A, FIG4, Outputs, START_SNAPSHOT, SUMMARY_JSON, TRIALS_CSV,
+    EXPERIMENT_TOML, FIG2, FIG3A, FIG4, Outputs, Phase, START_SNAPSHOT, SUMMARY_JSON, TRIALS_CSV,
     output_files, reproduce,
 };
 use ssrl_lab::summary::Summary;
+use ssrl_lab::sweep::process_cpu_seconds;
 
 use super::experiment_args::ExperimentArgs;
 use super::workers::{check_size, displayed, jobs};
@@ -33,6 +35,52 @@ pub(crate) struct ReproduceArgs {
     /// Show the run live in the terminal: lifetimes finished, running mean reward and reward curve per condition, the latest trial's trajectory. q or Ctrl-C stops the run (status 130, nothing written); once it finished, q closes the view. With stdout not a terminal: the plain progress.
     #[arg(long, conflicts_with = "quiet")]
     watch: bool,
+    /// After the summary, where the time went: each phase's CPU time (all threads) and wall time.
+    #[arg(long)]
+    verbose: bool,
+}
+
+/// The phases of a run as `reproduce` tells them (`Phase`), each with the process's
+/// CPU time (all threads) and the wall time since the last: where the time goes
+/// without a profiler. Only printed (`--verbose`): the run's files stay the same bytes
+/// from run to run, which timings would not.
+struct PhaseClock {
+    marks: Mutex<Vec<(&'static str, Option<f64>, Instant)>>,
+}
+
+impl PhaseClock {
+    fn start() -> PhaseClock {
+        PhaseClock {
+            marks: Mutex::new(vec![("simulate", process_cpu_seconds(), Instant::now())]),
+        }
+    }
+
+    /// The phase `name` starts now (and the one before it ends).
+    fn mark(&self, name: &'static str) {
+        let mut marks = self.marks.lock().unwrap_or_else(|e| e.into_inner());
+        marks.push((name, process_cpu_seconds(), Instant::now()));
+    }
+
+    fn phase(&self, phase: Phase) {
+        self.mark(match phase {
+            Phase::Tables => "statistics and tables",
+            Phase::Figures => "figures",
+            Phase::Commit => "moving into place",
+        });
+    }
+
+    /// Each phase's (name, CPU seconds if the system tells, wall seconds), up to the
+    /// last mark (the run's end).
+    fn phases(&self) -> Vec<(&'static str, Option<f64>, f64)> {
+        let marks = self.marks.lock().unwrap_or_else(|e| e.into_inner());
+        marks
+            .windows(2)
+            .map(|w| {
+                let cpu = w[1].1.zip(w[0].1).map(|(b, a)| b - a);
+                (w[0].0, cpu, w[1].2.duration_since(w[0].2).as_secs_f64())
+            })
+            .collect()
+    }
 }
 
 pub(crate) fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
@@ -42,15 +90,31 @@ pub(crate) fn run_reproduce(args: ReproduceArgs) -> Result<(), SimError> {
     let jobs = jobs(args.jobs)?;
     prepare_output_dir(&args.out)?;
     let started = Instant::now();
+    let clock = PhaseClock::start();
     let title = format!("reproduce into {}", args.out.display());
     let summary = displayed(
         args.watch,
         args.quiet,
         title,
         &experiment,
-        |observer, phase| reproduce(&experiment, jobs, &args.out, observer, phase),
+        |observer, phase| {
+            let result = reproduce(&experiment, jobs, &args.out, observer, &|p| {
+                clock.phase(p);
+                phase(p)
+            });
+            // Here, not after the live view closes: the view may wait for `q`.
+            clock.mark("end");
+            result
+        },
     )?;
     print_summary(spec, &summary, jobs, started.elapsed().as_secs_f64());
+    if args.verbose {
+        say!("\nwhere the time went (CPU seconds over all threads / wall seconds):");
+        for (name, cpu, wall) in clock.phases() {
+            let cpu = cpu.map_or("-".to_string(), |c| format!("{c:.2}"));
+            say!("  {name:<22} {cpu:>8} / {wall:.2}");
+        }
+    }
     say!("\nwritten to {}:", args.out.display());
     for file in output_files(&experiment, Outputs::All) {
         say!("  {:<28} {}", file, what_it_is(&experiment, file));
