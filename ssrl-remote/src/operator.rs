@@ -660,13 +660,8 @@ pub fn run_on_port(
         .faults
         .map_or(FaultRates::NONE, |f| FaultRates::byte_error_rate(f.rate));
     let seed = args.faults.map_or(0, |f| f.seed);
-    if let Some(f) = args.faults
-        && !(0.0..=0.5).contains(&f.rate)
-    {
-        return Err(OperatorError::Fil(FilError::Option(format!(
-            "the fault rate must be in [0, 0.5], not {}",
-            f.rate
-        ))));
+    if let Some(f) = args.faults {
+        f.check().map_err(OperatorError::Fil)?;
     }
     match (&args.serial, &args.tcp) {
         (Some(path), _) => {

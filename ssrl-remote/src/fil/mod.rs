@@ -74,7 +74,7 @@ mod report;
 pub use qemu::{FIRMWARE_TARGET_DIR, Qemu, Transport, build_firmware, clean_command, firmware_dir};
 pub use report::{FilLifetime, FilReport};
 
-use qemu::connect;
+use qemu::{connect, find_program};
 use report::{parse_firmware_log, write_report};
 
 /// The files a run writes into its output folder: `reproduce`'s tables, and the
@@ -182,6 +182,20 @@ pub struct Faults {
     pub seed: u64,
 }
 
+impl Faults {
+    /// Refuses a rate outside [0, [`MAX_FAULT_RATE`]] (NaN included), as
+    /// [`parse_fault_rate`] does on the command line: for callers of the library.
+    pub fn check(&self) -> Result<(), FilError> {
+        if (0.0..=MAX_FAULT_RATE).contains(&self.rate) {
+            return Ok(());
+        }
+        Err(FilError::Option(format!(
+            "the fault rate must be in [0, {MAX_FAULT_RATE}], not {}",
+            self.rate
+        )))
+    }
+}
+
 /// A trial to abandon on purpose (a test of the firmware's guarantee that an
 /// abandoned trial is not learned from).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -240,20 +254,6 @@ impl Default for FilOptions {
     }
 }
 
-/// One lifetime's world, with the trial under way: the raw value of a light is the
-/// layout's for *this* trial index, whatever attempts it took (`SimWorld`'s own
-/// `raw_value` counts trials begun, which a retried trial would advance).
-///
-/// Whether `program` can be started: a path that is a file, or a bare name found in a
-/// folder of `PATH` (as `Command` looks it up).
-fn program_exists(program: &str) -> bool {
-    if program.contains('/') {
-        return Path::new(program).is_file();
-    }
-    std::env::var_os("PATH")
-        .is_some_and(|path| std::env::split_paths(&path).any(|dir| dir.join(program).is_file()))
-}
-
 /// Refuses a `--elf` that is missing or not an ELF file (QEMU would run its bytes as
 /// code and the link would just fail later).
 fn check_elf(elf: &Path) -> Result<(), FilError> {
@@ -284,6 +284,10 @@ fn check_elf(elf: &Path) -> Result<(), FilError> {
     }
 }
 
+/// One lifetime's world, with the trial under way: the raw value of a light is the
+/// layout's for *this* trial index, whatever attempts it took (`SimWorld`'s own
+/// `raw_value` counts trials begun, which a retried trial would advance).
+///
 /// A trial run again (its first attempt given up or abandoned on purpose) starts
 /// from the world as it was when that trial first began: the motor noise the failed
 /// attempt drew is drawn again, so the trial — and every trial after it — is the
@@ -458,16 +462,11 @@ pub fn run_observed(
         .iter()
         .map(|&c| controller_kind(c))
         .collect::<Result<Vec<_>, _>>()?;
-    if let Some(f) = options.faults
-        && !(0.0..=0.5).contains(&f.rate)
-    {
-        return Err(FilError::Option(format!(
-            "the fault rate must be in [0, 0.5], not {}",
-            f.rate
-        )));
+    if let Some(f) = options.faults {
+        f.check()?;
     }
     // Both checked before the firmware's build (minutes on a fresh machine).
-    if !program_exists(&options.qemu) {
+    if find_program(&options.qemu).is_none() {
         return Err(FilError::Option(format!(
             "the QEMU program `{}` is not found{}: install qemu-system-arm (./x setup) or give --qemu PATH",
             options.qemu,

@@ -242,7 +242,7 @@ impl Drop for Qemu {
 
 /// `program` as a path: itself if it names a file (has a `/`), else the first match
 /// on `PATH`.
-fn find_program(program: &str) -> Option<PathBuf> {
+pub(super) fn find_program(program: &str) -> Option<PathBuf> {
     if program.contains('/') {
         let path = PathBuf::from(program);
         return path.is_file().then_some(path);
