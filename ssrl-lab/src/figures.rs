@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use crate::error::SimError;
 use crate::experiment::{LifetimeRun, TrialRecord};
 use crate::ideal::IdealHalves;
-use crate::layout::{FigureLayout, PanelLayout, PixelRect, segment_marks};
+use crate::layout::{FigureLayout, PanelLayout, PixelRect, polyline_marks};
 use crate::plot::{
     Axes, Chart, LegendEntry, Swatch, draw_axes, draw_legend, draw_legend_rows, draw_swap,
     fit_range, legend_rows_size, legend_size, plot_area, plot_error, swap_entry, ticks, title,
@@ -112,10 +112,7 @@ pub fn lifetime_means(path: &Path, series: &[(&str, &[f64])]) -> Result<FigureLa
         let mut marks = Vec::new();
         for (_, points) in &coloured {
             let pixels: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(p)).collect();
-            marks.extend(pixels.iter().map(|&p| PixelRect::around(p, MEAN_MARKER)));
-            for pair in pixels.windows(2) {
-                marks.extend(segment_marks(pair[0], pair[1]));
-            }
+            marks.extend(polyline_marks(&pixels, MEAN_MARKER));
         }
         marks
     };
@@ -152,20 +149,15 @@ pub fn lifetime_means(path: &Path, series: &[(&str, &[f64])]) -> Result<FigureLa
     let at = (legend_rect.left, legend_rect.top);
     let drawn = draw_legend(&root, &legend, at, 16.0).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
-    Ok(FigureLayout {
+    Ok(FigureLayout::one_panel(
         size,
-        title: caption.into(),
-        legend: None,
-        panels: vec![PanelLayout {
-            title: String::new(),
-            plot_area: plot_area(&chart),
-            x_range: (-0.5, n as f64 - 0.5),
-            y_range: (lo, hi),
-            marks,
-            legend: Some(drawn),
-            texts: Vec::new(),
-        }],
-    })
+        caption,
+        plot_area(&chart),
+        (-0.5, n as f64 - 0.5),
+        (lo, hi),
+        marks,
+        drawn,
+    ))
 }
 
 /// Per-trial mean and sd over lifetimes, then averaged over blocks of
@@ -272,10 +264,7 @@ pub fn reward_per_trial(
             .iter()
             .map(|&(x, m, _)| chart.backend_coord(&(x, m)))
             .collect();
-        marks.extend(means.iter().map(|&p| PixelRect::around(p, MEAN_MARKER)));
-        for pair in means.windows(2) {
-            marks.extend(segment_marks(pair[0], pair[1]));
-        }
+        marks.extend(polyline_marks(&means, MEAN_MARKER));
         marks
     };
     let (mut chart, legend_rect) = titled_chart_with_legend(
@@ -325,20 +314,15 @@ pub fn reward_per_trial(
     let at = (legend_rect.left, legend_rect.top);
     let drawn = draw_legend(&root, &legend, at, 16.0).map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
-    Ok(FigureLayout {
+    Ok(FigureLayout::one_panel(
         size,
-        title: caption.into(),
-        legend: None,
-        panels: vec![PanelLayout {
-            title: String::new(),
-            plot_area: plot_area(&chart),
-            x_range: (0.0, end),
-            y_range: (lo, hi),
-            marks,
-            legend: Some(drawn),
-            texts: Vec::new(),
-        }],
-    })
+        caption,
+        plot_area(&chart),
+        (0.0, end),
+        (lo, hi),
+        marks,
+        drawn,
+    ))
 }
 
 /// One panel of Fig. 4.

@@ -77,6 +77,47 @@ pub fn segment_marks(a: (i32, i32), b: (i32, i32)) -> Vec<PixelRect> {
         .collect()
 }
 
+/// The marks of a line through `points` (pixels) with a marker of `radius` px at each:
+/// every marker's box and every segment's pixels.
+pub fn polyline_marks(points: &[(i32, i32)], radius: i32) -> Vec<PixelRect> {
+    let mut marks: Vec<PixelRect> = points
+        .iter()
+        .map(|&p| PixelRect::around(p, radius))
+        .collect();
+    for pair in points.windows(2) {
+        marks.extend(segment_marks(pair[0], pair[1]));
+    }
+    marks
+}
+
+impl FigureLayout {
+    /// A figure of one chart whose title is the figure's and whose legend is its own.
+    pub fn one_panel(
+        size: (u32, u32),
+        title: &str,
+        plot_area: PixelRect,
+        x_range: (f64, f64),
+        y_range: (f64, f64),
+        marks: Vec<PixelRect>,
+        legend: LegendLayout,
+    ) -> FigureLayout {
+        FigureLayout {
+            size,
+            title: title.into(),
+            legend: None,
+            panels: vec![PanelLayout {
+                title: String::new(),
+                plot_area,
+                x_range,
+                y_range,
+                marks,
+                legend: Some(legend),
+                texts: Vec::new(),
+            }],
+        }
+    }
+}
+
 /// A legend as drawn: its entries' texts, in order, and its box.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LegendLayout {
