@@ -184,18 +184,9 @@ fn run_cells(args: SweepArgs) -> Result<(), SimError> {
         ),
     }
     let started = Instant::now();
-    let live = match mine.first() {
-        Some(first) if watch::can_show(args.watch) => match terminal::enter() {
-            Ok(screen) => Some((screen, first)),
-            Err(e) => {
-                eprintln!(
-                    "--watch: cannot take the terminal ({e}); showing the plain progress instead"
-                );
-                None
-            }
-        },
-        _ => None,
-    };
+    let live = mine
+        .first()
+        .and_then(|first| watch::screen(args.watch).map(|screen| (screen, first)));
     match live {
         Some((screen, first)) => {
             let watcher = Watcher::new(format!("sweep {}", sweep.source.name), &first.experiment);

@@ -165,16 +165,9 @@ pub(crate) fn displayed<T: Send, E: Send>(
     experiment: &Experiment,
     work: impl FnOnce(&dyn Observer, &dyn Fn(Phase)) -> Result<T, E> + Send,
 ) -> Result<T, E> {
-    if watch::can_show(watch) {
-        match terminal::enter() {
-            Ok(screen) => {
-                let watcher = Watcher::new(title, experiment);
-                return terminal::show(screen, &watcher, || work(&watcher, &|p| watcher.phase(p)));
-            }
-            Err(e) => eprintln!(
-                "--watch: cannot take the terminal ({e}); showing the plain progress instead"
-            ),
-        }
+    if let Some(screen) = watch::screen(watch) {
+        let watcher = Watcher::new(title, experiment);
+        return terminal::show(screen, &watcher, || work(&watcher, &|p| watcher.phase(p)));
     }
     let spec = &experiment.spec;
     let total =

@@ -44,6 +44,24 @@ pub(crate) fn can_show(watch: bool) -> bool {
     watch
 }
 
+/// The terminal, taken for the live view, when `--watch` can show it; `None` (said on
+/// stderr: the run then shows the plain progress) when stdout is not a terminal or the
+/// terminal cannot be taken.
+pub(crate) fn screen(watch: bool) -> Option<terminal::Screen> {
+    if !can_show(watch) {
+        return None;
+    }
+    match terminal::enter() {
+        Ok(screen) => Some(screen),
+        Err(e) => {
+            eprintln!(
+                "--watch: cannot take the terminal ({e}); showing the plain progress instead"
+            );
+            None
+        }
+    }
+}
+
 /// The view's model, fed by the run's threads, read by the drawing thread.
 pub(crate) struct Watcher {
     model: Mutex<Model>,
