@@ -40,7 +40,13 @@ impl Default for Pose {
 /// Wraps an angle into (−π, π].
 pub fn wrap_angle(angle: f32) -> f32 {
     use std::f32::consts::{PI, TAU};
-    let mut a = angle % TAU;
+    // `%` is a call to `fmodf`; within (−2π, 2π) it returns its argument, so skip it
+    // there (every heading of a step is) and keep the same bits.
+    let mut a = if angle.abs() < TAU {
+        angle
+    } else {
+        angle % TAU
+    };
     if a > PI {
         a -= TAU;
     } else if a <= -PI {
@@ -90,6 +96,17 @@ impl Wall {
             Wall::East => "east",
             Wall::South => "south",
             Wall::West => "west",
+        }
+    }
+
+    /// A world direction in this wall's frame: [`Wall::to_wall_frame`] without the
+    /// translation.
+    pub fn direction_to_wall_frame(self, v: Vector) -> Vector {
+        match self {
+            Wall::North => v,
+            Wall::East => Vector::new(-v.y, v.x),
+            Wall::South => Vector::new(-v.x, -v.y),
+            Wall::West => Vector::new(v.y, -v.x),
         }
     }
 
@@ -287,5 +304,41 @@ impl ArenaGeometry {
             return invalid("lights may not touch or overlap");
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f32::consts::{PI, TAU};
+
+    use super::*;
+
+    /// [`wrap_angle`] as it was, `fmodf` on every call.
+    fn wrapped_by_fmod(angle: f32) -> f32 {
+        let mut a = angle % TAU;
+        if a > PI {
+            a -= TAU;
+        } else if a <= -PI {
+            a += TAU;
+        }
+        a
+    }
+
+    #[test]
+    fn wrap_angle_skips_fmod_with_the_same_bits() {
+        let mut angles = vec![f32::NAN, f32::INFINITY, -f32::INFINITY, 0.0, -0.0, 1e-30];
+        for edge in [PI, TAU, 2.0 * TAU, 100.0 * TAU] {
+            for x in [edge, -edge] {
+                angles.extend([x, x.next_up(), x.next_down()]);
+            }
+        }
+        angles.extend((-20_000..=20_000).map(|k| k as f32 * 1.0e-3));
+        for angle in angles {
+            let (fast, slow) = (wrap_angle(angle), wrapped_by_fmod(angle));
+            assert!(
+                fast.to_bits() == slow.to_bits() || (fast.is_nan() && slow.is_nan()),
+                "{angle}: {fast} against {slow}"
+            );
+        }
     }
 }
