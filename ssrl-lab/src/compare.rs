@@ -14,9 +14,14 @@
 //!   for another expectation it is the same behaviour, a constant reward over a
 //!   window's length to the end.
 //!
-//! The goal of issue 9 is checked per condition, stated so it can fail: mean over the
-//! seeds ≥ 0.465, ≥ 28 of 30 lifetimes won on every seed, both halves rising on every
-//! seed, no stuck lifetime.
+//! - **recovery**: the per-trial mean reward over the 100 trials before the swap
+//!   (trials 1900–1999 of 4000) and over the 100 before three quarters of the lifetime
+//!   (2900–2999): the curve is back when the second is at least the first.
+//!
+//! The goal (issues 9 and 24) is checked per condition, stated so it can fail: mean
+//! over the seeds ≥ 0.465; ≥ 28 of 30 lifetimes won with p < 10⁻⁴ on every seed; both
+//! halves rising on every seed; back to the pre-swap level by trial 3000 on every
+//! seed; no stuck lifetime.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -32,6 +37,10 @@ use crate::sweep::{CellStatus, Sweep};
 pub const GOAL_MEAN: f64 = 0.465;
 /// The goal's lifetimes won out of 30, on every seed.
 pub const GOAL_WINS_OF_30: usize = 28;
+/// The goal's bound on Welch's p against the random control, on every seed.
+pub const GOAL_P: f64 = 1e-4;
+/// The trials each recovery block averages.
+pub const RECOVERY_BLOCK: usize = 100;
 
 /// One condition in one cell (one master seed).
 #[derive(Clone, Debug, PartialEq)]
@@ -50,6 +59,17 @@ pub struct SeedResult {
     pub slopes: (f64, f64),
     /// Stuck lifetimes (see the module docs).
     pub stuck: usize,
+    /// The mean reward of the block before the swap and of the block before three
+    /// quarters of the lifetime (see the module docs).
+    pub recovery: (f64, f64),
+}
+
+impl SeedResult {
+    /// Whether the curve is back to its pre-swap level by three quarters of the
+    /// lifetime.
+    pub fn recovered(&self) -> bool {
+        self.recovery.1 >= self.recovery.0
+    }
 }
 
 /// One condition over every seed.
@@ -73,19 +93,20 @@ impl ConditionResult {
     fn means(&self) -> Vec<f64> {
         self.seeds.iter().map(|s| s.mean).collect()
     }
-    /// Whether each criterion of the goal holds: mean, wins on every seed, halves
-    /// rising on every seed, no stuck lifetime.
-    pub fn goal(&self) -> [bool; 4] {
-        let wins = self
-            .seeds
-            .iter()
-            .all(|s| s.wins * 30 >= GOAL_WINS_OF_30 * s.lifetimes);
+    /// Whether each criterion of the goal holds: mean, wins with p < [`GOAL_P`] on
+    /// every seed, halves rising on every seed, recovered on every seed, no stuck
+    /// lifetime.
+    pub fn goal(&self) -> [bool; 5] {
+        let wins = self.seeds.iter().all(|s| {
+            s.wins * 30 >= GOAL_WINS_OF_30 * s.lifetimes && s.p.is_some_and(|p| p < GOAL_P)
+        });
         let rising = self
             .seeds
             .iter()
             .all(|s| s.slopes.0 > 0.0 && s.slopes.1 > 0.0);
+        let recovered = self.seeds.iter().all(SeedResult::recovered);
         let stuck = self.seeds.iter().all(|s| s.stuck == 0);
-        [self.mean() >= GOAL_MEAN, wins, rising, stuck]
+        [self.mean() >= GOAL_MEAN, wins, rising, recovered, stuck]
     }
 }
 
@@ -104,6 +125,13 @@ pub fn slope(values: &[f64]) -> f64 {
         sxx += dx * dx;
     }
     sxy / sxx
+}
+
+/// The mean of the [`RECOVERY_BLOCK`] values of `curve` before index `end` (fewer if
+/// the curve is shorter; NaN for none).
+fn block_before(curve: &[f64], end: usize) -> f64 {
+    let end = end.min(curve.len());
+    stats::mean(&curve[end.saturating_sub(RECOVERY_BLOCK)..end])
 }
 
 /// Whether a lifetime's rewards end in a run of at least `window` identical rewards.
@@ -226,6 +254,10 @@ pub fn compare(sweep: &Sweep, out: &Path) -> Result<(Vec<ConditionResult>, Vec<S
                 p: stats::welch(&numbers.lifetime_means, &baseline.lifetime_means).map(|w| w.p),
                 slopes: (slope(&curve[..half]), slope(&curve[half..])),
                 stuck: lifetimes.iter().filter(|l| is_stuck(l, window)).count(),
+                recovery: (
+                    block_before(&curve, half),
+                    block_before(&curve, half + half / 2),
+                ),
             };
             match results.iter_mut().find(|r| r.name == name) {
                 Some(r) => r.seeds.push(seed),
@@ -245,9 +277,9 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| condition | mean ± sd over seeds | wins vs random per seed | max p | halves rising (seeds) | stuck lifetimes | goal: mean / wins / rising / none stuck |"
+        "| condition | mean ± sd over seeds | wins vs random per seed | max p | halves rising (seeds) | recovered by 3/4 (seeds) | stuck lifetimes | goal: mean / wins, p / rising / recovered / none stuck |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for r in results {
         let wins: Vec<String> = r.seeds.iter().map(|x| x.wins.to_string()).collect();
         let max_p = r
@@ -260,12 +292,13 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
             .iter()
             .filter(|x| x.slopes.0 > 0.0 && x.slopes.1 > 0.0)
             .count();
+        let recovered = r.seeds.iter().filter(|x| x.recovered()).count();
         let stuck: usize = r.seeds.iter().map(|x| x.stuck).sum();
         let lifetimes: usize = r.seeds.iter().map(|x| x.lifetimes).sum();
-        let goal = r.goal();
+        let goal = r.goal().map(mark);
         let _ = writeln!(
             s,
-            "| {} | {:.3} ± {:.3} | {} | {:.1e} | {}/{} | {}/{} | {} / {} / {} / {} |",
+            "| {} | {:.3} ± {:.3} | {} | {:.1e} | {}/{} | {}/{} | {}/{} | {} |",
             r.name,
             r.mean(),
             r.sd(),
@@ -273,25 +306,27 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
             max_p,
             rising,
             r.seeds.len(),
+            recovered,
+            r.seeds.len(),
             stuck,
             lifetimes,
-            mark(goal[0]),
-            mark(goal[1]),
-            mark(goal[2]),
-            mark(goal[3]),
+            goal.join(" / "),
         );
     }
     let _ = writeln!(
         s,
-        "\nPer seed: mean reward, wins of 30, Welch p, slopes of the halves (per 1000 trials), stuck lifetimes.\n"
+        "\nPer seed: mean reward, wins of 30, Welch p, slopes of the halves (per 1000 trials), the mean reward of trials 1900–1999 → 2900–2999 (the blocks before the swap and before three quarters), stuck lifetimes.\n"
     );
-    let _ = writeln!(s, "| condition | seed | mean | wins | p | slopes | stuck |");
-    let _ = writeln!(s, "|---|---:|---:|---:|---:|---|---:|");
+    let _ = writeln!(
+        s,
+        "| condition | seed | mean | wins | p | slopes | before swap → at 3/4 | stuck |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---|---|---:|");
     for r in results {
         for x in &r.seeds {
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.3} | {}/{} | {:.1e} | {:+.4} / {:+.4} | {} |",
+                "| {} | {} | {:.3} | {}/{} | {:.1e} | {:+.4} / {:+.4} | {:.3} → {:.3} | {} |",
                 r.name,
                 x.seed,
                 x.mean,
@@ -300,6 +335,8 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
                 x.p.unwrap_or(f64::NAN),
                 x.slopes.0 * 1000.0,
                 x.slopes.1 * 1000.0,
+                x.recovery.0,
+                x.recovery.1,
                 x.stuck,
             );
         }
@@ -381,28 +418,47 @@ mod tests {
             p: Some(1e-9),
             slopes,
             stuck,
+            recovery: (0.4, 0.4),
         };
         let good = seed(0.5, 28, (1e-5, 1e-5), 0);
         let of = |s: Vec<SeedResult>| ConditionResult {
             name: "x".into(),
             seeds: s,
         };
-        assert_eq!(of(vec![good.clone(), good.clone()]).goal(), [true; 4]);
+        assert_eq!(of(vec![good.clone(), good.clone()]).goal(), [true; 5]);
         assert_eq!(
             of(vec![good.clone(), seed(0.42, 28, (1e-5, 1e-5), 0)]).goal(),
-            [false, true, true, true]
+            [false, true, true, true, true]
         );
         assert_eq!(
             of(vec![good.clone(), seed(0.5, 27, (1e-5, 1e-5), 0)]).goal(),
-            [true, false, true, true]
+            [true, false, true, true, true]
+        );
+        // 28 wins, but p just at the bound.
+        let weak = SeedResult {
+            p: Some(GOAL_P),
+            ..good.clone()
+        };
+        assert_eq!(
+            of(vec![good.clone(), weak]).goal(),
+            [true, false, true, true, true]
         );
         assert_eq!(
             of(vec![good.clone(), seed(0.5, 28, (1e-5, -1e-9), 0)]).goal(),
-            [true, true, false, true]
+            [true, true, false, true, true]
+        );
+        // Back to just below the pre-swap level.
+        let late = SeedResult {
+            recovery: (0.4, 0.4f64.next_down()),
+            ..good.clone()
+        };
+        assert_eq!(
+            of(vec![good.clone(), late]).goal(),
+            [true, true, true, false, true]
         );
         assert_eq!(
             of(vec![good, seed(0.5, 28, (1e-5, 1e-5), 1)]).goal(),
-            [true, true, true, false]
+            [true, true, true, true, false]
         );
     }
 }

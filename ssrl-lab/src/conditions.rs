@@ -26,6 +26,7 @@ use ssrl_nostd::{Controller, DefaultRng, LearnerOptions, SigmaEligibility};
 use crate::baselines::{build_reinforce, build_srv};
 use crate::error::SimError;
 use crate::experiment::run_controller_lifetime;
+use crate::exploration::Exploration;
 use crate::observe::Observer;
 use crate::spec::{ExperimentSpec, LifetimeRun};
 use crate::variants::{ExpectationKind, MU_LIMIT, Variant};
@@ -133,6 +134,28 @@ pub const SRV_CONFIG: Config = Config {
 pub const REINFORCE_CONFIG: Config = Config {
     eta_mu: 0.05,
     ..Config::PAPER
+};
+
+/// `all-previous-reexpand-bounded`: r̄ over all previous rewards, σ re-expansion on
+/// the change detector, |μ| ≤ 1 — the variant that met the most of issue 24's goal
+/// criteria on the training seeds (`docs/beyond.md`), and so `beyond`'s.
+pub const BEYOND_VARIANT: Variant = Variant {
+    expectation: ExpectationKind::AllPrevious,
+    mu_limit: MU_LIMIT,
+    exploration: Exploration::REEXPAND,
+    ..Variant::PAPER
+};
+
+/// `beyond`: [`BEYOND_VARIANT`] at the experiment's `[learner]` parameters (the
+/// paper's by default; `experiments/beyond.toml` writes them out), with a seed stream
+/// of its own, so its lifetimes are not its source variant's.
+pub static BEYOND: ControllerCondition<crate::variants::VariantLearner> = ControllerCondition {
+    name: "beyond",
+    description: "the variant chosen on training seeds (docs/beyond.md): all-previous-reexpand-bounded, r-bar = mean of all previous rewards, sigma raised to 0.5 when the 50-trial reward average falls 0.1 below the window-age average, mu clamped to [-1, 1]",
+    seed_stream: 20,
+    defaults: Defaults::Learner,
+    per_trial_figure: "fig3c_beyond_per_trial.png",
+    build: |build, rng| BEYOND_VARIANT.build(build, rng),
 };
 
 /// The conditions table: every condition, in output order, each one entry (its
@@ -281,6 +304,113 @@ pub static ALL: &[&dyn Condition] = &[
             .build(build, rng)
         },
     },
+    // σ comes back when the rewards drop (`crate::exploration`): the change detector.
+    &ControllerCondition {
+        name: "reexpand",
+        description: "SSRL, sigma raised to 0.5 when the 50-trial reward average falls 0.1 below the window-age average (a change detector), then quiet for a window",
+        seed_stream: 13,
+        defaults: Defaults::Learner,
+        per_trial_figure: "fig3c_reexpand_per_trial.png",
+        build: |build, rng| {
+            Variant {
+                expectation: ExpectationKind::WindowBefore,
+                exploration: Exploration::REEXPAND,
+                ..Variant::PAPER
+            }
+            .build(build, rng)
+        },
+    },
+    &ControllerCondition {
+        name: "reexpand-bounded",
+        description: "SSRL with the change detector's sigma re-expansion (reexpand) and mu clamped to [-1, 1]",
+        seed_stream: 14,
+        defaults: Defaults::Learner,
+        per_trial_figure: "fig3c_reexpand-bounded_per_trial.png",
+        build: |build, rng| {
+            Variant {
+                expectation: ExpectationKind::WindowBefore,
+                mu_limit: MU_LIMIT,
+                exploration: Exploration::REEXPAND,
+                ..Variant::PAPER
+            }
+            .build(build, rng)
+        },
+    },
+    &ControllerCondition {
+        name: "all-previous-reexpand-bounded",
+        description: "SSRL, r-bar = mean of all previous rewards, sigma re-expansion (reexpand), mu clamped to [-1, 1]",
+        seed_stream: 15,
+        defaults: Defaults::Learner,
+        per_trial_figure: "fig3c_all-previous-reexpand-bounded_per_trial.png",
+        build: |build, rng| BEYOND_VARIANT.build(build, rng),
+    },
+    &ControllerCondition {
+        name: "discounted-reexpand-bounded",
+        description: "SSRL, r-bar = exponential average (window's mean age), sigma re-expansion (reexpand), mu clamped to [-1, 1]",
+        seed_stream: 19,
+        defaults: Defaults::Learner,
+        per_trial_figure: "fig3c_discounted-reexpand-bounded_per_trial.png",
+        build: |build, rng| {
+            Variant {
+                expectation: ExpectationKind::Discounted,
+                mu_limit: MU_LIMIT,
+                exploration: Exploration::REEXPAND,
+                ..Variant::PAPER
+            }
+            .build(build, rng)
+        },
+    },
+    // σ's floor follows the shortfall from the best reward average (`crate::exploration`).
+    &ControllerCondition {
+        name: "adaptive-floor",
+        description: "SSRL, sigma floor = 2 x (best window-age reward average - current), raised to after every update",
+        seed_stream: 16,
+        defaults: Defaults::Learner,
+        per_trial_figure: "fig3c_adaptive-floor_per_trial.png",
+        build: |build, rng| {
+            Variant {
+                expectation: ExpectationKind::WindowBefore,
+                exploration: Exploration::ADAPTIVE_FLOOR,
+                ..Variant::PAPER
+            }
+            .build(build, rng)
+        },
+    },
+    &ControllerCondition {
+        name: "adaptive-floor-bounded",
+        description: "SSRL with the adaptive sigma floor (adaptive-floor) and mu clamped to [-1, 1]",
+        seed_stream: 17,
+        defaults: Defaults::Learner,
+        per_trial_figure: "fig3c_adaptive-floor-bounded_per_trial.png",
+        build: |build, rng| {
+            Variant {
+                expectation: ExpectationKind::WindowBefore,
+                mu_limit: MU_LIMIT,
+                exploration: Exploration::ADAPTIVE_FLOOR,
+                ..Variant::PAPER
+            }
+            .build(build, rng)
+        },
+    },
+    &ControllerCondition {
+        name: "all-previous-adaptive-floor-bounded",
+        description: "SSRL, r-bar = mean of all previous rewards, the adaptive sigma floor (adaptive-floor), mu clamped to [-1, 1]",
+        seed_stream: 18,
+        defaults: Defaults::Learner,
+        per_trial_figure: "fig3c_all-previous-adaptive-floor-bounded_per_trial.png",
+        build: |build, rng| {
+            Variant {
+                expectation: ExpectationKind::AllPrevious,
+                mu_limit: MU_LIMIT,
+                exploration: Exploration::ADAPTIVE_FLOOR,
+                ..Variant::PAPER
+            }
+            .build(build, rng)
+        },
+    },
+    // The variant chosen on the training seeds (docs/beyond.md), under its own name
+    // and seed stream, for the evaluation seeds and for users.
+    &BEYOND,
     // Gullapalli's SRV units on the paper's network (`crate::baselines`).
     &ControllerCondition {
         name: "srv",

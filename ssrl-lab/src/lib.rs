@@ -54,6 +54,7 @@ pub mod dynamics_figures;
 pub mod error;
 pub mod experiment;
 pub mod experiment_file;
+pub mod exploration;
 pub mod figures;
 pub mod ideal;
 pub mod input;

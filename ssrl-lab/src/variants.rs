@@ -20,6 +20,7 @@ use ssrl_nostd::{
 };
 
 use crate::controller::{Build, HOST_WINDOW_CAPACITY, HostLearner};
+use crate::exploration::{Exploration, ExplorationState};
 
 /// Where a variant's expected reward r̄ comes from (paper fn. 2 names the first four).
 #[derive(Clone, Debug)]
@@ -108,6 +109,8 @@ pub struct VariantLearner {
     pub learner: Box<HostLearner>,
     /// Where r̄ comes from.
     pub expectation: Expectation,
+    /// What it does to σ after each update.
+    pub exploration: ExplorationState,
 }
 
 impl Controller<PAPER_INPUTS, PAPER_OUTPUTS> for VariantLearner {
@@ -136,6 +139,9 @@ impl Controller<PAPER_INPUTS, PAPER_OUTPUTS> for VariantLearner {
             Some(expected) => self.learner.learn(reward, expected)?,
         };
         self.expectation.record(reward);
+        // The learner accepted `reward`: a number within its range. σ raised last, as
+        // a change between trials.
+        self.exploration.after_update(reward, &mut self.learner)?;
         Ok(report)
     }
 }
@@ -149,6 +155,8 @@ pub struct Variant {
     pub sigma_eligibility: SigmaEligibility,
     /// The bound of every |μ| (∞: the paper's unbounded μ).
     pub mu_limit: f32,
+    /// What it does to σ after each update (`crate::exploration`).
+    pub exploration: Exploration,
 }
 
 /// [`Expectation`] without its state: what a condition names.
@@ -178,6 +186,7 @@ impl Variant {
         expectation: ExpectationKind::WindowBefore,
         sigma_eligibility: SigmaEligibility::Paper,
         mu_limit: f32::INFINITY,
+        exploration: Exploration::Paper,
     };
 
     /// Builds the lifetime's learner: μ drawn as the paper's learner draws it, the
@@ -213,6 +222,7 @@ impl Variant {
         Ok(VariantLearner {
             learner,
             expectation,
+            exploration: ExplorationState::new(self.exploration, build.window),
         })
     }
 }
@@ -357,6 +367,7 @@ mod tests {
                 expectation: kind,
                 sigma_eligibility: SigmaEligibility::ZeroMean,
                 mu_limit: MU_LIMIT,
+                exploration: Exploration::REEXPAND,
             };
             // Twins built alike (a clone would pass 400 KB learners through the stack).
             let mut a = variant

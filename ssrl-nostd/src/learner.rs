@@ -508,6 +508,38 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         self.apply_update(reward, expected)
     }
 
+    /// Raises every σ below `floor` to it, the floor first clamped to σ's bounds
+    /// (`sigma_min`, `sigma_max`): exploration restored without touching μ, the
+    /// traces or the window. Not part of the paper; what a variant that re-expands σ
+    /// after a change in the world calls between trials. A NaN floor is refused
+    /// ([`Error::NonFiniteUpdate`]) and changes nothing.
+    ///
+    /// ```
+    /// use ssrl_nostd::{Config, DefaultRng, Error, Learner};
+    /// use rand_core::SeedableRng;
+    ///
+    /// let mut learner = Learner::<3, 2, 8>::new(Config::PAPER, &mut DefaultRng::seed_from_u64(1))?;
+    /// learner.raise_sigma(0.95)?; // σ starts at sigma_init = 0.9
+    /// assert!(learner.sigma().iter().all(|&s| s == 0.95));
+    /// learner.raise_sigma(0.5)?; // never lowers σ
+    /// learner.raise_sigma(7.0)?; // clamped to sigma_max = 1
+    /// assert!(learner.sigma().iter().all(|&s| s == 1.0));
+    /// assert_eq!(learner.raise_sigma(f32::NAN), Err(Error::NonFiniteUpdate));
+    /// # Ok::<(), ssrl_nostd::Error>(())
+    /// ```
+    pub fn raise_sigma(&mut self, floor: f32) -> Result<(), Error> {
+        if floor.is_nan() {
+            return Err(Error::NonFiniteUpdate);
+        }
+        let floor = floor.clamp(self.config.sigma_min, self.config.sigma_max);
+        for sigma in self.sigma.iter_mut() {
+            if *sigma < floor {
+                *sigma = floor;
+            }
+        }
+        Ok(())
+    }
+
     /// The update of [`learn`](Self::learn) on checked inputs: μ, σ, the traces reset,
     /// the trial counted.
     ///
