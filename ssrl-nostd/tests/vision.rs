@@ -3,8 +3,8 @@
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::paper::PaperTask;
 use ssrl_nostd::paper::vision::{
-    BIAS_INPUT, CAMERA_PIXELS, CameraLine, LightColour, Pixel, REGIONS, encode, input_index,
-    reached_light, region_pixels,
+    BIAS_INPUT, CAMERA_PIXELS, CameraLine, LightColour, PIXELS_PER_REGION, Pixel, REGIONS, encode,
+    input_index, reached_light, region_pixels,
 };
 use ssrl_nostd::{ConfigField, Error, Task};
 
@@ -194,6 +194,76 @@ fn every_count_of_every_colour_in_every_region_is_thresholded_at_five() {
                         encode_by_pixels(&line),
                         "{n} {colour:?} {other:?}"
                     );
+                }
+            }
+        }
+    }
+}
+
+/// The light reached, said plainly: the first colour whose six inputs are all on.
+fn reached_by_inputs(inputs: &[bool; BIAS_INPUT + 1]) -> Option<LightColour> {
+    LightColour::ALL
+        .into_iter()
+        .find(|&colour| (0..REGIONS).all(|region| inputs[input_index(colour, region)]))
+}
+
+const PIXELS: [Pixel; 4] = [Pixel::RED, Pixel::GREEN, Pixel::BLUE, Pixel::Background];
+
+#[test]
+fn encode_and_reached_light_match_pixel_counts_on_many_random_lines() {
+    use rand_core::{Rng, SeedableRng};
+    let mut rng = ssrl_nostd::DefaultRng::seed_from_u64(0x5EED_2026);
+    for n in 0..200_000 {
+        // Every fourth line one colour per region is likely (counts near 5 often),
+        // the others uniform over the four kinds of pixel.
+        let favoured: [u32; REGIONS] = core::array::from_fn(|_| rng.next_u32() % 4);
+        let line: CameraLine = core::array::from_fn(|p| {
+            let draw = rng.next_u32();
+            let kind = if n % 4 == 0 && draw % 2 == 0 {
+                favoured[(CAMERA_PIXELS - 1 - p) / 10]
+            } else {
+                (draw >> 8) % 4
+            };
+            PIXELS[kind as usize]
+        });
+        let inputs = encode(&line);
+        assert_eq!(inputs, encode_by_pixels(&line), "line {n}: {line:?}");
+        assert_eq!(
+            reached_light(&inputs),
+            reached_by_inputs(&inputs),
+            "line {n}"
+        );
+    }
+}
+
+#[test]
+fn four_five_and_six_pixels_of_a_colour_beside_any_other_two_in_any_order() {
+    use rand_core::{Rng, SeedableRng};
+    let mut rng = ssrl_nostd::DefaultRng::seed_from_u64(456);
+    for region in 0..REGIONS {
+        for (a, b, c) in
+            (0..4).flat_map(|a| (0..4).flat_map(move |b| (0..4).map(move |c| (a, b, c))))
+        {
+            for n_a in [4, 5, 6] {
+                for n_b in 0..=PIXELS_PER_REGION - n_a {
+                    // n_a of kind a, n_b of kind b, the rest kind c, shuffled; the other
+                    // regions random.
+                    let mut line: CameraLine =
+                        core::array::from_fn(|_| PIXELS[(rng.next_u32() % 4) as usize]);
+                    let mut kinds = [PIXELS[c]; PIXELS_PER_REGION];
+                    kinds[..n_a].fill(PIXELS[a]);
+                    kinds[n_a..n_a + n_b].fill(PIXELS[b]);
+                    for i in (1..PIXELS_PER_REGION).rev() {
+                        kinds.swap(i, rng.next_u32() as usize % (i + 1));
+                    }
+                    line[region_pixels(region)].copy_from_slice(&kinds);
+                    let inputs = encode(&line);
+                    assert_eq!(
+                        inputs,
+                        encode_by_pixels(&line),
+                        "{region} {a} {b} {c} {n_a} {n_b}"
+                    );
+                    assert_eq!(reached_light(&inputs), reached_by_inputs(&inputs));
                 }
             }
         }

@@ -1039,8 +1039,9 @@ fn step_profile(out: &str, (real_out, extra_flash): (&str, u64)) -> String {
     r += "every trace decays by one step: the common case).\n\n";
     r += "| phase | instructions |\n|---|---:|\n";
     r += &format!(
-        "| encode: `vision::encode` + `reached_light` of one camera line (every loop iteration, not in the step) | {} |\n",
-        p("encode")
+        "| encode: `vision::encode` of one camera line (every loop iteration, not in the step) / `reached_light` of its inputs | {} / {} |\n",
+        p("encode"),
+        p("reached_light")
     );
     r += &format!(
         "| one weight drawn: `Xoshiro128PlusPlus::next_u32` ({}) + the ziggurat's fast path (98.8 % of draws) | {normal} |\n",

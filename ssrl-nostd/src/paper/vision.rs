@@ -115,79 +115,164 @@ pub const fn input_index(colour: LightColour, region: usize) -> usize {
 
 /// The network inputs for one camera line.
 ///
-/// Four pixels at a time (it runs every control step, beside the learner's step):
-/// each pixel becomes a 2-bit colour code, four codes a 32-bit word, and a word's
-/// low bits, high bits and both-bits, summed over a region's words, count its
-/// pixels of each code; a byte-wise multiply adds the four lanes. Counting
-/// pixels one by one cost 549 instructions a line on the Cortex-M4F (firmware-example's
-/// BUDGETS.md has today's figure).
+/// Four pixels a 32-bit word and all six regions at once (it runs every control
+/// step, beside the learner's step): each word's pixel bits summed per byte lane, a
+/// region's lanes added by one multiply, the six regions' counts a nibble each in
+/// three words, the eighteen thresholds as SWAR additions, and the bools copied from
+/// a table in four words and a halfword. Region by region it cost 319 instructions a
+/// line with [`reached_light`] on the Cortex-M4F, pixel by pixel 549
+/// (firmware-example's BUDGETS.md has today's figure).
 pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
-    // Codes in a byte's two low bits: red 0, green 1, blue 2, background 3 (as 0xFF:
-    // the byte rustc stores for `Background` today, so this map compiles to a copy;
-    // any other layout is as correct, and slower).
+    // A pixel's byte: red 0x00, green 0x01, blue 0x02, background 0xFF (the byte
+    // rustc stores for `Background` today, so this map compiles to a copy; any other
+    // layout is as correct, and slower). So bit 0 is set for green and background,
+    // bit 1 for blue and background, bit 4 for background alone.
     let codes = line.map(|pixel| match pixel {
         Pixel::Light(colour) => colour as u8,
         Pixel::Background => 0xFF,
     });
-    let mut inputs = [false; PAPER_INPUTS];
-    // Region `region` is chunk 5 − region (region 0, far left, is pixels 50–59).
-    let (chunks, _) = codes.as_chunks::<PIXELS_PER_REGION>();
-    for (chunk, region) in chunks.iter().zip((0..REGIONS).rev()) {
-        // Byte c is 1 when colour c has REGION_THRESHOLD pixels or more in the region.
-        let registers = at_threshold(region_counts(chunk));
-        for (colour, byte) in LightColour::ALL.into_iter().zip(registers.to_le_bytes()) {
-            inputs[input_index(colour, region)] = byte != 0;
-        }
+    let (words, _) = codes.as_chunks::<4>();
+    // The counts, a nibble each, region r in nibble r: the pair of neighbouring
+    // regions in bytes 20p … 20p + 19 (regions 5 − 2p and 4 − 2p) in byte lane 2 − p,
+    // the second of them (4 − 2p) in the low nibble. Lane 3 stays 0.
+    let (mut bits_low, mut bits_high, mut blue) = (0, 0, 0);
+    for p in 0..3 {
+        let [first, second] =
+            region_sums([0, 1, 2, 3, 4].map(|k| u32::from_le_bytes(words[5 * p + k])));
+        let lane = |sums: u32| (gather(sums) >> 24) << (8 * (2 - p));
+        bits_low |= lane(second.bits);
+        bits_high |= lane(first.bits);
+        blue |= lane(second.blue + (first.blue << 4));
     }
-    inputs[BIAS_INPUT] = true;
+    let [red, green, blue] = thresholds(bits_low, bits_high, blue);
+    // Each group of four inputs as a 4-bit index and its bools copied from a table:
+    // four word stores and a halfword (19 byte stores, each with its bit extracted,
+    // cost 36 instructions; rustc's bools cannot be written as words otherwise).
+    let [a, b, c, d, e] = indices(red, green, blue);
+    let pattern = |index: u32| PATTERNS[(index >> 28) as usize];
+    let mut inputs = [false; PAPER_INPUTS];
+    let (groups, rest) = inputs.as_chunks_mut::<4>();
+    for (group, index) in groups.iter_mut().zip([a, b, c, d]) {
+        *group = pattern(index);
+    }
+    rest[..2].copy_from_slice(&pattern(e)[..2]);
+    rest[2] = true; // the bias
     inputs
 }
 
+/// `PATTERNS[i]`: bit k of `i` as entry k.
+const PATTERNS: [[bool; 4]; 16] = {
+    let mut patterns = [[false; 4]; 16];
+    let mut i = 0;
+    while i < 16 {
+        patterns[i] = [i & 1 != 0, i & 2 != 0, i & 4 != 0, i & 8 != 0];
+        i += 1;
+    }
+    patterns
+};
+
 /// One in each byte lane.
 const LANES: u32 = 0x0101_0101;
+/// One in each nibble.
+const NIBBLES: u32 = 0x1111_1111;
+/// The low nibble of each byte.
+const LOW_NIBBLES: u32 = 0x0F0F_0F0F;
 
-/// A region's red, green and blue pixel counts, in bytes 0, 1 and 2, from its ten
-/// codes: only each byte's two low bits are read.
-#[inline(always)]
-fn region_counts(&[a0, a1, a2, a3, b0, b1, b2, b3, c0, c1]: &[u8; PIXELS_PER_REGION]) -> u32 {
-    // The last word's two missing pixels are code 0: no low bit, no high bit.
-    let words = [
-        u32::from_le_bytes([a0, a1, a2, a3]),
-        u32::from_le_bytes([b0, b1, b2, b3]),
-        u32::from_le_bytes([c0, c1, 0, 0]),
-    ];
-    // Per byte lane: low bits (+ 16 × high bits), and pixels with both bits set. A
-    // lane takes at most 3 of each, so the lanes' sums (≤ 10, ≤ 10 × 16 + 10) stay in
-    // the byte the multiply gathers them into.
-    let (mut low_high, mut both) = (0u32, 0u32);
-    for w in words {
-        let (low, high) = (w & LANES, (w >> 1) & LANES);
-        low_high += low | (high << 4);
-        both += low & high;
-    }
-    let gather = |lanes: u32| lanes.wrapping_mul(LANES) >> 24;
-    let (low_high, background) = (gather(low_high), gather(both));
-    // Low bits: green (01) and background (11); high bits: blue (10) and background.
-    let (odd, high) = (low_high & 0x0f, low_high >> 4);
-    // (Wrapping only to say it: each difference counts pixels, so it is ≥ 0.)
-    let (green, blue) = (odd.wrapping_sub(background), high.wrapping_sub(background));
-    let red = (PIXELS_PER_REGION as u32).wrapping_sub(green + blue + background);
-    red | (green << 8) | (blue << 16)
+/// One region's pixel bits summed per byte lane (a lane takes at most 3 of the
+/// region's 10 pixels): `bits` counts bit 0 (green or background) in each lane's low
+/// nibble and bit 4 (background) in its high nibble, `blue` bit 1 (blue or
+/// background) in its low nibble.
+struct RegionSums {
+    bits: u32,
+    blue: u32,
 }
 
-/// Each byte lane of `counts` (each ≤ 10) as 1 when it is at least REGION_THRESHOLD,
-/// else 0: adding 128 − threshold carries into the lane's top bit exactly then.
+/// The lane sums of two neighbouring regions from their five words: the first
+/// region is bytes 0–9 (words 0, 1 and the low half of word 2), the second bytes
+/// 10–19. Word 2 is masked once, its halves shifted into the lanes their region has
+/// free (lanes 2–3 for the first: 2 pixels a lane there, 3 at most in any).
 #[inline(always)]
-fn at_threshold(counts: u32) -> u32 {
-    const OFFSET: u32 = (128 - REGION_THRESHOLD as u32) * LANES;
-    (counts.wrapping_add(OFFSET) >> 7) & LANES
+fn region_sums([a, b, c, d, e]: [u32; 5]) -> [RegionSums; 2] {
+    let bits = |x: u32| x & NIBBLES;
+    let blue = |x: u32| (x >> 1) & LANES;
+    [
+        RegionSums {
+            bits: bits(a) + bits(b) + (bits(c) << 16),
+            blue: blue(a) + blue(b) + (blue(c) << 16),
+        },
+        RegionSums {
+            bits: (bits(c) >> 16) + bits(d) + bits(e),
+            blue: (blue(c) >> 16) + blue(d) + blue(e),
+        },
+    ]
+}
+
+/// The sum of a word's four byte lanes, in its top byte: every nibble's sum is at
+/// most 10 and its partial sums below are smaller, so nothing carries into it.
+#[inline(always)]
+fn gather(lanes: u32) -> u32 {
+    lanes.wrapping_mul(LANES)
+}
+
+/// The threshold words of red, green and blue from the regions' counts (region r
+/// in nibble r, see `encode`): bit 3 of nibble r set when the colour has at least 5
+/// of region r's pixels.
+///
+/// `bits_low` has the bit-0 count (g: green or background) of the even regions in
+/// its low nibbles and their background count (k) in the high ones, `bits_high` the
+/// same of the odd regions, `blue` the bit-1 count (u: blue or background). Green is
+/// g − k, blue u − k, red 10 − (g − k) − u; a count c ≤ 10 is at least 5 exactly when
+/// c + 3 sets its nibble's bit 3 (c + 3 ≤ 13: no carry into the next nibble).
+#[inline(always)]
+fn thresholds(bits_low: u32, bits_high: u32, blue: u32) -> [u32; 3] {
+    let green_bits = (bits_low & LOW_NIBBLES) | ((bits_high & LOW_NIBBLES) << 4);
+    let background = ((bits_low >> 4) & LOW_NIBBLES) | (bits_high & !LOW_NIBBLES);
+    // (Wrapping only to say it: no nibble borrows or carries; see above.)
+    let green = green_bits.wrapping_sub(background);
+    let blue_at = blue.wrapping_add(0x3333_3333).wrapping_sub(background);
+    // 13 − (green + blue bits) = 10 − (g − k + u) + 3.
+    let red_at = 0xDDDD_DDDD_u32.wrapping_sub(green.wrapping_add(blue));
+    [red_at, green.wrapping_add(0x3333_3333), blue_at]
+}
+
+/// The five groups of four inputs (red 0–3; red 4–5 and green 0–1; green 2–5; blue
+/// 0–3; blue 4–5) as indices into [`PATTERNS`], in the top nibble: a multiply shifts
+/// each group's threshold bits (bit 3 of nibble r, the rest masked off) there, by
+/// 28 + k − (4r + 3) for the group's k-th input. Every other partial product lands on
+/// a bit of its own below bit 28 or beyond bit 31, so none carries into the index;
+/// lane 3 (nibbles 6 and 7: set in red's word, clear in the others) falls out the
+/// same way. The tests check every count of every colour in every region.
+#[inline(always)]
+fn indices(red: u32, green: u32, blue: u32) -> [u32; 5] {
+    const AT: u32 = 0x8888_8888;
+    let (red, green, blue) = (red & AT, green & AT, blue & AT);
+    // Nibbles 0–3 to index bits 0–3, nibbles 4–5 to bits 0–1, nibbles 0–1 to bits
+    // 2–3, nibbles 2–5 to bits 0–3.
+    const FROM_0: u32 = (1 << 25) | (1 << 22) | (1 << 19) | (1 << 16);
+    const FROM_4: u32 = (1 << 9) | (1 << 6);
+    const FROM_0_TO_2: u32 = (1 << 27) | (1 << 24);
+    const FROM_2: u32 = (1 << 17) | (1 << 14) | (1 << 11) | (1 << 8);
+    let mul = |x: u32, by: u32| x.wrapping_mul(by);
+    [
+        mul(red, FROM_0),
+        mul(red, FROM_4).wrapping_add(mul(green, FROM_0_TO_2)),
+        mul(green, FROM_2),
+        mul(blue, FROM_0),
+        mul(blue, FROM_4),
+    ]
 }
 
 /// The light reached, if any: the trial ends when all six regions register the same
 /// light. Ties (two colours in all six regions, possible only at exactly 5 + 5 pixels)
 /// go to the colour earlier in [`LightColour::ALL`].
 pub fn reached_light(inputs: &[bool; PAPER_INPUTS]) -> Option<LightColour> {
-    LightColour::ALL
-        .into_iter()
-        .find(|&colour| (0..REGIONS).all(|region| inputs[input_index(colour, region)]))
+    // A colour's six inputs are bytes 6c … 6c + 5: two overlapping words of them,
+    // ANDed, are 1 in every lane exactly when all six are true.
+    let bytes = inputs.map(u8::from);
+    let word =
+        |at: usize| u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
+    LightColour::ALL.into_iter().find(|&colour| {
+        let first = input_index(colour, 0);
+        word(first) & word(first + 2) == LANES
+    })
 }

@@ -59,8 +59,11 @@ pub fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: im
     let mut line = [vision::Pixel::Background; vision::CAMERA_PIXELS];
     line[20..40].fill(vision::Pixel::GREEN);
     let encode = time(&mut || {
-        let inputs = vision::encode(black_box(&line));
-        black_box(vision::reached_light(&inputs));
+        black_box(vision::encode(black_box(&line)));
+    });
+    let inputs = vision::encode(&line);
+    let reached_light = time(&mut || {
+        black_box(vision::reached_light(black_box(&inputs)));
     });
     let mut task = PaperTask::PAPER;
     let command = time(&mut || {
@@ -71,7 +74,7 @@ pub fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: im
     });
 
     say!(
-        "profile rounds={} overhead={} next_u32={} normal={} wedge={} tail={} tanh={} tanh_large={} encode={} command={} window_mean={}",
+        "profile rounds={} overhead={} next_u32={} normal={} wedge={} tail={} tanh={} tanh_large={} encode={} reached_light={} command={} window_mean={}",
         PROFILE_ROUNDS,
         overhead,
         next_u32,
@@ -81,6 +84,7 @@ pub fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: im
         tanh,
         tanh_large,
         encode,
+        reached_light,
         command,
         window_mean
     );
