@@ -139,7 +139,9 @@ pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
     for p in 0..3 {
         let [first, second] =
             region_sums([0, 1, 2, 3, 4].map(|k| u32::from_le_bytes(words[5 * p + k])));
-        let lane = |sums: u32| (gather(sums) >> 24) << (8 * (2 - p));
+        // Lane 3 repeats lane 2: with no lane known to be 0, LLVM keeps the masks
+        // below whole (0x0F0F_0F0F, an immediate, not 0x000F_0F0F, two instructions).
+        let lane = |sums: u32| (gather(sums) >> 24) * [0x0101_0000, 0x100, 1][p];
         bits_low |= lane(second.bits);
         bits_high |= lane(first.bits);
         blue |= lane(second.blue + (first.blue << 4));
