@@ -326,16 +326,24 @@ impl<const I: usize> Iterator for ActiveInputs<'_, I> {
 fn mask_of<const I: usize>(inputs: &[bool; I], base: usize) -> u32 {
     let chunk = inputs.get(base..I.min(base + 32)).unwrap_or(&[]);
     let mut mask = 0u32;
-    let (quads, rest) = chunk.as_chunks::<4>();
+    let word = |quad: &[bool; 4]| u32::from_le_bytes(quad.map(u8::from));
+    // Four bools (bytes of 0 or 1) as one word, b0 | b1 << 8 | b2 << 16 | b3 << 24;
+    // × 0x0020_4081 moves b_k to bit 21 + k with no carries, so bits 21..24 are the
+    // four inputs in order. Eight at once: the next four's word shifted by 4 (bits 4,
+    // 12, 20, 28) go to bits 25..28 by the same multiply, every partial product on a
+    // bit of its own (one multiply and one extraction fewer per eight inputs).
+    let (octets, rest) = chunk.as_chunks::<8>();
+    for (o, &[b0, b1, b2, b3, b4, b5, b6, b7]) in octets.iter().enumerate() {
+        let (low, high) = (word(&[b0, b1, b2, b3]), word(&[b4, b5, b6, b7]));
+        mask |= (((low + (high << 4)).wrapping_mul(0x0020_4081) >> 21) & 0xff) << (8 * o);
+    }
+    let (quads, rest) = rest.as_chunks::<4>();
+    let base = 8 * octets.len();
     for (q, quad) in quads.iter().enumerate() {
-        // Four bools (bytes of 0 or 1) as one word, b0 | b1 << 8 | b2 << 16 | b3 << 24;
-        // × 0x0020_4081 moves b_k to bit 21 + k with no carries, so bits 21..24 are
-        // the four inputs in order.
-        let word = u32::from_le_bytes(quad.map(u8::from));
-        mask |= ((word.wrapping_mul(0x0020_4081) >> 21) & 0xf) << (4 * q);
+        mask |= ((word(quad).wrapping_mul(0x0020_4081) >> 21) & 0xf) << (base + 4 * q);
     }
     for (bit, &x) in rest.iter().enumerate() {
-        mask |= u32::from(x) << (4 * quads.len() + bit);
+        mask |= u32::from(x) << (base + 4 * quads.len() + bit);
     }
     mask
 }
