@@ -134,7 +134,7 @@ pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
     let (words, _) = codes.as_chunks::<4>();
     // The counts, a nibble each, region r in nibble r: the pair of neighbouring
     // regions in bytes 20p … 20p + 19 (regions 5 − 2p and 4 − 2p) in byte lane 2 − p,
-    // the second of them (4 − 2p) in the low nibble. Lane 3 stays 0.
+    // the second of them (4 − 2p) in the low nibble; lane 3 repeats lane 2.
     let (mut bits_low, mut bits_high, mut blue) = (0, 0, 0);
     for p in 0..3 {
         let [first, second] =
@@ -191,8 +191,9 @@ struct RegionSums {
 
 /// The lane sums of two neighbouring regions from their five words: the first
 /// region is bytes 0–9 (words 0, 1 and the low half of word 2), the second bytes
-/// 10–19. Word 2 is masked once, its halves shifted into the lanes their region has
-/// free (lanes 2–3 for the first: 2 pixels a lane there, 3 at most in any).
+/// 10–19. Word 2 is masked once and its halves shifted into the lanes of their
+/// region's sums (lanes 2–3 for the first region, which then hold 3 of its pixels:
+/// the most any lane holds, so a nibble's lane sum is at most 3).
 #[inline(always)]
 fn region_sums([a, b, c, d, e]: [u32; 5]) -> [RegionSums; 2] {
     let bits = |x: u32| x & NIBBLES;
@@ -242,8 +243,8 @@ fn thresholds(bits_low: u32, bits_high: u32, blue: u32) -> [u32; 3] {
 /// each group's threshold bits (bit 3 of nibble r, the rest masked off) there, by
 /// 28 + k − (4r + 3) for the group's k-th input. Every other partial product lands on
 /// a bit of its own below bit 28 or beyond bit 31, so none carries into the index;
-/// lane 3 (nibbles 6 and 7: set in red's word, clear in the others) falls out the
-/// same way. The tests check every count of every colour in every region.
+/// lane 3 (nibbles 6 and 7, whatever they hold) falls out the same way. The tests
+/// check every count of every colour in every region.
 #[inline(always)]
 fn indices(red: u32, green: u32, blue: u32) -> [u32; 5] {
     const AT: u32 = 0x8888_8888;
