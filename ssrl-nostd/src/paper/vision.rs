@@ -132,46 +132,61 @@ pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
         Pixel::Background => 0xFF,
     });
     let (words, _) = codes.as_chunks::<4>();
-    // The counts, a nibble each, region r in nibble r: the pair of neighbouring
-    // regions in bytes 20p … 20p + 19 (regions 5 − 2p and 4 − 2p) in byte lane 2 − p,
-    // the second of them (4 − 2p) in the low nibble; lane 3 repeats lane 2.
-    let (mut bits_low, mut bits_high, mut blue) = (0, 0, 0);
-    for p in 0..3 {
+    // Per pair of neighbouring regions (bytes 20p … 20p + 19: regions 5 − 2p and
+    // 4 − 2p), the lane sums of its second region's bits, its first's, and both blue
+    // counts (the second's in the low nibble), each added up by a multiply.
+    let sums = [0, 1, 2].map(|p| {
         let [first, second] =
             region_sums([0, 1, 2, 3, 4].map(|k| u32::from_le_bytes(words[5 * p + k])));
-        // Lane 3 repeats lane 2: with no lane known to be 0, LLVM keeps the masks
-        // below whole (0x0F0F_0F0F, an immediate, not 0x000F_0F0F, two instructions).
-        let lane = |sums: u32| (gather(sums) >> 24) * [0x0101_0000, 0x100, 1][p];
-        bits_low |= lane(second.bits);
-        bits_high |= lane(first.bits);
-        blue |= lane(second.blue + (first.blue << 4));
-    }
+        [second.bits, first.bits, second.blue + (first.blue << 4)].map(gather)
+    });
+    // The three pairs' sums in one word: pair 2 (regions 0, 1) in lane 1, pair 0
+    // (regions 4, 5) in lane 2, pair 1 (regions 2, 3) in lane 3, the second region of
+    // each in the low nibble: a halfword pack and a byte insert, no masking of lane
+    // 0, which keeps a partial sum of pair 2's lanes (the counts of some of its
+    // pixels: counts like any other, so no borrow or carry in `thresholds`; ignored
+    // by `indices`). Packed lane by lane it was 4 instructions more.
+    let pack = |q: usize| {
+        let [m0, m1, m2] = [sums[0][q], sums[1][q], sums[2][q]];
+        let halves = (m1 & 0xFFFF_0000) | (m2 >> 16);
+        (halves & !0x00FF_0000) | ((m0 >> 8) & 0x00FF_0000)
+    };
+    let (bits_low, bits_high, blue) = (pack(0), pack(1), pack(2));
     let [red, green, blue] = thresholds(bits_low, bits_high, blue);
     // Each group of four inputs as a 4-bit index and its bools copied from a table:
     // four word stores and a halfword (19 byte stores, each with its bit extracted,
     // cost 36 instructions; rustc's bools cannot be written as words otherwise).
     let [a, b, c, d, e] = indices(red, green, blue);
-    let pattern = |index: u32| PATTERNS[(index >> 28) as usize];
+    let pattern = |table: usize, index: u32| PATTERNS[table][(index >> 28) as usize];
     let mut inputs = [false; PAPER_INPUTS];
     let (groups, rest) = inputs.as_chunks_mut::<4>();
-    for (group, index) in groups.iter_mut().zip([a, b, c, d]) {
-        *group = pattern(index);
-    }
-    rest[..2].copy_from_slice(&pattern(e)[..2]);
+    groups[0] = pattern(0, a);
+    groups[1] = pattern(0, b);
+    groups[2] = pattern(1, c);
+    groups[3] = pattern(0, d);
+    rest[..2].copy_from_slice(&pattern(0, e)[..2]);
     rest[2] = true; // the bias
     inputs
 }
 
-/// `PATTERNS[i]`: bit k of `i` as entry k.
-const PATTERNS: [[bool; 4]; 16] = {
+/// `PATTERNS[0][i]`: bit k of `i` as entry k; `PATTERNS[1][i]`, for green 2–5 (whose
+/// region 3 can only be index bit 3): bits 0, 3, 1, 2 of `i`. One array, one address.
+const PATTERNS: [[[bool; 4]; 16]; 2] = [patterns([0, 1, 2, 3]), patterns([0, 3, 1, 2])];
+
+/// Entry k of pattern i: bit `bits[k]` of i.
+const fn patterns(bits: [usize; 4]) -> [[bool; 4]; 16] {
     let mut patterns = [[false; 4]; 16];
     let mut i = 0;
     while i < 16 {
-        patterns[i] = [i & 1 != 0, i & 2 != 0, i & 4 != 0, i & 8 != 0];
+        let mut k = 0;
+        while k < 4 {
+            patterns[i][k] = i >> bits[k] & 1 != 0;
+            k += 1;
+        }
         i += 1;
     }
     patterns
-};
+}
 
 /// One in each byte lane.
 const LANES: u32 = 0x0101_0101;
@@ -217,15 +232,16 @@ fn gather(lanes: u32) -> u32 {
     lanes.wrapping_mul(LANES)
 }
 
-/// The threshold words of red, green and blue from the regions' counts (region r
-/// in nibble r, see `encode`): bit 3 of nibble r set when the colour has at least 5
-/// of region r's pixels.
+/// The threshold words of red, green and blue from the regions' counts, a nibble
+/// each (regions 0, 1 in nibbles 2, 3; 4, 5 in 4, 5; 2, 3 in 6, 7; see `encode`):
+/// bit 3 of a region's nibble set when the colour has at least 5 of its pixels.
 ///
 /// `bits_low` has the bit-0 count (g: green or background) of the even regions in
 /// its low nibbles and their background count (k) in the high ones, `bits_high` the
 /// same of the odd regions, `blue` the bit-1 count (u: blue or background). Green is
 /// g − k, blue u − k, red 10 − (g − k) − u; a count c ≤ 10 is at least 5 exactly when
-/// c + 3 sets its nibble's bit 3 (c + 3 ≤ 13: no carry into the next nibble).
+/// c + 3 sets its nibble's bit 3 (c + 3 ≤ 13: no carry into the next nibble). Lane 0
+/// counts some of regions 0 and 1's pixels again: no borrow or carry there either.
 #[inline(always)]
 fn thresholds(bits_low: u32, bits_high: u32, blue: u32) -> [u32; 3] {
     let green_bits = (bits_low & LOW_NIBBLES) | ((bits_high & LOW_NIBBLES) << 4);
@@ -240,21 +256,22 @@ fn thresholds(bits_low: u32, bits_high: u32, blue: u32) -> [u32; 3] {
 
 /// The five groups of four inputs (red 0–3; red 4–5 and green 0–1; green 2–5; blue
 /// 0–3; blue 4–5) as indices into [`PATTERNS`], in the top nibble: a multiply shifts
-/// each group's threshold bits (bit 3 of nibble r, the rest masked off) there, by
-/// 28 + k − (4r + 3) for the group's k-th input. Every other partial product lands on
-/// a bit of its own below bit 28 or beyond bit 31, so none carries into the index;
-/// lane 3 (nibbles 6 and 7, whatever they hold) falls out the same way. The tests
-/// check every count of every colour in every region.
+/// each group's threshold bits (bit 3 of their nibbles n, the rest masked off) there,
+/// by 28 + k − (4n + 3) for index bit k (the group's k-th input, but for green 2–5,
+/// see `PATTERNS`). Every other partial product lands on a bit of its own below bit
+/// 28 or beyond bit 31, so none carries into the index; lane 0 (nibbles 0 and 1,
+/// whatever they hold) falls out the same way. The tests check every count of every
+/// colour in every region.
 #[inline(always)]
 fn indices(red: u32, green: u32, blue: u32) -> [u32; 5] {
     const AT: u32 = 0x8888_8888;
     let (red, green, blue) = (red & AT, green & AT, blue & AT);
-    // Nibbles 0–3 to index bits 0–3, nibbles 4–5 to bits 0–1, nibbles 0–1 to bits
-    // 2–3, nibbles 2–5 to bits 0–3.
-    const FROM_0: u32 = (1 << 25) | (1 << 22) | (1 << 19) | (1 << 16);
+    // Regions 0–3 (nibbles 2, 3, 6, 7) to index bits 0–3; regions 4–5 (nibbles 4, 5)
+    // to bits 0–1; regions 0–1 to bits 2–3; regions 2, 4, 5, 3 to bits 0–3.
+    const FROM_0: u32 = (1 << 17) | (1 << 14) | (1 << 3) | 1;
     const FROM_4: u32 = (1 << 9) | (1 << 6);
-    const FROM_0_TO_2: u32 = (1 << 27) | (1 << 24);
-    const FROM_2: u32 = (1 << 17) | (1 << 14) | (1 << 11) | (1 << 8);
+    const FROM_0_TO_2: u32 = (1 << 19) | (1 << 16);
+    const FROM_2: u32 = (1 << 1) | (1 << 10) | (1 << 7) | 1;
     let mul = |x: u32, by: u32| x.wrapping_mul(by);
     [
         mul(red, FROM_0),
