@@ -135,11 +135,18 @@ pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
     // Per pair of neighbouring regions (bytes 20p … 20p + 19: regions 5 − 2p and
     // 4 − 2p), the lane sums of its second region's bits, its first's, and both blue
     // counts (the second's in the low nibble), each added up by a multiply.
-    let sums = [0, 1, 2].map(|p| {
-        let [first, second] =
-            region_sums([0, 1, 2, 3, 4].map(|k| u32::from_le_bytes(words[5 * p + k])));
-        [second.bits, first.bits, second.blue + (first.blue << 4)].map(gather)
-    });
+    // (Loops, not `array::map` closures: those the host's thin-LTO build left as calls,
+    // a quarter of a simulated run's time.)
+    let mut sums = [[0u32; 3]; 3];
+    for (p, sum) in sums.iter_mut().enumerate() {
+        let word = |k: usize| u32::from_le_bytes(words[5 * p + k]);
+        let [first, second] = region_sums([word(0), word(1), word(2), word(3), word(4)]);
+        *sum = [
+            gather(second.bits),
+            gather(first.bits),
+            gather(second.blue + (first.blue << 4)),
+        ];
+    }
     // The three pairs' sums in one word: pair 2 (regions 0, 1) in lane 1, pair 0
     // (regions 4, 5) in lane 2, pair 1 (regions 2, 3) in lane 3, the second region of
     // each in the low nibble: a halfword pack and a byte insert, no masking of lane
@@ -288,9 +295,9 @@ fn indices(red: u32, green: u32, blue: u32) -> [u32; 5] {
 pub fn reached_light(inputs: &[bool; PAPER_INPUTS]) -> Option<LightColour> {
     // A colour's six inputs are bytes 6c … 6c + 5: two overlapping words of them,
     // ANDed, are 1 in every lane exactly when all six are true.
-    let bytes = inputs.map(u8::from);
-    let word =
-        |at: usize| u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
+    // (Byte by byte, not `inputs.map(u8::from)`: the host's build left that a call.)
+    let byte = |at: usize| u8::from(inputs[at]);
+    let word = |at: usize| u32::from_le_bytes([byte(at), byte(at + 1), byte(at + 2), byte(at + 3)]);
     LightColour::ALL.into_iter().find(|&colour| {
         let first = input_index(colour, 0);
         word(first) & word(first + 2) == LANES
