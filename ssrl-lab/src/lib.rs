@@ -22,7 +22,8 @@
 //! | [`controller`] | what a condition's controller is built from; the host's learner, boxed; it read from a snapshot |
 //! | [`input`] | every input file read through one reader with a size limit per kind |
 //! | [`baselines`] | other learners on the paper's network: Gullapalli's SRV, Williams' REINFORCE |
-//! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ |
+//! | [`exploration`] | exploration that comes back: σ re-expansion on a change detector, an adaptive σ floor |
+//! | [`variants`] | SSRL variants beyond the paper: other expectations, zero-mean σ eligibility, bounded μ, the σ rules |
 //! | [`spec`] | what an experiment is: sizes, seeds, world, learner and per-condition parameters; the records a run gives |
 //! | [`observe`] | watching a run: the observer of trials done, lifetimes finished, a trial's poses |
 //! | [`output`], [`interrupt`] | files written whole or not at all; a clean stop on Ctrl-C |
