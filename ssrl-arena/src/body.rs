@@ -117,18 +117,27 @@ impl Body {
 
     /// Moves `pose` for one time step with the given actual wheel speeds and resolves
     /// the walls of `arena`.
-    pub fn integrate(&self, pose: Pose, (left, right): (f32, f32), arena: &ArenaGeometry) -> Pose {
+    pub fn integrate(&self, pose: Pose, speeds: (f32, f32), arena: &ArenaGeometry) -> Pose {
+        let moved = self.motion(pose, speeds);
+        let low = self.radius;
+        let high = arena.side - self.radius;
+        Pose {
+            position: moved.position.map(|c| c.clamp(low, high)),
+            ..moved
+        }
+    }
+
+    /// Where one time step at the actual wheel speeds takes `pose` in open space:
+    /// [`integrate`](Self::integrate) before the walls (the obstacle world stops the
+    /// move at its first contact instead).
+    pub fn motion(&self, pose: Pose, (left, right): (f32, f32)) -> Pose {
         let dt = self.time_step;
         let forward = 0.5 * (left + right);
         let turn_rate = (right - left) / self.wheel_distance;
         let mid_heading = pose.heading + 0.5 * turn_rate * dt;
         let (sin, cos) = libm::sincosf(mid_heading);
-        let low = self.radius;
-        let high = arena.side - self.radius;
-        let position =
-            (pose.position + Vector::new(cos, sin) * forward * dt).map(|c| c.clamp(low, high));
         Pose {
-            position,
+            position: pose.position + Vector::new(cos, sin) * forward * dt,
             heading: wrap_angle(pose.heading + turn_rate * dt),
         }
     }

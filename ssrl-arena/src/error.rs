@@ -9,6 +9,8 @@ pub enum ArenaError {
     InvalidRewards(String),
     /// A bad body.
     InvalidBody(&'static str),
+    /// An obstacle layout that leaves the robot no free place (the obstacle world).
+    InvalidObstacles(String),
 }
 
 impl std::fmt::Display for ArenaError {
@@ -17,6 +19,7 @@ impl std::fmt::Display for ArenaError {
             ArenaError::InvalidGeometry(why) => write!(f, "invalid arena geometry: {why}"),
             ArenaError::InvalidRewards(why) => write!(f, "invalid rewards: {why}"),
             ArenaError::InvalidBody(why) => write!(f, "invalid robot body: {why}"),
+            ArenaError::InvalidObstacles(why) => write!(f, "invalid obstacles: {why}"),
         }
     }
 }

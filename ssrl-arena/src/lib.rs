@@ -5,8 +5,8 @@
 //! traits (`hal::{Sensor, Actuator, Arena, ControlClock}`). It is what a controller of
 //! your own needs to run in the paper's arena, and nothing else.
 //!
-//! **May depend on:** `ssrl-nostd`, `rand_core`, `nalgebra`, `libm`, `serde` (derives
-//! only). **May not depend on** the other host crates (`ssrl-lab`, `ssrl-remote`,
+//! **May depend on:** `ssrl-nostd`, `ssrl-proximity` (the IR sensors and obstacles),
+//! `rand_core`, `nalgebra`, `libm`, `serde` (derives only). **May not depend on** the other host crates (`ssrl-lab`, `ssrl-remote`,
 //! `sim-host`) nor on what they use for their jobs: no `clap`, `plotters`, `rayon`,
 //! `toml`, `serde_json`, `csv`, `statrs`, serial or process I/O. The experiments,
 //! statistics and figures built on this arena are `ssrl-lab`'s.
@@ -23,13 +23,16 @@
 //! | [`camera`] | the 60-pixel, 60° linear camera on the front rim |
 //! | [`lifetime`] | a lifetime's light layout, the values and their swap |
 //! | [`world`] | [`SimWorld`]: all of the above behind `hal::{Camera, Wheels, Arena}` |
+//! | [`obstacle_world`] | [`ObstacleWorld`]: the body among obstacles, its IR proximity sensors, for the obstacle-avoidance task |
 
 pub mod body;
 pub mod camera;
 pub mod error;
 pub mod geometry;
 pub mod lifetime;
+pub mod obstacle_world;
 pub mod world;
 
 pub use error::ArenaError;
+pub use obstacle_world::{ObstacleWorld, ObstacleWorldConfig};
 pub use world::{SimWorld, WorldConfig};

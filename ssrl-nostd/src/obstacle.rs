@@ -48,10 +48,12 @@
 //! ```
 
 use crate::control::{Task, TrialEnd};
+use crate::controller::check_reward;
 use crate::drive::WheelSpeeds;
 use crate::error::{ConfigField, Error};
 use crate::inputs::RealInputs;
-use crate::{Learner, RandomControl};
+use crate::network::StepObserver;
+use crate::{Controller, Inputs, Learner, RandomControl, TrialReport};
 
 /// The e-puck's infrared proximity sensors.
 pub const PROXIMITY_SENSORS: usize = 8;
@@ -204,5 +206,89 @@ impl Task<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS> for ObstacleTask {
     /// ΣΦ / t_m, whether the trial ran to t_m or ended on a collision.
     fn reward(&mut self, end: &TrialEnd<Collision, ()>) -> f32 {
         (self.fitness / end.max_steps.max(1) as f32).clamp(0.0, 1.0)
+    }
+}
+
+/// A hand-designed Braitenberg avoider: fixed weights from the eight readings to the
+/// two wheels, the reference an e-puck user knows (the e-puck's classic obstacle
+/// avoidance demo has this shape). No learning; a baseline for the learner.
+///
+/// Each wheel's activation is `1 + Σ wᵢ·xᵢ`, clamped to [−1, 1]: a reading on the
+/// robot's right (IR0–IR2) slows the left wheel and speeds the right one, so the
+/// robot turns left, away from it, and the mirror for the left (IR5–IR7); the rear
+/// sensors (IR3, IR4) do nothing. Weights ±[`BRAITENBERG_GAIN`] for the front pairs,
+/// half that for the sides.
+///
+/// ```
+/// use ssrl_nostd::obstacle::{Braitenberg, OBSTACLE_INPUTS};
+/// use ssrl_nostd::{Controller, DefaultRng, RealInputs};
+/// use rand_core::SeedableRng;
+///
+/// let mut rng = DefaultRng::seed_from_u64(1);
+/// let mut avoider = Braitenberg;
+/// let mut x = [0.0; OBSTACLE_INPUTS];
+/// x[OBSTACLE_INPUTS - 1] = 1.0; // the bias
+/// let free = avoider.step(&RealInputs::new(x)?, &mut rng, &mut ());
+/// assert_eq!(free, [1.0, 1.0]); // nothing near: full speed ahead
+/// x[0] = 0.5; // something ahead on the right
+/// let [left, right] = avoider.step(&RealInputs::new(x)?, &mut rng, &mut ());
+/// assert!(left < right); // turns left, away from it
+/// # Ok::<(), ssrl_nostd::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Braitenberg;
+
+/// The weight of the front sensors' readings in [`Braitenberg`]'s wheel sums. The
+/// e-puck's IR readings stay small until an obstacle is a few centimetres away, so
+/// the gain is large: chosen in `ssrl-arena`'s obstacle world (74 cm, four cylinders
+/// and a box, trials of up to 1000 steps) on seeds 101–103, 100 trials each, for
+/// the highest mean fitness: 0.567–0.569 (5 collisions in 100), against 0.37–0.39 at
+/// 2, 0.55–0.58 at 4, 0.56–0.57 at 8 and 0.53 at 32 (which never collides but
+/// turns away from everything). The tests use other seeds.
+pub const BRAITENBERG_GAIN: f32 = 16.0;
+
+/// [`Braitenberg`]'s weights on IR0 … IR7 for the left wheel; the right wheel's are
+/// their negatives.
+const LEFT_WEIGHTS: [f32; PROXIMITY_SENSORS] = [
+    -BRAITENBERG_GAIN,
+    -BRAITENBERG_GAIN,
+    -0.5 * BRAITENBERG_GAIN,
+    0.0,
+    0.0,
+    0.5 * BRAITENBERG_GAIN,
+    BRAITENBERG_GAIN,
+    BRAITENBERG_GAIN,
+];
+
+impl Controller<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS> for Braitenberg {
+    fn begin_trial<R: rand_core::Rng + ?Sized>(&mut self, _rng: &mut R) {}
+
+    fn step<
+        X: Inputs<OBSTACLE_INPUTS> + ?Sized,
+        R: rand_core::Rng + ?Sized,
+        Obs: StepObserver<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>,
+    >(
+        &mut self,
+        inputs: &X,
+        _rng: &mut R,
+        _observer: &mut Obs,
+    ) -> [f32; OBSTACLE_OUTPUTS] {
+        let x = inputs.values();
+        let (mut left, mut right) = (1.0f32, 1.0f32);
+        for (w, &reading) in LEFT_WEIGHTS.iter().zip(&x[..PROXIMITY_SENSORS]) {
+            left += w * reading;
+            right -= w * reading;
+        }
+        // `RealInputs` holds no NaN; another `Inputs` might: a NaN sum stops the wheel.
+        let activation = |a: f32| if a.is_nan() { 0.0 } else { a.clamp(-1.0, 1.0) };
+        [activation(left), activation(right)]
+    }
+
+    fn end_trial(&mut self, reward: f32) -> Result<TrialReport, Error> {
+        check_reward(reward)?;
+        Ok(TrialReport {
+            expected_reward: None,
+        })
     }
 }

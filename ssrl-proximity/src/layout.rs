@@ -309,12 +309,10 @@ impl Layout {
     /// centre must stay in. A body touching an obstacle (within [`TOUCH`]) and moving
     /// away from it or along it is free to go; one moving into it gets `Some(0.0)`.
     ///
-    /// This is what the arena needs to stop the body at an obstacle. Today
-    /// `ssrl-arena`'s `Body::integrate` (`ssrl-arena/src/body.rs`) clamps the centre
-    /// into `[r, side − r]` on each axis, which cancels the motion into a wall and
-    /// keeps the motion along it; with obstacles it will move the body to
-    /// `from + t·(to − from)` and may then slide the rest of the move along the
-    /// contact's tangent, as the clamp does along a wall.
+    /// This is what the arena needs to stop the body at an obstacle: `ssrl-arena`'s
+    /// obstacle world moves the body to `from + t·(to − from)` and ends the trial
+    /// there (the camera world's `Body::integrate` instead clamps the centre into
+    /// `[r, side − r]` on each axis, sliding along a wall).
     pub fn first_contact(&self, from: Point, to: Point) -> Option<f32> {
         let r = BODY_RADIUS;
         if self.clearance(from) < r - TOUCH {

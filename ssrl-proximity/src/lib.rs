@@ -7,8 +7,8 @@
 //! and their validation, a random free start pose, exact ray casting, the e-puck's
 //! eight proximity readings with Enki's noise, and the disc-against-obstacle collision
 //! test — a piece of its own, as Enki keeps its sensors apart from its world, checked
-//! against Enki here. `ssrl-arena`'s obstacle world is to be built on it (not yet:
-//! the second task's arena, experiment and link are still to come).
+//! against Enki here. `ssrl-arena`'s obstacle world (`ObstacleWorld`) is built on it;
+//! the second task's experiment and link are still to come.
 //!
 //! # The Enki sources it follows
 //!
