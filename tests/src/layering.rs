@@ -382,6 +382,26 @@ impl ModuleGraph {
     }
 }
 
+/// Appends every `.rs` file under `dir` to `out`, depth first, leaving out build
+/// folders (`target`) and hidden ones; a `dir` that does not exist adds nothing. What
+/// the source checks (`tests/tests/layering.rs`, `tests/tests/seed_protocol.rs`) read.
+pub fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries {
+        let path = entry.expect("a readable folder entry").path();
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        if path.is_dir() {
+            if name != "target" && !name.starts_with('.') {
+                rust_files(&path, out);
+            }
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            out.push(path);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ssrl_tests::layering::{Reading, read_crate};
+use ssrl_tests::layering::{Reading, read_crate, rust_files};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -78,20 +78,6 @@ fn no_crate_has_an_import_cycle_between_its_modules() {
         "modules import each other in a cycle (order them so that each imports only from modules below it):\n{}",
         cycles.join("\n")
     );
-}
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for entry in entries {
-        let path = entry.unwrap().path();
-        if path.is_dir() {
-            rust_files(&path, out);
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
 }
 
 #[test]

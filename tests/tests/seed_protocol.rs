@@ -8,6 +8,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use ssrl_lab::sweep::Sweep;
+use ssrl_tests::layering::rust_files;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -20,21 +21,6 @@ fn seeds_of(file: &str) -> BTreeSet<u64> {
     let sweep = Sweep::load(&root().join("experiments").join(file))
         .unwrap_or_else(|e| panic!("{file}: {e}"));
     sweep.seeds.into_iter().collect()
-}
-
-/// Every `.rs` file of the repository outside build folders.
-fn rust_sources(dir: &Path, out: &mut Vec<PathBuf>) {
-    for entry in fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if path.is_dir() {
-            if name != "target" && !name.starts_with('.') {
-                rust_sources(&path, out);
-            }
-        } else if name.ends_with(".rs") {
-            out.push(path);
-        }
-    }
 }
 
 /// The decimal numbers in `text`, as whole tokens: not after a letter, digit, `_` or
@@ -77,7 +63,7 @@ fn training_and_evaluation_seeds_are_disjoint_and_no_test_uses_them() {
     );
     let protocol: BTreeSet<u64> = training.union(&evaluation).copied().collect();
     let mut sources = Vec::new();
-    rust_sources(&root(), &mut sources);
+    rust_files(&root(), &mut sources);
     assert!(sources.len() > 100, "found only {} sources", sources.len());
     let this_file = Path::new(file!()).file_name().unwrap();
     for source in sources {
