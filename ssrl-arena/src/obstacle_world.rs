@@ -178,14 +178,10 @@ impl ControlClock for ObstacleWorld {
         let body = self.config.body;
         let speeds = body.wheel_speeds(self.speeds, &mut self.noise);
         let moved = body.motion(self.pose, speeds);
-        let from = self.pose.position;
-        let position = match self.layout().first_contact(from, moved.position) {
-            Some(t) => {
-                self.contact = true;
-                from + (moved.position - from) * t
-            }
-            None => moved.position,
-        };
+        let (position, touched) = self
+            .layout()
+            .move_until_contact(self.pose.position, moved.position);
+        self.contact |= touched;
         self.pose = Pose {
             position,
             heading: moved.heading,

@@ -343,13 +343,14 @@ impl Layout {
             .map(|t| t / length)
     }
 
-    /// Where the body stops on the straight move from `from` to `to`: at the first
-    /// contact ([`first_contact`](Self::first_contact)), or at `to` if the move is
-    /// clear. The distance it was pushed back along the move is `(to − result).norm()`.
-    pub fn move_until_contact(&self, from: Point, to: Point) -> Point {
+    /// Where the body stops on the straight move from `from` to `to`, and whether it
+    /// touched something: at the first contact ([`first_contact`](Self::first_contact)),
+    /// or at `to` if the move is clear. The distance it was pushed back along the move
+    /// is `(to − stop).norm()`.
+    pub fn move_until_contact(&self, from: Point, to: Point) -> (Point, bool) {
         match self.first_contact(from, to) {
-            Some(t) => from + (to - from) * t,
-            None => to,
+            Some(t) => (from + (to - from) * t, true),
+            None => (to, false),
         }
     }
 

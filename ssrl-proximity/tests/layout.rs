@@ -368,12 +368,13 @@ fn collisions_and_first_contact() {
         .first_contact(Point::new(10.0, 20.0), Point::new(30.0, 20.0))
         .unwrap();
     assert!((t - 9.3 / 20.0).abs() < 1e-5, "{t}");
-    let stop = layout.move_until_contact(Point::new(10.0, 20.0), Point::new(30.0, 20.0));
+    let (stop, touched) = layout.move_until_contact(Point::new(10.0, 20.0), Point::new(30.0, 20.0));
+    assert!(touched);
     assert!((stop - Point::new(19.3, 20.0)).norm() < 1e-4, "{stop}");
     assert!(((Point::new(30.0, 20.0) - stop).norm() - 10.7).abs() < 1e-4);
     assert_eq!(
         layout.move_until_contact(Point::new(10.0, 60.0), Point::new(30.0, 60.0)),
-        Point::new(30.0, 60.0)
+        (Point::new(30.0, 60.0), false)
     );
     // A thin wall crossed in one move: contact at x = 40 − 3.7.
     let t = layout
