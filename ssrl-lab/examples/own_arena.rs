@@ -40,7 +40,9 @@ fn main() -> Result<(), ssrl_lab::SimError> {
             c.mean,
             ssrl_lab::stats::mean(c.first_half_means.as_deref().expect(HALVES)),
             ssrl_lab::stats::mean(c.second_half_means.as_deref().expect(HALVES)),
-            100.0 * c.reached_fraction
+            100.0
+                * c.reached_fraction
+                    .expect("a lights experiment counts the lights reached")
         );
     }
     if let Some(cmp) = summary.comparison("learner") {

@@ -39,11 +39,8 @@ use ssrl_nostd::{
 
 use crate::controller::{Build, HOST_WINDOW_CAPACITY};
 
-const I: usize = PAPER_INPUTS;
-const O: usize = PAPER_OUTPUTS;
-
 /// One weight per synapse, column j feeding output unit j.
-type Weights = [[f32; I]; O];
+type Weights<const I: usize, const O: usize> = [[f32; I]; O];
 
 /// The reward checks every controller makes (`ssrl_nostd`'s own are crate-private):
 /// not finite or beyond ±[`MAX_ABS_REWARD`] is refused.
@@ -58,7 +55,7 @@ fn check_reward(reward: f32) -> Result<(), Error> {
 }
 
 /// Σ_i w_i x_i over the active inputs.
-fn dot(weights: &[f32; I], inputs: &[f32; I]) -> f32 {
+fn dot<const I: usize>(weights: &[f32; I], inputs: &[f32; I]) -> f32 {
     weights
         .iter()
         .zip(inputs)
@@ -68,7 +65,7 @@ fn dot(weights: &[f32; I], inputs: &[f32; I]) -> f32 {
 }
 
 /// e ← d·e + g·x for every synapse of `column`.
-fn accumulate(trace: &mut [f32; I], discount: f32, gain: f32, inputs: &[f32; I]) {
+fn accumulate<const I: usize>(trace: &mut [f32; I], discount: f32, gain: f32, inputs: &[f32; I]) {
     for (e, &x) in trace.iter_mut().zip(inputs) {
         *e = discount * *e + if x != 0.0 { gain * x } else { 0.0 };
     }
@@ -76,12 +73,12 @@ fn accumulate(trace: &mut [f32; I], discount: f32, gain: f32, inputs: &[f32; I])
 
 /// `weights + rate·δ_j·trace` for every synapse, or `Err` if any result is not finite
 /// (nothing is written: the caller keeps its weights).
-fn updated(
-    weights: &Weights,
+fn updated<const I: usize, const O: usize>(
+    weights: &Weights<I, O>,
     rate: f32,
     surprise: [f32; O],
-    trace: &Weights,
-) -> Result<Weights, Error> {
+    trace: &Weights<I, O>,
+) -> Result<Weights<I, O>, Error> {
     let mut next = *weights;
     for j in 0..O {
         for i in 0..I {
@@ -96,7 +93,10 @@ fn updated(
 
 /// The initial mean weights: every w ~ U[mu_init_min, mu_init_max), as the paper's
 /// learner draws its μ.
-fn initial_weights(config: &Config, rng: &mut DefaultRng) -> Weights {
+fn initial_weights<const I: usize, const O: usize>(
+    config: &Config,
+    rng: &mut DefaultRng,
+) -> Weights<I, O> {
     let mut w = [[0.0; I]; O];
     for column in &mut w {
         for weight in column.iter_mut() {
@@ -108,10 +108,10 @@ fn initial_weights(config: &Config, rng: &mut DefaultRng) -> Weights {
 
 /// Shows `observer` a step: the weights used are the (deterministic) mean weights, the
 /// activations the commanded outputs.
-fn observe<Obs: StepObserver<I, O>>(
+fn observe<const I: usize, const O: usize, Obs: StepObserver<I, O>>(
     observer: &mut Obs,
     inputs: &[f32; I],
-    weights: &Weights,
+    weights: &Weights<I, O>,
     outputs: &[f32; O],
 ) {
     let used = Synapses::from_columns(*weights);
@@ -142,15 +142,15 @@ fn observe<Obs: StepObserver<I, O>>(
 /// start, v = 0) and reaches σ_min as it nears 1. See the module docs for which
 /// experiment keys are α, ρ, d and the σ bounds.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Srv {
+pub struct Srv<const I: usize = PAPER_INPUTS, const O: usize = PAPER_OUTPUTS> {
     /// w: the means' weights.
-    mean_weights: Weights,
+    mean_weights: Weights<I, O>,
     /// v: the reward estimate's weights (0 at the start).
-    estimate_weights: Weights,
+    estimate_weights: Weights<I, O>,
     /// e: the means' trace over the trial.
-    mean_trace: Weights,
+    mean_trace: Weights<I, O>,
     /// f: the estimate's trace over the trial.
-    estimate_trace: Weights,
+    estimate_trace: Weights<I, O>,
     /// Σ over the trial's steps of each unit's r̂_j.
     estimate_sum: [f32; O],
     /// The trial's steps so far.
@@ -167,10 +167,10 @@ pub struct Srv {
     sigma_max: f32,
 }
 
-impl Srv {
+impl<const I: usize, const O: usize> Srv<I, O> {
     /// SRV units with w drawn from `rng` and the rates of `config` (module docs);
     /// `Err` for a config that does not validate.
-    pub fn new(config: Config, rng: &mut DefaultRng) -> Result<Srv, Error> {
+    pub fn new(config: Config, rng: &mut DefaultRng) -> Result<Self, Error> {
         config.validate()?;
         Ok(Srv {
             mean_weights: initial_weights(&config, rng),
@@ -203,7 +203,7 @@ impl Srv {
     }
 }
 
-impl Controller<I, O> for Srv {
+impl<const I: usize, const O: usize> Controller<I, O> for Srv<I, O> {
     fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {
         self.mean_trace = [[0.0; I]; O];
         self.estimate_trace = [[0.0; I]; O];
@@ -283,11 +283,11 @@ impl Controller<I, O> for Srv {
 /// taken before r enters it** (zeros at first): the paper's r̄, so that REINFORCE and
 /// SSRL differ in where the noise is and in σ's adaptation, not in the expectation.
 #[derive(Clone, Debug)]
-pub struct Reinforce {
+pub struct Reinforce<const I: usize = PAPER_INPUTS, const O: usize = PAPER_OUTPUTS> {
     /// w.
-    mean_weights: Weights,
+    mean_weights: Weights<I, O>,
     /// e over the trial.
-    trace: Weights,
+    trace: Weights<I, O>,
     /// The baseline's window of past rewards.
     baseline: Box<RewardWindow<HOST_WINDOW_CAPACITY>>,
     /// α.
@@ -298,11 +298,11 @@ pub struct Reinforce {
     sigma: f32,
 }
 
-impl Reinforce {
+impl<const I: usize, const O: usize> Reinforce<I, O> {
     /// REINFORCE units with w drawn from `rng`, the rates of `config` (module docs) and a
     /// baseline window of `window` trials; `Err` for a config or window that does not
     /// validate.
-    pub fn new(config: Config, window: usize, rng: &mut DefaultRng) -> Result<Reinforce, Error> {
+    pub fn new(config: Config, window: usize, rng: &mut DefaultRng) -> Result<Self, Error> {
         config.validate()?;
         let baseline = Box::new(RewardWindow::with_len(window)?);
         Ok(Reinforce {
@@ -321,7 +321,7 @@ impl Reinforce {
     }
 }
 
-impl Controller<I, O> for Reinforce {
+impl<const I: usize, const O: usize> Controller<I, O> for Reinforce<I, O> {
     fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {
         self.trace = [[0.0; I]; O];
     }
@@ -370,7 +370,10 @@ impl Controller<I, O> for Reinforce {
 
 /// Builds the `srv` condition's controller. A start snapshot (`learner.start`) is the
 /// SSRL learner's and is refused.
-pub fn build_srv(build: &Build, rng: &mut DefaultRng) -> Result<Srv, Error> {
+pub fn build_srv<const I: usize, const O: usize>(
+    build: &Build,
+    rng: &mut DefaultRng,
+) -> Result<Srv<I, O>, Error> {
     if build.start.is_some() {
         return Err(Error::InvalidSynapses);
     }
@@ -379,7 +382,10 @@ pub fn build_srv(build: &Build, rng: &mut DefaultRng) -> Result<Srv, Error> {
 
 /// Builds the `reinforce` condition's controller, its baseline window of
 /// `build.window` trials. A start snapshot is refused.
-pub fn build_reinforce(build: &Build, rng: &mut DefaultRng) -> Result<Reinforce, Error> {
+pub fn build_reinforce<const I: usize, const O: usize>(
+    build: &Build,
+    rng: &mut DefaultRng,
+) -> Result<Reinforce<I, O>, Error> {
     if build.start.is_some() {
         return Err(Error::InvalidSynapses);
     }
@@ -391,6 +397,9 @@ mod tests {
     use rand_core::SeedableRng;
 
     use super::*;
+
+    const I: usize = PAPER_INPUTS;
+    const O: usize = PAPER_OUTPUTS;
 
     /// Input 0 and the always-on input 18.
     fn inputs() -> [bool; I] {
@@ -427,7 +436,7 @@ mod tests {
 
     #[test]
     fn srv_follows_its_update_by_hand() {
-        let mut srv = Srv::new(config(0.2, 0.1), &mut DefaultRng::seed_from_u64(1)).unwrap();
+        let mut srv: Srv = Srv::new(config(0.2, 0.1), &mut DefaultRng::seed_from_u64(1)).unwrap();
         srv.mean_weights = [[0.0; I]; O];
         srv.mean_weights[0][0] = 0.3;
         srv.mean_weights[1][I - 1] = -0.2;
@@ -482,7 +491,7 @@ mod tests {
 
     #[test]
     fn srv_sigma_falls_with_the_estimate_within_its_bounds() {
-        let srv = Srv::new(Config::PAPER, &mut DefaultRng::seed_from_u64(1)).unwrap();
+        let srv: Srv = Srv::new(Config::PAPER, &mut DefaultRng::seed_from_u64(1)).unwrap();
         assert_eq!(srv.sigma_for(-0.25), 1.0);
         assert_eq!(srv.sigma_for(0.0), 1.0);
         assert_eq!(srv.sigma_for(0.5), 0.5);
@@ -554,7 +563,8 @@ mod tests {
         std::thread::Builder::new()
             .stack_size(64 << 20)
             .spawn(|| {
-                let mut srv = Srv::new(Config::PAPER, &mut DefaultRng::seed_from_u64(3)).unwrap();
+                let mut srv: Srv =
+                    Srv::new(Config::PAPER, &mut DefaultRng::seed_from_u64(3)).unwrap();
                 let mut srv_twin = srv.clone();
                 let mut reinforce =
                     Reinforce::new(Config::PAPER, 10, &mut DefaultRng::seed_from_u64(3)).unwrap();
@@ -580,7 +590,8 @@ mod tests {
 
     #[test]
     fn an_update_that_would_not_be_finite_is_refused_and_changes_nothing() {
-        let mut srv = Srv::new(config(f32::MAX, 0.0), &mut DefaultRng::seed_from_u64(3)).unwrap();
+        let mut srv: Srv =
+            Srv::new(config(f32::MAX, 0.0), &mut DefaultRng::seed_from_u64(3)).unwrap();
         let mut rng = DefaultRng::seed_from_u64(4);
         srv.begin_trial(&mut rng);
         srv.step(&inputs(), &mut rng, &mut ());
@@ -598,11 +609,11 @@ mod tests {
         };
         let mut rng = DefaultRng::seed_from_u64(1);
         assert_eq!(
-            build_srv(&build, &mut rng).err(),
+            build_srv::<I, O>(&build, &mut rng).err(),
             Some(Error::InvalidSynapses)
         );
         assert!(matches!(
-            build_reinforce(&build, &mut rng),
+            build_reinforce::<I, O>(&build, &mut rng),
             Err(Error::InvalidSynapses)
         ));
     }

@@ -42,6 +42,17 @@ pub const GOAL_P: f64 = 1e-4;
 /// The trials each recovery block averages.
 pub const RECOVERY_BLOCK: usize = 100;
 
+/// The obstacle task's goal (issue 20): Welch's p against the random control on every
+/// seed, at most.
+pub const OBSTACLE_GOAL_P: f64 = 0.01;
+/// The obstacle task's goal: the learner's last [`LATE_BLOCK`] trials' mean reward, as
+/// a share of the Braitenberg avoider's mean, at least (over the seeds' means).
+pub const OBSTACLE_GOAL_SHARE: f64 = 0.8;
+/// The trials at the lifetime's end that the obstacle goal's share averages.
+pub const LATE_BLOCK: usize = 500;
+/// The obstacle task's hand-designed reference condition.
+pub const REFERENCE: &str = "braitenberg";
+
 /// One condition in one cell (one master seed).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeedResult {
@@ -62,6 +73,9 @@ pub struct SeedResult {
     /// The mean reward of the block before the swap and of the block before three
     /// quarters of the lifetime (see the module docs).
     pub recovery: (f64, f64),
+    /// The mean reward of the last [`LATE_BLOCK`] trials (all of them in a shorter
+    /// lifetime).
+    pub late: f64,
 }
 
 impl SeedResult {
@@ -258,6 +272,7 @@ pub fn compare(sweep: &Sweep, out: &Path) -> Result<(Vec<ConditionResult>, Vec<S
                     block_before(&curve, half),
                     block_before(&curve, half + half / 2),
                 ),
+                late: stats::mean(&curve[trials.saturating_sub(LATE_BLOCK)..]),
             };
             match results.iter_mut().find(|r| r.name == name) {
                 Some(r) => r.seeds.push(seed),
@@ -347,6 +362,85 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
     s
 }
 
+/// The obstacle task's comparison: per seed, each condition's mean, its wins and
+/// Welch's p against the random control, its last [`LATE_BLOCK`] trials' mean and
+/// that as a share of the [`REFERENCE`] avoider's mean on the same seed; then issue
+/// 20's goal per condition: p < [`OBSTACLE_GOAL_P`] and a majority of wins on every
+/// seed, and the late share of the seeds' means ≥ [`OBSTACLE_GOAL_SHARE`].
+pub fn obstacle_markdown(results: &[ConditionResult], missing: &[String]) -> String {
+    let mark = |ok: bool| if ok { "yes" } else { "no" };
+    let reference = results.iter().find(|r| r.name == REFERENCE);
+    let reference_mean = |seed: u64| {
+        reference
+            .and_then(|r| r.seeds.iter().find(|x| x.seed == seed))
+            .map_or(f64::NAN, |x| x.mean)
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| condition | mean ± sd over seeds | wins vs random per seed | max p | last {LATE_BLOCK} trials, mean over seeds | share of {REFERENCE}'s mean | goal: beats random, p < {OBSTACLE_GOAL_P} on every seed / share ≥ {OBSTACLE_GOAL_SHARE} |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for r in results {
+        let wins: Vec<String> = r.seeds.iter().map(|x| x.wins.to_string()).collect();
+        let max_p = r
+            .seeds
+            .iter()
+            .map(|x| x.p.unwrap_or(f64::NAN))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let beats = r
+            .seeds
+            .iter()
+            .all(|x| x.p.is_some_and(|p| p < OBSTACLE_GOAL_P) && 2 * x.wins > x.lifetimes)
+            && !r.seeds.is_empty();
+        let late: Vec<f64> = r.seeds.iter().map(|x| x.late).collect();
+        let reference: Vec<f64> = r.seeds.iter().map(|x| reference_mean(x.seed)).collect();
+        let share = stats::mean(&late) / stats::mean(&reference);
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} ± {:.3} | {} | {:.1e} | {:.3} | {:.2} | {} / {} |",
+            r.name,
+            r.mean(),
+            r.sd(),
+            wins.join(" "),
+            max_p,
+            stats::mean(&late),
+            share,
+            mark(beats),
+            mark(share >= OBSTACLE_GOAL_SHARE),
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nPer seed: mean reward, wins of the lifetimes against the paired random lifetime, Welch p, the last {LATE_BLOCK} trials' mean and its share of {REFERENCE}'s mean on that seed.\n"
+    );
+    let _ = writeln!(
+        s,
+        "| condition | seed | mean | wins | p | last {LATE_BLOCK} | share |"
+    );
+    let _ = writeln!(s, "|---|---:|---:|---:|---:|---:|---:|");
+    for r in results {
+        for x in &r.seeds {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3} | {}/{} | {:.1e} | {:.3} | {:.2} |",
+                r.name,
+                x.seed,
+                x.mean,
+                x.wins,
+                x.lifetimes,
+                x.p.unwrap_or(f64::NAN),
+                x.late,
+                x.late / reference_mean(x.seed),
+            );
+        }
+    }
+    if !missing.is_empty() {
+        let _ = writeln!(s, "\nNot finished (left out): {}", missing.join(", "));
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -419,6 +513,7 @@ mod tests {
             slopes,
             stuck,
             recovery: (0.4, 0.4),
+            late: 0.4,
         };
         let good = seed(0.5, 28, (1e-5, 1e-5), 0);
         let of = |s: Vec<SeedResult>| ConditionResult {

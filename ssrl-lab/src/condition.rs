@@ -7,7 +7,7 @@ use ssrl_nostd::Config;
 
 use crate::error::SimError;
 use crate::observe::Observer;
-use crate::spec::{ExperimentSpec, LifetimeRun, Parameters, window_for};
+use crate::spec::{ExperimentSpec, LifetimeRun, Parameters, TaskKind, window_for};
 
 /// A condition's parameters when the experiment file does not set them
 /// (`[condition.<name>]`).
@@ -63,6 +63,9 @@ pub trait Condition: Sync {
     fn defaults(&self) -> Defaults;
     /// The file name of its reward-per-trial figure (paper Fig. 3b/3c).
     fn per_trial_figure(&self) -> &'static str;
+    /// Whether it has a controller for the task `kind` (an experiment naming a
+    /// condition that has none is refused when it is read).
+    fn runs(&self, kind: &TaskKind) -> bool;
     /// Runs one lifetime, recording the poses of the trials in `record`, telling
     /// `observer` of its trials, the poses it asks for and the lifetime's end.
     fn run_lifetime(

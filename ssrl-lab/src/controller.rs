@@ -6,6 +6,7 @@
 
 use rand_core::Rng;
 use ssrl_nostd::network::StepObserver;
+use ssrl_nostd::obstacle::{OBSTACLE_INPUTS, OBSTACLE_OUTPUTS};
 use ssrl_nostd::paper::vision::{PAPER_INPUTS, PAPER_OUTPUTS};
 use ssrl_nostd::snapshot::{self, SnapshotError, Summary};
 use ssrl_nostd::{Config, Controller, DefaultRng, Inputs, Learner, TrialReport};
@@ -22,6 +23,32 @@ pub struct Build {
     pub start: Option<&'static [u8]>,
 }
 
+/// How a condition builds its controller for a lifetime: from the learner parameters
+/// and the window length, its initial state drawn from the controller's generator.
+pub type Builder<C> = fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>;
+
+/// The controller of a task a condition does not run: a type with no values, so a
+/// condition's `None` builder for that task needs no stand-in controller.
+#[derive(Clone, Copy, Debug)]
+pub enum Unavailable {}
+
+impl<const I: usize, const O: usize> Controller<I, O> for Unavailable {
+    fn begin_trial<R: Rng + ?Sized>(&mut self, _rng: &mut R) {
+        match *self {}
+    }
+    fn step<X: Inputs<I> + ?Sized, R: Rng + ?Sized, Obs: StepObserver<I, O>>(
+        &mut self,
+        _inputs: &X,
+        _rng: &mut R,
+        _observer: &mut Obs,
+    ) -> [f32; O] {
+        match *self {}
+    }
+    fn end_trial(&mut self, _reward: f32) -> Result<TrialReport, ssrl_nostd::Error> {
+        match *self {}
+    }
+}
+
 /// The most trials a learner's reward window holds on the host: the paper's 20 % of
 /// lifetimes up to 500,000 trials. A window of this capacity takes 400 KB, so the
 /// learner is boxed ([`Boxed`]).
@@ -30,6 +57,10 @@ pub const HOST_WINDOW_CAPACITY: usize = 100_000;
 /// The learner the host runs: the paper's network with a window of up to
 /// [`HOST_WINDOW_CAPACITY`] trials.
 pub type HostLearner = Learner<PAPER_INPUTS, PAPER_OUTPUTS, HOST_WINDOW_CAPACITY>;
+
+/// The learner the host runs on the obstacle task: its network (8 readings + bias × 2
+/// wheels), the same window capacity.
+pub type ObstacleHostLearner = Learner<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS, HOST_WINDOW_CAPACITY>;
 
 /// A controller on the heap: a large one (a [`HostLearner`]) moves as a pointer, not
 /// as 400 KB of stack.

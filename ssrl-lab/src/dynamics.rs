@@ -77,7 +77,7 @@ pub struct Diagnosed {
 impl Diagnosed {
     fn builder(build: &Build, rng: &mut DefaultRng) -> Result<Diagnosed, ssrl_nostd::Error> {
         Ok(Diagnosed {
-            inner: (conditions::LEARNER.build)(build, rng)?,
+            inner: conditions::build_learner(build, rng)?,
             window: build.window,
             traces: VecDeque::with_capacity(4),
             updates: Vec::new(),

@@ -262,14 +262,16 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
                 )))
                 .map_err(|e| err(&e))?;
         }
-        let half = f64::from(l.run.layout.swap_trial.min(l.run.trials.len() as u32));
+        let half = f64::from(l.run.arena.change_trial().min(l.run.trials.len() as u32));
+        // `diagnose` runs the lights task only: its lifetimes have lights.
+        let ranks = l.run.arena.lights().map_or((0.0, 0.0), |l| l.high_and_low);
         for (h, lock) in l.summary.lock_in.iter().enumerate() {
             let Some(lock) = lock else { continue };
             let to = if h == 0 { half } else { length };
             chart
                 .draw_series(std::iter::once(Rectangle::new(
                     [(f64::from(lock.from), y - 0.15), (to, y + 0.15)],
-                    rank_rgb(lock.value, l.run.layout.high_and_low).filled(),
+                    rank_rgb(lock.value, ranks).filled(),
                 )))
                 .map_err(|e| err(&e))?;
         }
@@ -285,7 +287,7 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
     }
     let mut legend = timeline_legend(lifetimes);
     if let Some(first) = lifetimes.first() {
-        let swap = first.run.layout.swap_trial;
+        let swap = first.run.arena.change_trial();
         draw_swap(&mut chart, swap, trials, (lo, hi), &mut legend).map_err(|e| err(&e))?;
     }
     let (left, top) = chart.backend_coord(&(0.0, hi));
@@ -309,15 +311,8 @@ pub fn timeline_legend(lifetimes: &[DiagnosedLifetime]) -> Vec<LegendEntry> {
             swatch: Swatch::Area,
         },
     ];
-    if let Some(first) = lifetimes.first() {
-        let values: Vec<f32> = first
-            .run
-            .layout
-            .first_half_values
-            .iter()
-            .flatten()
-            .copied()
-            .collect();
+    if let Some(first) = lifetimes.first().and_then(|l| l.run.arena.lights()) {
+        let values: Vec<f32> = first.first_half_values.iter().flatten().copied().collect();
         legend.extend(light_value_entries(
             &values,
             "locked in to the half's end on the light",

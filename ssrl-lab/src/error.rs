@@ -95,6 +95,22 @@ pub enum SimError {
         /// The names there are.
         known: String,
     },
+    /// A condition asked to run a task its conditions-table entry has no controller
+    /// for (e.g. the Braitenberg avoider in the lights task).
+    #[error(
+        "the condition `{condition}` has no controller for the {task} task (its entry in the conditions table, ssrl-lab's conditions::ALL, does not build one): leave it out of this experiment's conditions"
+    )]
+    WrongTask {
+        /// The condition.
+        condition: &'static str,
+        /// The experiment's task: "lights" or "obstacles".
+        task: &'static str,
+    },
+    /// Trajectories asked of the obstacle task, which records none.
+    #[error(
+        "the obstacle task records no trajectories: Fig. 2, `trajectory`, `diagnose`, `--watch` and learner snapshots are the lights task's"
+    )]
+    NoTrajectories,
     /// A bad calibration grid.
     #[error("invalid calibration grid: {0}")]
     InvalidGrid(String),

@@ -11,6 +11,7 @@
 
 use rand_core::SeedableRng;
 use rayon::prelude::*;
+use ssrl_nostd::obstacle::{OBSTACLE_INPUTS, OBSTACLE_OUTPUTS};
 use ssrl_nostd::paper::vision::{LightColour, PAPER_INPUTS, PAPER_OUTPUTS};
 use ssrl_nostd::{Controller, DefaultRng, LoopError, TrialOutcome, TrialRng, run_trial};
 
@@ -21,9 +22,11 @@ use crate::observe::{LifetimeWatch, Observer, WatchedTrial};
 use ssrl_arena::world::SimWorld;
 
 pub use crate::spec::{
-    ConditionSeeds, ExperimentSpec, LifetimeRun, LifetimeSeeds, MAX_LIFETIMES, MAX_TRIALS,
-    Parameters, RecordedTrial, TrialRecord, derive_seed, window_for,
+    ConditionSeeds, ExperimentSpec, LifetimeArena, LifetimeRun, LifetimeSeeds, MAX_LIFETIMES,
+    MAX_TRIALS, ObstacleSetting, Parameters, RecordedTrial, TaskKind, TrialRecord, derive_seed,
+    window_for,
 };
+use ssrl_arena::ObstacleWorld;
 
 /// How often a long run reports trials done to its observer, in trials.
 const PROGRESS_EVERY: u32 = 50;
@@ -67,6 +70,11 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     record: &[u32],
     observer: &dyn Observer,
 ) -> Result<(LifetimeRun, C), SimError> {
+    if let TaskKind::Obstacles(_) = spec.kind {
+        // Only `diagnose` and the snapshots come here directly: a condition's own
+        // lifetimes of the obstacle task go to `run_obstacle_lifetime`.
+        return Err(SimError::NoTrajectories);
+    }
     let seeds = spec.seeds(lifetime).condition(condition.seed_stream());
     let layout = spec.layout(lifetime);
     let mut world = SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world));
@@ -95,7 +103,7 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     let run = LifetimeRun {
         condition: condition.name(),
         lifetime,
-        layout,
+        arena: LifetimeArena::Lights(layout),
         trials,
         recorded,
     };
@@ -130,7 +138,7 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
 ) -> Result<(Vec<TrialRecord>, Vec<RecordedTrial>), SimError> {
     let mut trials = Vec::with_capacity(end as usize);
     let mut recorded = Vec::new();
-    let mut unreported = 0;
+    let mut progress = Progress::new(watch.observer);
     let mut task = spec.task;
     for trial in 0..end.min(spec.trials) {
         crate::interrupt::check()?;
@@ -151,6 +159,7 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
         let record = TrialRecord {
             reward: outcome.reward,
             reached: outcome.reached,
+            collision: false,
             steps: outcome.steps,
         };
         if watched {
@@ -172,15 +181,113 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
             });
         }
         trials.push(record);
-        unreported += 1;
-        if unreported == PROGRESS_EVERY {
-            watch.observer.trials_done(u64::from(unreported));
-            unreported = 0;
-        }
+        progress.trial_done();
     }
-    watch.observer.trials_done(u64::from(unreported));
+    progress.finish();
     world.set_recording(false);
     Ok((trials, recorded))
+}
+
+/// One lifetime of the obstacle task (`spec.kind` is [`TaskKind::Obstacles`]) for a
+/// controller built by `build`: the lights' [`run_controller_lifetime`] on the
+/// obstacle world. The condition's world seed draws the motor and sensor noise; the
+/// lifetime's layout seed draws the trials' start poses, the same for every condition.
+/// Its trials are not recorded (no trajectories for this task): `record` must be
+/// empty and the observer is told of trials and of the lifetime only.
+pub fn run_obstacle_lifetime<C: Controller<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>>(
+    spec: &ExperimentSpec,
+    condition: &dyn Condition,
+    build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
+    lifetime: u32,
+    record: &[u32],
+    observer: &dyn Observer,
+) -> Result<LifetimeRun, SimError> {
+    let TaskKind::Obstacles(setting) = spec.kind else {
+        return Err(SimError::WrongTask {
+            condition: condition.name(),
+            task: "lights",
+        });
+    };
+    if !record.is_empty() {
+        return Err(SimError::NoTrajectories);
+    }
+    let lifetime_seeds = spec.seeds(lifetime);
+    let seeds = lifetime_seeds.condition(condition.seed_stream());
+    let mut world = ObstacleWorld::new(
+        setting.world.clone(),
+        DefaultRng::seed_from_u64(seeds.world),
+        DefaultRng::seed_from_u64(lifetime_seeds.layout),
+    )?;
+    let parameters = crate::condition::parameters_of(spec, condition);
+    let context = Build {
+        config: parameters.config,
+        window: parameters.window,
+        start: spec.learner_start,
+    };
+    let mut start = DefaultRng::lifetime_start(seeds.controller);
+    let mut controller = build(&context, &mut start).map_err(SimError::Controller)?;
+    let mut task = setting.task;
+    let mut trials = Vec::with_capacity(spec.trials as usize);
+    let mut progress = Progress::new(observer);
+    for trial in 0..spec.trials {
+        crate::interrupt::check()?;
+        let mut rng = DefaultRng::for_trial(seeds.controller, trial);
+        let outcome = run_trial(
+            &mut task,
+            &spec.limits,
+            &mut controller,
+            &mut world,
+            &mut rng,
+        )
+        .map_err(|e| match e {
+            LoopError::Controller(e) => SimError::Controller(e),
+            other => SimError::Loop(format!("{other:?}")),
+        })?;
+        trials.push(TrialRecord {
+            reward: outcome.reward,
+            reached: None,
+            collision: outcome.reached.is_some(),
+            steps: outcome.steps,
+        });
+        progress.trial_done();
+    }
+    progress.finish();
+    let run = LifetimeRun {
+        condition: condition.name(),
+        lifetime,
+        arena: LifetimeArena::Obstacles {
+            change_at: setting.world.change_at,
+        },
+        trials,
+        recorded: Vec::new(),
+    };
+    observer.lifetime_done(&run);
+    Ok(run)
+}
+
+/// Tells an observer of trials done, every [`PROGRESS_EVERY`] trials and at the end.
+struct Progress<'a> {
+    observer: &'a dyn Observer,
+    unreported: u32,
+}
+
+impl<'a> Progress<'a> {
+    fn new(observer: &'a dyn Observer) -> Progress<'a> {
+        Progress {
+            observer,
+            unreported: 0,
+        }
+    }
+    fn trial_done(&mut self) {
+        self.unreported += 1;
+        if self.unreported == PROGRESS_EVERY {
+            self.observer.trials_done(u64::from(self.unreported));
+            self.unreported = 0;
+        }
+    }
+    fn finish(self) {
+        self.observer.trials_done(u64::from(self.unreported));
+    }
 }
 
 /// The stack of each experiment thread. The host's learners and windows are 400 KB

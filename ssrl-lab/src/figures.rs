@@ -40,10 +40,10 @@ pub fn rank_rgb(value: f32, (high, low): (f32, f32)) -> RGBColor {
 }
 
 /// A trial's dot colour in Fig. 4: [`rank_rgb`] of the value reached; black = no light.
-fn trial_rgb(record: &TrialRecord, ranks: (f32, f32)) -> RGBColor {
-    match record.reached {
-        None => NO_LIGHT_RGB,
-        Some((_, v)) => rank_rgb(v, ranks),
+fn trial_rgb(record: &TrialRecord, ranks: Option<(f32, f32)>) -> RGBColor {
+    match (record.reached, ranks) {
+        (Some((_, v)), Some(ranks)) => rank_rgb(v, ranks),
+        _ => NO_LIGHT_RGB,
     }
 }
 
@@ -402,7 +402,7 @@ pub fn lifetimes(
         .max()
         .unwrap_or(1);
     if let Some(run) = panels.iter().find_map(|p| p.run) {
-        legend.extend(swap_entry(run.layout.swap_trial, trials));
+        legend.extend(swap_entry(run.arena.change_trial(), trials));
     }
     let width = 1000;
     let legend_width = width as i32 - 40;
@@ -466,7 +466,7 @@ fn draw_lifetime_panel<DB: DrawingBackend>(
     let Some(run) = panel.run else {
         return Ok(drawn);
     };
-    let ranks = run.layout.high_and_low;
+    let ranks = run.arena.lights().map(|l| l.high_and_low);
     let points: Vec<((f64, f64), RGBColor)> = run
         .trials
         .iter()
@@ -483,7 +483,7 @@ fn draw_lifetime_panel<DB: DrawingBackend>(
         .map(|(p, _)| PixelRect::around(chart.backend_coord(p), TRIAL_DOT))
         .collect();
     if let Some(ideal) = panel.ideal {
-        let swap = f64::from(run.layout.swap_trial.min(run.trials.len() as u32));
+        let swap = f64::from(run.arena.change_trial().min(run.trials.len() as u32));
         let Swatch::Dashed { dash, gap, width } = IDEAL_LINE else {
             unreachable!("the ideal line is dashed")
         };
@@ -500,7 +500,7 @@ fn draw_lifetime_panel<DB: DrawingBackend>(
     }
     draw_swap(
         &mut chart,
-        run.layout.swap_trial,
+        run.arena.change_trial(),
         trials,
         (lo, hi),
         &mut Vec::new(),

@@ -4,7 +4,15 @@
 //! the conditions it compares, experiments and their TOML files, sweeps sharded for
 //! Slurm, the statistics, `trials.csv` and `summary.json`, and the figures.
 //!
-//! **May depend on:** `ssrl-nostd`, `ssrl-arena`, and the libraries of its jobs
+//! Two tasks run through the same runner, statistics, tables and figures
+//! ([`spec::TaskKind`]): the paper's lights, and obstacle avoidance by the IR
+//! proximity sensors (an experiment file with an `[obstacles]` section,
+//! `experiments/obstacle.toml`). A condition says which tasks it has a controller for
+//! (the conditions table); what only the lights have — the ideal non-learner and its
+//! classes, Fig. 2's trajectories and Fig. 4 — the obstacle task's outputs leave out.
+//!
+//! **May depend on:** `ssrl-nostd`, `ssrl-arena`, `ssrl-proximity` (the obstacle
+//! layouts of the experiment files), and the libraries of its jobs
 //! (`rayon`, `serde`, `serde_json`, `toml`, `csv`, `statrs`, `plotters`, `ab_glyph`,
 //! `cpu-time` and `gethostname` for a sweep cell's timing).
 //! **May not depend on** `ssrl-remote` (robots, real or emulated), `sim-host` (the

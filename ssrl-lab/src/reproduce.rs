@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::condition::Condition;
 use crate::conditions::BASELINE;
 use crate::error::SimError;
-use crate::experiment::{ExperimentSpec, LifetimeRun, run_conditions, run_lifetime};
+use crate::experiment::{ExperimentSpec, LifetimeRun, TaskKind, run_conditions, run_lifetime};
 use crate::experiment_file::Experiment;
 use crate::figures::{self, LifetimePanel, TrajectoryPanel};
 use crate::ideal::LearnerClass;
@@ -60,9 +60,16 @@ pub fn output_files(experiment: &Experiment, outputs: Outputs) -> Vec<&'static s
         files.push(TRIALS_CSV);
     }
     if outputs == Outputs::All {
-        files.extend([FIG2, FIG3A]);
+        // Fig. 2 and 4 show the lights task's trajectories and its ideal non-learner.
+        let lights = experiment.spec.kind == TaskKind::Lights;
+        if lights {
+            files.push(FIG2);
+        }
+        files.push(FIG3A);
         files.extend(conditions.iter().map(|c| c.per_trial_figure()));
-        files.push(FIG4);
+        if lights {
+            files.push(FIG4);
+        }
     }
     files.push(SUMMARY_JSON);
     files
@@ -196,10 +203,11 @@ fn draw_figures(
         .map(|c| (c.name, c.lifetime_means.as_slice()))
         .collect();
     figures::lifetime_means(&staging.path(FIG3A), &series)?;
-    let swap = spec.world.rewards.swap.first_trial(spec.trials);
+    let swap = spec.change_trial();
     // Fig. 3b, 3c and 4 are read side by side: one reward axis for all of them.
-    let ideal = &summary.ideal_non_learner;
-    let rewards = figures::shared_reward_range(runs, &ideal.per_lifetime);
+    let ideal = summary.ideal_non_learner.as_ref();
+    let ideal_per_lifetime = ideal.map_or(&[][..], |i| i.per_lifetime.as_slice());
+    let rewards = figures::shared_reward_range(runs, ideal_per_lifetime);
     for condition in conditions {
         interrupt::check()?;
         figures::reward_per_trial(
@@ -220,6 +228,10 @@ fn draw_figures(
         )?;
     }
 
+    let Some(ideal) = ideal else {
+        // The obstacle task: no ideal non-learner, no trajectories (Fig. 4, Fig. 2).
+        return Ok(());
+    };
     interrupt::check()?;
     let learner = main_learner(conditions);
     let learner_runs = learner.map(|c| of(c.name())).unwrap_or_default();
@@ -292,7 +304,7 @@ fn draw_figures(
     figures::trajectories(
         &staging.path(FIG2),
         &spec.world.arena,
-        &replay.layout,
+        replay.arena.lights().ok_or(SimError::NoTrajectories)?,
         spec.world.body.radius,
         &panels,
     )?;

@@ -35,6 +35,9 @@ pub fn export(spec: &ExperimentSpec, lifetime: u32, trial: u32) -> Result<Vec<u8
             trials: spec.trials + 1,
         });
     }
+    if spec.kind != crate::spec::TaskKind::Lights {
+        return Err(SimError::NoTrajectories);
+    }
     let seeds = spec
         .seeds(lifetime)
         .condition(crate::condition::Condition::seed_stream(&LEARNER));
@@ -47,7 +50,8 @@ pub fn export(spec: &ExperimentSpec, lifetime: u32, trial: u32) -> Result<Vec<u8
         start: spec.learner_start,
     };
     let mut start = DefaultRng::lifetime_start(seeds.controller);
-    let mut learner = (LEARNER.build)(&build, &mut start).map_err(SimError::Controller)?;
+    let mut learner =
+        crate::conditions::build_learner(&build, &mut start).map_err(SimError::Controller)?;
     run_trials_until(
         &mut learner,
         &mut world,

@@ -13,9 +13,11 @@ use ssrl_nostd::{Config, DefaultRng, TrialLimits};
 
 use crate::controller::HOST_WINDOW_CAPACITY;
 use crate::error::SimError;
+use ssrl_arena::ObstacleWorldConfig;
 use ssrl_arena::geometry::Pose;
 use ssrl_arena::lifetime::LightLayout;
 use ssrl_arena::world::WorldConfig;
+use ssrl_nostd::obstacle::ObstacleTask;
 
 /// The `index`-th output (0-based) of a SplitMix64 stream started at `seed`: how a
 /// lifetime's seed comes from the master seed, and each generator's seed from the
@@ -102,9 +104,38 @@ pub const MAX_LIFETIMES: u32 = 10_000;
 /// The most trials per lifetime an experiment takes.
 pub const MAX_TRIALS: u32 = 1_000_000;
 
+/// Which task an experiment's robot learns: the one choice that decides which world
+/// a lifetime runs in, which network its controllers have and which outputs only that
+/// task has (the lights' ideal non-learner, classes and trajectories).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TaskKind {
+    /// The paper's: the best of three lights by camera, in [`ExperimentSpec::world`]
+    /// with [`ExperimentSpec::task`] (19 binary inputs × 2 outputs).
+    Lights,
+    /// Obstacle avoidance by the eight IR proximity sensors (8 readings + bias × 2
+    /// outputs), the robot's own reward: `ssrl_nostd::obstacle`.
+    Obstacles(&'static ObstacleSetting),
+}
+
+/// The obstacle task's world and task (the experiment file's `[obstacles]` section).
+/// Every lifetime of every condition meets the same layouts, the same change trial and
+/// the same start poses (drawn from the lifetime's layout stream), so lifetime `i` of
+/// two conditions is a fair pair, as the lights' shared layout makes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleSetting {
+    /// The body, the sensors, the layouts before and after the change, the change trial.
+    pub world: ObstacleWorldConfig,
+    /// The activations' wheel speeds and the trial's fitness.
+    pub task: ObstacleTask,
+}
+
 /// What the experiment is: sizes, seed, world, task and learner parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExperimentSpec {
+    /// Which task: the paper's lights (then `world` and `task` are its world and
+    /// task) or the obstacles (its own setting; `world`, `task` and the timeout penalty
+    /// are then unused).
+    pub kind: TaskKind,
     /// Lifetimes per condition (paper: 30).
     pub lifetimes: u32,
     /// Trials per lifetime (paper: 4000).
@@ -139,6 +170,7 @@ impl ExperimentSpec {
     /// The paper's experiment in the calibrated world, with master seed `seed`.
     pub fn paper(seed: u64) -> ExperimentSpec {
         ExperimentSpec {
+            kind: TaskKind::Lights,
             lifetimes: 30,
             trials: 4000,
             master_seed: seed,
@@ -177,6 +209,9 @@ impl ExperimentSpec {
             return Err(SimError::ZeroTrials);
         }
         self.world.validate()?;
+        if let TaskKind::Obstacles(setting) = self.kind {
+            setting.world.validate()?;
+        }
         self.config.validate().map_err(SimError::Controller)?;
         if !(1..=HOST_WINDOW_CAPACITY).contains(&self.window) {
             return Err(SimError::WindowLength {
@@ -188,6 +223,15 @@ impl ExperimentSpec {
             parameters.validate()?;
         }
         Ok(())
+    }
+
+    /// The trial at which every lifetime's environment changes: the lights' swap or
+    /// the obstacles' new layout (`u32::MAX` or beyond the lifetime: never).
+    pub fn change_trial(&self) -> u32 {
+        match self.kind {
+            TaskKind::Lights => self.world.rewards.swap.first_trial(self.trials),
+            TaskKind::Obstacles(setting) => setting.world.change_at,
+        }
     }
 
     /// The seeds of lifetime `lifetime`.
@@ -221,8 +265,12 @@ pub fn window_for(trials: u32, percent: f64) -> usize {
 pub struct TrialRecord {
     /// The reward of Eq. 8, or the timeout penalty.
     pub reward: f32,
-    /// The light reached and its raw value, `None` on timeout.
+    /// The light reached and its raw value, `None` on timeout (the obstacle task:
+    /// always `None`).
     pub reached: Option<(LightColour, f32)>,
+    /// The obstacle task: the body touched an obstacle, which ended the trial (the
+    /// lights task: always `false`).
+    pub collision: bool,
     /// Control steps taken.
     pub steps: u32,
 }
@@ -247,12 +295,44 @@ pub struct LifetimeRun {
     pub condition: &'static str,
     /// 0-based lifetime index.
     pub lifetime: u32,
-    /// Its lights.
-    pub layout: LightLayout,
+    /// Its arena: the lights' layout, or the obstacles' change.
+    pub arena: LifetimeArena,
     /// One record per trial, in order.
     pub trials: Vec<TrialRecord>,
     /// The trials asked to be recorded, in order.
     pub recorded: Vec<RecordedTrial>,
+}
+
+/// What a lifetime's arena was, per task.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LifetimeArena {
+    /// The paper's task: the lifetime's lights (colours, values, their swap).
+    Lights(LightLayout),
+    /// The obstacle task: the layout changed at this trial (0-based; the lifetime's
+    /// trials or more: it never did).
+    Obstacles {
+        /// The first trial in the second layout.
+        change_at: u32,
+    },
+}
+
+impl LifetimeArena {
+    /// The lights, for the lights task.
+    pub fn lights(&self) -> Option<&LightLayout> {
+        match self {
+            LifetimeArena::Lights(layout) => Some(layout),
+            LifetimeArena::Obstacles { .. } => None,
+        }
+    }
+
+    /// The trial at which the environment changed (the lights' swap, the obstacles'
+    /// new layout); `u32::MAX` when it never does, as [`LightLayout::swap_trial`].
+    pub fn change_trial(&self) -> u32 {
+        match self {
+            LifetimeArena::Lights(layout) => layout.swap_trial,
+            LifetimeArena::Obstacles { change_at } => *change_at,
+        }
+    }
 }
 
 impl LifetimeRun {

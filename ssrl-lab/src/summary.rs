@@ -13,15 +13,17 @@ use serde::Serialize;
 use crate::condition::Condition;
 use crate::conditions::BASELINE;
 use crate::error::SimError;
-use crate::experiment::{ConditionSeeds, ExperimentSpec, LifetimeRun, LifetimeSeeds};
+use crate::experiment::{ConditionSeeds, ExperimentSpec, LifetimeRun, LifetimeSeeds, TaskKind};
 use crate::ideal::{self, IdealHalves, LearnerClass};
 use crate::stats::{self, Welch};
 use ssrl_arena::camera;
 use ssrl_arena::lifetime::{LightLayout, colour_name};
 
 /// Writes one row per trial: `condition,lifetime,trial,reward,light_colour,
-/// light_value,steps` (lifetimes and trials 0-based; `none` and an empty value on
-/// a timeout). Rows are ordered by condition, lifetime, trial.
+/// light_value,steps` for the lights task (lifetimes and trials 0-based; `none` and
+/// an empty value on a timeout), `condition,lifetime,trial,reward,collision,steps`
+/// for the obstacle task (`collision` is `true` or `false`). Rows are ordered by
+/// condition, lifetime, trial.
 pub fn write_trials_csv(path: &Path, runs: &[LifetimeRun]) -> Result<(), SimError> {
     let csv_error = |source| SimError::Csv {
         path: path.to_path_buf(),
@@ -32,36 +34,39 @@ pub fn write_trials_csv(path: &Path, runs: &[LifetimeRun]) -> Result<(), SimErro
         source,
     })?;
     let mut writer = csv::Writer::from_writer(BufWriter::new(file));
-    writer
-        .write_record([
-            "condition",
-            "lifetime",
-            "trial",
-            "reward",
-            "light_colour",
-            "light_value",
-            "steps",
-        ])
-        .map_err(csv_error)?;
+    let lights = runs.iter().all(|r| r.arena.lights().is_some());
+    let event_columns: &[&str] = if lights {
+        &["light_colour", "light_value"]
+    } else {
+        &["collision"]
+    };
+    let header = ["condition", "lifetime", "trial", "reward"]
+        .iter()
+        .chain(event_columns)
+        .chain(&["steps"]);
+    writer.write_record(header).map_err(csv_error)?;
     for run in runs {
         let condition = run.condition;
         let lifetime = run.lifetime.to_string();
         for (trial, record) in run.trials.iter().enumerate() {
+            let (trial, reward, steps) = (
+                trial.to_string(),
+                record.reward.to_string(),
+                record.steps.to_string(),
+            );
             let (colour, value) = match record.reached {
                 Some((c, v)) => (colour_name(c), v.to_string()),
                 None => ("none", String::new()),
             };
-            writer
-                .write_record([
-                    condition,
-                    &lifetime,
-                    &trial.to_string(),
-                    &record.reward.to_string(),
-                    colour,
-                    &value,
-                    &record.steps.to_string(),
-                ])
-                .map_err(csv_error)?;
+            let collision = if record.collision { "true" } else { "false" };
+            let row: &[&str] = if lights {
+                &[
+                    condition, &lifetime, &trial, &reward, colour, &value, &steps,
+                ]
+            } else {
+                &[condition, &lifetime, &trial, &reward, collision, &steps]
+            };
+            writer.write_record(row).map_err(csv_error)?;
         }
     }
     writer
@@ -95,10 +100,16 @@ pub struct ConditionSummary {
     pub first_half_means: Option<Vec<f64>>,
     /// Mean reward of each lifetime from the swap on (null as the first).
     pub second_half_means: Option<Vec<f64>>,
-    /// Fraction of trials that reached a light.
-    pub reached_fraction: f64,
-    /// Trials that ended at the light worth 0.9 / 0.5 / 0.1 at the time, or none.
-    pub light_counts: LightCounts,
+    /// Fraction of trials that reached a light (the lights task only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reached_fraction: Option<f64>,
+    /// Trials that ended at the light worth 0.9 / 0.5 / 0.1 at the time, or none (the
+    /// lights task only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub light_counts: Option<LightCounts>,
+    /// Fraction of trials that a collision ended (the obstacle task only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub collision_fraction: Option<f64>,
     /// Mean steps per trial.
     pub mean_steps: f64,
 }
@@ -124,14 +135,14 @@ impl ConditionSummary {
         // Two halves only when every lifetime swaps after its first trial and before
         // its last: otherwise one half would be empty, its mean NaN.
         let halved = runs.iter().all(|r| {
-            let swap = r.layout.swap_trial as usize;
+            let swap = r.arena.change_trial() as usize;
             0 < swap && swap < r.trials.len()
         });
         let halves = |first: bool| -> Option<Vec<f64>> {
             halved.then(|| {
                 runs.iter()
                     .map(|r| {
-                        let swap = r.layout.swap_trial as usize;
+                        let swap = r.arena.change_trial() as usize;
                         if first {
                             r.mean_reward_in(0, swap)
                         } else {
@@ -146,11 +157,15 @@ impl ConditionSummary {
             .flat_map(|r| r.trials.iter().map(|t| f64::from(t.reward)))
             .collect();
         let mut counts = LightCounts::default();
-        let mut steps = 0u64;
+        let (mut steps, mut collisions) = (0u64, 0u64);
+        let mut lights = false;
         for run in runs {
-            let (high, low) = run.layout.high_and_low;
+            let ranks = run.arena.lights().map(|l| l.high_and_low);
+            lights |= ranks.is_some();
             for t in &run.trials {
                 steps += u64::from(t.steps);
+                collisions += u64::from(t.collision);
+                let Some((high, low)) = ranks else { continue };
                 match t.reached {
                     None => counts.none += 1,
                     Some((_, v)) if v == high => counts.high += 1,
@@ -159,6 +174,7 @@ impl ConditionSummary {
                 }
             }
         }
+        let trials = all.len().max(1) as f64;
         ConditionSummary {
             name,
             mean: stats::mean(&all),
@@ -167,9 +183,10 @@ impl ConditionSummary {
             lifetime_means,
             first_half_means: halves(true),
             second_half_means: halves(false),
-            reached_fraction: 1.0 - counts.none as f64 / all.len().max(1) as f64,
-            light_counts: counts,
-            mean_steps: steps as f64 / all.len().max(1) as f64,
+            reached_fraction: lights.then(|| 1.0 - counts.none as f64 / trials),
+            light_counts: lights.then_some(counts),
+            collision_fraction: (!lights).then(|| collisions as f64 / trials),
+            mean_steps: steps as f64 / trials,
         }
     }
 }
@@ -264,12 +281,15 @@ pub struct Derived {
     /// The conditions run, in order: what each is, its seed stream and the
     /// parameters it ran at.
     pub conditions: Vec<ConditionRecord>,
-    /// The arena's derived geometry.
-    pub arena: ArenaRecord,
-    /// The start pose.
-    pub start: StartRecord,
-    /// The camera.
-    pub camera: CameraRecord,
+    /// The arena's derived geometry (the lights task only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arena: Option<ArenaRecord>,
+    /// The start pose (the lights task only: the obstacle task's are drawn).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartRecord>,
+    /// The camera (the lights task only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub camera: Option<CameraRecord>,
 }
 
 /// A condition run.
@@ -349,8 +369,9 @@ pub struct LifetimeRecord {
     pub seeds: LifetimeSeeds,
     /// Each condition's generator seeds.
     pub condition_seeds: BTreeMap<&'static str, ConditionSeeds>,
-    /// Its lights.
-    pub layout: LayoutRecord,
+    /// Its lights (the lights task only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layout: Option<LayoutRecord>,
 }
 
 /// A lifetime's lights.
@@ -390,14 +411,17 @@ pub struct Summary {
     pub conditions: Vec<ConditionSummary>,
     /// Each condition against the baseline (when the baseline ran).
     pub comparisons: Vec<Comparison>,
-    /// The ideal non-learner and the classes (none without halves).
-    pub ideal_non_learner: IdealSummary,
+    /// The ideal non-learner and the classes (none without halves; the lights task
+    /// only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ideal_non_learner: Option<IdealSummary>,
     /// Why the lifetimes have no halves, no half means and no classes (absent when
     /// they have: the paper's swap halfway, or any swap within the lifetime).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub no_halves: Option<&'static str>,
-    /// The paper's numbers, for the reader's comparison.
-    pub paper: PaperNumbers,
+    /// The paper's numbers, for the reader's comparison (the lights task only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper: Option<PaperNumbers>,
 }
 
 impl Summary {
@@ -414,6 +438,7 @@ impl Summary {
     /// The classes of `name`'s lifetimes.
     pub fn classes(&self, name: &str) -> Option<&Classes> {
         self.ideal_non_learner
+            .as_ref()?
             .classes
             .iter()
             .find(|c| c.condition == name)
@@ -422,6 +447,9 @@ impl Summary {
 
 /// Why a summary has no halves ([`Summary::no_halves`]).
 pub const NO_HALVES: &str = "the lights' values do not swap within the lifetime (rewards.swap = \"never\", or \"halfway\" in a lifetime of 1 trial): there are no two halves, so no half means (null) and no good / moderate / poor classes";
+
+/// Why an obstacle task's summary has no halves ([`Summary::no_halves`]).
+pub const NO_OBSTACLE_HALVES: &str = "the obstacle layout does not change within the lifetime (obstacles.change = \"never\", or \"halfway\" in a lifetime of 1 trial): there are no two halves, so no half means (null)";
 
 /// The definition of the ideal non-learner, as recorded in the summary.
 pub const IDEAL_DEFINITION: &str = "On every trial the ideal non-learner picks one of the lights uniformly at random and goes there the shortest way (noiseless body: spin in place at top speed to face the light's centre, then straight at top speed; steps counted by the same camera and reached predicate). Its expected reward per trial in a half is the mean over the light positions of (t_m - t_p)/t_m * r_v with that half's values. Good: the lifetime's half mean beats it in both halves; moderate: exactly one; poor: neither.";
@@ -444,6 +472,7 @@ fn layout_record(layout: &LightLayout) -> LayoutRecord {
 
 fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameters {
     let w = &spec.world;
+    let lights = spec.kind == TaskKind::Lights;
     Parameters {
         experiment: spec.file,
         derived: Derived {
@@ -457,7 +486,7 @@ fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameter
                     parameters: learner_record(crate::condition::parameters_of(spec, *c)),
                 })
                 .collect(),
-            arena: ArenaRecord {
+            arena: lights.then(|| ArenaRecord {
                 light_centres_cm: (0..w.arena.light_count())
                     .map(|p| {
                         let c = w.arena.light_centre(p);
@@ -465,16 +494,16 @@ fn parameters(spec: &ExperimentSpec, conditions: &[&dyn Condition]) -> Parameter
                     })
                     .collect(),
                 reach_distance_cm: camera::reach_distance(&w.arena),
-            },
-            start: StartRecord {
+            }),
+            start: lights.then(|| StartRecord {
                 position: [w.arena.centre().x, w.arena.centre().y],
                 heading_deg: w.start_heading.to_degrees(),
-            },
-            camera: CameraRecord {
+            }),
+            camera: lights.then(|| CameraRecord {
                 pixels: ssrl_nostd::paper::vision::CAMERA_PIXELS,
                 field_of_view_deg: 2.0 * camera::HALF_FIELD_OF_VIEW.to_degrees(),
                 mount: "front rim",
-            },
+            }),
         },
     }
 }
@@ -536,6 +565,49 @@ pub fn summarise(
             .collect(),
     };
 
+    let lights = spec.kind == TaskKind::Lights;
+    let ideal_non_learner = lights.then(|| ideal_summary(spec, &summaries));
+    let lifetimes = (0..spec.lifetimes)
+        .map(|l| {
+            let seeds = spec.seeds(l);
+            LifetimeRecord {
+                lifetime: l,
+                seeds,
+                condition_seeds: conditions
+                    .iter()
+                    .map(|c| (c.name(), seeds.condition(c.seed_stream())))
+                    .collect(),
+                layout: lights.then(|| layout_record(&spec.layout(l))),
+            }
+        })
+        .collect();
+    let no_halves = summaries
+        .iter()
+        .any(|s| s.first_half_means.is_none())
+        .then_some(if lights {
+            NO_HALVES
+        } else {
+            NO_OBSTACLE_HALVES
+        });
+    Summary {
+        parameters: parameters(spec, conditions),
+        lifetimes,
+        conditions: summaries,
+        comparisons,
+        no_halves,
+        ideal_non_learner,
+        paper: lights.then_some(PaperNumbers {
+            learner_mean: 0.465,
+            random_mean: 0.23,
+            learner_ahead: 28,
+            lifetimes: 30,
+            p: "< 0.0001",
+        }),
+    }
+}
+
+/// The ideal non-learner of the lights task and each condition's classes against it.
+fn ideal_summary(spec: &ExperimentSpec, summaries: &[ConditionSummary]) -> IdealSummary {
     let steps = ideal::shortest_steps(&spec.world, &spec.limits);
     let per_lifetime: Vec<IdealHalves> = (0..spec.lifetimes)
         .map(|l| {
@@ -572,43 +644,11 @@ pub fn summarise(
         })
         .collect();
 
-    let lifetimes = (0..spec.lifetimes)
-        .map(|l| {
-            let seeds = spec.seeds(l);
-            LifetimeRecord {
-                lifetime: l,
-                seeds,
-                condition_seeds: conditions
-                    .iter()
-                    .map(|c| (c.name(), seeds.condition(c.seed_stream())))
-                    .collect(),
-                layout: layout_record(&spec.layout(l)),
-            }
-        })
-        .collect();
-    let no_halves = summaries
-        .iter()
-        .any(|s| s.first_half_means.is_none())
-        .then_some(NO_HALVES);
-    Summary {
-        parameters: parameters(spec, conditions),
-        lifetimes,
-        conditions: summaries,
-        comparisons,
-        no_halves,
-        ideal_non_learner: IdealSummary {
-            definition: IDEAL_DEFINITION,
-            shortest_steps: steps,
-            per_lifetime,
-            classes,
-        },
-        paper: PaperNumbers {
-            learner_mean: 0.465,
-            random_mean: 0.23,
-            learner_ahead: 28,
-            lifetimes: 30,
-            p: "< 0.0001",
-        },
+    IdealSummary {
+        definition: IDEAL_DEFINITION,
+        shortest_steps: steps,
+        per_lifetime,
+        classes,
     }
 }
 

@@ -40,26 +40,44 @@ fn bits(runs: &[LifetimeRun]) -> Vec<Bits> {
     runs.iter()
         .map(|r| {
             let trials = r.trials.iter().map(|t| (t.reward.to_bits(), t.steps));
-            (r.lifetime, r.layout.swap_trial, trials.collect())
+            (r.lifetime, r.arena.change_trial(), trials.collect())
         })
         .collect()
 }
 
 #[test]
 fn every_condition_gives_the_same_lifetimes_alone_and_beside_another() {
+    // Each condition in each task it runs: the paper's lights, and the obstacles.
+    let obstacles = include_str!("../../experiments/obstacle.toml");
+    let tasks = [("", "lights"), (obstacles, "obstacles")];
+    let mut runs = 0;
     for c in conditions::ALL {
         let name = c.name();
-        let alone = lifetimes_of(&experiment("", &[name]), name);
-        assert_eq!(alone.len(), 2, "{name}");
-        let other = if name == "learner" {
-            "reinforce"
-        } else {
-            "learner"
-        };
-        let beside = lifetimes_of(&experiment("", &[other, name]), name);
-        assert_eq!(bits(&alone), bits(&beside), "{name} beside {other}");
-        assert_eq!(alone, beside, "{name} beside {other}");
+        for (text, task) in tasks {
+            let kind = experiment(text, &["learner"]).spec.kind;
+            if !c.runs(&kind) {
+                continue;
+            }
+            let alone = lifetimes_of(&experiment(text, &[name]), name);
+            assert_eq!(alone.len(), 2, "{name} ({task})");
+            let other = if name == "learner" {
+                "reinforce"
+            } else {
+                "learner"
+            };
+            let beside = lifetimes_of(&experiment(text, &[other, name]), name);
+            assert_eq!(
+                bits(&alone),
+                bits(&beside),
+                "{name} beside {other} ({task})"
+            );
+            assert_eq!(alone, beside, "{name} beside {other} ({task})");
+            runs += 1;
+        }
     }
+    // Every condition of the table but braitenberg runs the lights; five run the
+    // obstacles (learner, random, braitenberg, reinforce, srv).
+    assert_eq!(runs, conditions::ALL.len() - 1 + 5);
 }
 
 #[test]

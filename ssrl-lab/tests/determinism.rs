@@ -71,7 +71,7 @@ fn both_conditions_of_a_lifetime_share_its_layout() {
     for l in 0..3 {
         assert_eq!(runs[l].condition, "learner");
         assert_eq!(runs[3 + l].condition, "random");
-        assert_eq!(runs[l].layout, runs[3 + l].layout);
+        assert_eq!(runs[l].arena, runs[3 + l].arena);
     }
 }
 

@@ -78,7 +78,8 @@ static PAPER_LEARNER: ControllerCondition<PaperLearner> = ControllerCondition {
     seed_stream: 0,
     defaults: ssrl_lab::conditions::Defaults::Learner,
     per_trial_figure: "unused.png",
-    build: |build: &Build, rng: &mut DefaultRng| PaperLearner::new(build.config, rng),
+    lights: Some(|build: &Build, rng: &mut DefaultRng| PaperLearner::new(build.config, rng)),
+    obstacles: None,
 };
 
 #[test]
@@ -210,7 +211,7 @@ fn bad_files_are_refused_with_the_key_s_name_and_line() {
         ("conditions = []\n", "conditions = []", "line 1"),
         (
             "conditions = [\"learner\", \"nobody\"]\n",
-            "unknown condition `nobody` (known: learner, random, all-previous,",
+            "unknown condition `nobody` (known: learner, random, braitenberg, all-previous,",
             "line 1",
         ),
         (

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use ssrl_arena::geometry::{Point, Pose};
 use ssrl_arena::lifetime::LightLayout;
-use ssrl_lab::experiment::{LifetimeRun, RecordedTrial, TrialRecord};
+use ssrl_lab::experiment::{LifetimeArena, LifetimeRun, RecordedTrial, TrialRecord};
 use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::figures::{self, LifetimePanel, TrajectoryPanel};
 use ssrl_lab::ideal::IdealHalves;
@@ -45,13 +45,14 @@ fn run(
         .map(|(t, &reward)| TrialRecord {
             reward,
             reached: reached(t).map(|v| (Red, v)),
+            collision: false,
             steps: 10,
         })
         .collect();
     LifetimeRun {
         condition,
         lifetime,
-        layout,
+        arena: LifetimeArena::Lights(layout),
         trials,
         recorded: Vec::new(),
     }
@@ -302,6 +303,7 @@ fn fig2(expected_reward: Option<f32>) -> FigureLayout {
         outcome: TrialRecord {
             reward: 0.7,
             reached: Some((Red, lights.value(Red, trial))),
+            collision: false,
             steps: 40,
         },
         expected_reward,

@@ -69,7 +69,7 @@ fn a_lifetime_that_never_swaps_has_no_halves_and_the_summary_says_so() {
         assert_eq!(c.second_half_means, None, "{}", c.name);
         assert!(c.mean.is_finite());
     }
-    assert!(never.ideal_non_learner.classes.is_empty());
+    assert!(never.ideal_non_learner.as_ref().unwrap().classes.is_empty());
     let json = serde_json::to_string_pretty(&never).unwrap();
     assert!(json.contains("\"first_half_means\": null"), "{json}");
     assert!(json.contains("\"no_halves\": \"the lights' values do not swap"));
@@ -95,7 +95,7 @@ fn a_lifetime_that_never_swaps_has_no_halves_and_the_summary_says_so() {
                 .all(|m| m.is_finite())
         );
     }
-    assert_eq!(halfway.ideal_non_learner.classes.len(), 2);
+    assert_eq!(halfway.ideal_non_learner.as_ref().unwrap().classes.len(), 2);
     let json = serde_json::to_string_pretty(&halfway).unwrap();
     assert!(!json.contains("no_halves"), "absent when there are halves");
 }

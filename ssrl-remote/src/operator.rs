@@ -39,7 +39,7 @@ use ssrl_nostd::paper::vision::LightColour;
 
 use crate::fil::{self, FilError};
 use ssrl_lab::error::SimError;
-use ssrl_lab::experiment::{LifetimeRun, LifetimeSeeds, TrialRecord};
+use ssrl_lab::experiment::{LifetimeArena, LifetimeRun, LifetimeSeeds, TrialRecord};
 use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::output::{prepare_output_dir, publish, write_atomically};
 use ssrl_lab::reproduce::{EXPERIMENT_TOML, SUMMARY_JSON, TRIALS_CSV};
@@ -400,7 +400,7 @@ pub fn run<T: Read + Write, O: Operator>(
             report.runs.push(LifetimeRun {
                 condition: name,
                 lifetime,
-                layout,
+                arena: LifetimeArena::Lights(layout),
                 trials: Vec::with_capacity(spec.trials as usize),
                 recorded: Vec::new(),
             });
@@ -441,6 +441,7 @@ pub fn run<T: Read + Write, O: Operator>(
                         TrialRecord {
                             reward: ack.reward,
                             reached: None,
+                            collision: false,
                             steps,
                         }
                     }
@@ -507,6 +508,7 @@ pub fn run<T: Read + Write, O: Operator>(
                         TrialRecord {
                             reward,
                             reached: Some((touched, raw_value)),
+                            collision: false,
                             steps,
                         }
                     }

@@ -191,7 +191,7 @@ fn the_firmware_in_the_loop_computes_the_host_only_bits() {
                 start: spec.learner_start,
             };
             let mut start = DefaultRng::lifetime_start(seeds.controller);
-            let mut learner = (conditions::LEARNER.build)(&build, &mut start).unwrap();
+            let mut learner = conditions::build_learner(&build, &mut start).unwrap();
             assert_eq!(
                 learner.0.window().len() as u32,
                 life.begun.window,

@@ -1,7 +1,16 @@
-//! The seed protocol of `docs/beyond.md`: variants are chosen on the training seeds and
-//! reported once on the evaluation seeds, so the two lists must be disjoint, each at
-//! least 8 seeds long, and no test may use one of them (a test tuned on a seed would
-//! leak it into the choice).
+//! The seed protocols of `docs/beyond.md` and `docs/obstacle.md`: a variant or a
+//! parameter is chosen on the training seeds and reported once on the evaluation
+//! seeds, so the two lists of a protocol must be disjoint, the evaluation list at least
+//! 8 seeds long (a claim about the learner is made over ≥ 8 master seeds), and no test
+//! may use one of their seeds (a test tuned on a seed would leak it into the choice).
+
+/// Each protocol: its training sweep, its evaluation sweep, and the fewest training
+/// seeds it takes (issue 24 chose among variants on 8; issue 20's parameter grid of 16
+/// points ran on 4 seeds of 10 lifetimes each, for the CPU time).
+const PROTOCOLS: [(&str, &str, usize); 2] = [
+    ("beyond-training.toml", "beyond-evaluation.toml", 8),
+    ("obstacle-training.toml", "obstacle-evaluation.toml", 4),
+];
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -52,16 +61,18 @@ fn numbers(text: &str) -> BTreeSet<u64> {
 
 #[test]
 fn training_and_evaluation_seeds_are_disjoint_and_no_test_uses_them() {
-    let training = seeds_of("beyond-training.toml");
-    let evaluation = seeds_of("beyond-evaluation.toml");
-    assert!(training.len() >= 8, "training seeds: {training:?}");
-    assert!(evaluation.len() >= 8, "evaluation seeds: {evaluation:?}");
-    assert!(
-        training.is_disjoint(&evaluation),
-        "{:?} are in both lists",
-        training.intersection(&evaluation).collect::<Vec<_>>()
-    );
-    let protocol: BTreeSet<u64> = training.union(&evaluation).copied().collect();
+    let mut protocol = BTreeSet::new();
+    for (training, evaluation, fewest) in PROTOCOLS {
+        let (training, evaluation) = (seeds_of(training), seeds_of(evaluation));
+        assert!(training.len() >= fewest, "training seeds: {training:?}");
+        assert!(evaluation.len() >= 8, "evaluation seeds: {evaluation:?}");
+        assert!(
+            training.is_disjoint(&evaluation),
+            "{:?} are in both lists",
+            training.intersection(&evaluation).collect::<Vec<_>>()
+        );
+        protocol.extend(training.union(&evaluation));
+    }
     let mut sources = Vec::new();
     rust_files(&root(), &mut sources);
     assert!(sources.len() > 100, "found only {} sources", sources.len());

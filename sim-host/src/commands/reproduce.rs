@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use clap::Args;
 use ssrl_lab::error::SimError;
-use ssrl_lab::experiment::ExperimentSpec;
+use ssrl_lab::experiment::{ExperimentSpec, TaskKind};
 use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::output::prepare_output_dir;
 use ssrl_lab::reproduce::{
@@ -142,7 +142,7 @@ fn what_it_is(experiment: &Experiment, file: &str) -> String {
     match file {
         START_SNAPSHOT => "the snapshot the learners started from",
         EXPERIMENT_TOML => "the run, fully resolved: --config it to repeat the run byte for byte",
-        TRIALS_CSV => "one row per trial: condition, lifetime, trial, reward, light reached, steps",
+        TRIALS_CSV => "one row per trial: condition, lifetime, trial, reward, light reached (or collision), steps",
         SUMMARY_JSON => "the statistics, every parameter and seed",
         FIG2 => "Fig. 2: one learner lifetime's first and last trial, the robot's path",
         FIG3A => "Fig. 3a: each lifetime's mean reward, per condition",
@@ -168,43 +168,81 @@ pub(crate) fn print_summary(spec: &ExperimentSpec, s: &Summary, jobs: usize, sec
     } else {
         ""
     };
-    say!(
-        "arena {} cm square, lights {} cm wide, time step {} s, reward window {} trials{never_fills}\n",
-        spec.world.arena.side,
-        spec.world.arena.light_width,
-        spec.world.body.time_step,
-        spec.window
-    );
-    say!(
-        "{:<10} {:>7} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7}",
-        "condition",
-        "mean",
-        "sd(life)",
-        "1st half",
-        "2nd half",
-        "reached",
-        "high",
-        "medium",
-        "low"
-    );
-    for c in &s.conditions {
-        let n = (c.light_counts.high
-            + c.light_counts.medium
-            + c.light_counts.low
-            + c.light_counts.none)
-            .max(1) as f64;
+    match spec.kind {
+        TaskKind::Lights => say!(
+            "arena {} cm square, lights {} cm wide, time step {} s, reward window {} trials{never_fills}\n",
+            spec.world.arena.side,
+            spec.world.arena.light_width,
+            spec.world.body.time_step,
+            spec.window
+        ),
+        TaskKind::Obstacles(setting) => say!(
+            "obstacle task: arena {} cm square, {} then {} obstacles (the change at trial {}), time step {} s, reward window {} trials{never_fills}\n",
+            setting.world.before.side(),
+            setting.world.before.obstacles().len(),
+            setting.world.after.obstacles().len(),
+            setting.world.change_at,
+            setting.world.body.time_step,
+            spec.window
+        ),
+    }
+    if spec.kind != TaskKind::Lights {
         say!(
-            "{:<10} {:>7.3} {:>9.3} {:>9} {:>8} {:>6.1}% {:>6.1}% {:>6.1}% {:>6.1}%",
-            c.name,
-            c.mean,
-            c.sd_of_lifetime_means,
+            "{:<12} {:>7} {:>9} {:>9} {:>8} {:>9} {:>7}",
+            "condition",
+            "mean",
+            "sd(life)",
+            "1st half",
+            "2nd half",
+            "collided",
+            "steps"
+        );
+    } else {
+        say!(
+            "{:<10} {:>7} {:>9} {:>9} {:>8} {:>7} {:>7} {:>7} {:>7}",
+            "condition",
+            "mean",
+            "sd(life)",
+            "1st half",
+            "2nd half",
+            "reached",
+            "high",
+            "medium",
+            "low"
+        );
+    }
+    for c in &s.conditions {
+        let (first, second) = (
             half_mean(c.first_half_means.as_deref()),
             half_mean(c.second_half_means.as_deref()),
-            100.0 * c.reached_fraction,
-            100.0 * c.light_counts.high as f64 / n,
-            100.0 * c.light_counts.medium as f64 / n,
-            100.0 * c.light_counts.low as f64 / n,
         );
+        match (c.light_counts, c.reached_fraction) {
+            (Some(counts), Some(reached)) => {
+                let n = (counts.high + counts.medium + counts.low + counts.none).max(1) as f64;
+                say!(
+                    "{:<10} {:>7.3} {:>9.3} {:>9} {:>8} {:>6.1}% {:>6.1}% {:>6.1}% {:>6.1}%",
+                    c.name,
+                    c.mean,
+                    c.sd_of_lifetime_means,
+                    first,
+                    second,
+                    100.0 * reached,
+                    100.0 * counts.high as f64 / n,
+                    100.0 * counts.medium as f64 / n,
+                    100.0 * counts.low as f64 / n,
+                );
+            }
+            _ => say!(
+                "{:<12} {:>7.3} {:>9.3} {:>9} {:>8} {:>8.1}% {:>7.1}",
+                c.name,
+                c.mean,
+                c.sd_of_lifetime_means,
+                first,
+                second,
+                100.0 * c.collision_fraction.unwrap_or(0.0),
+                c.mean_steps,
+            ),
+        }
     }
     for cmp in &s.comparisons {
         say!(
@@ -224,7 +262,12 @@ pub(crate) fn print_summary(spec: &ExperimentSpec, s: &Summary, jobs: usize, sec
             None => say!("Welch t-test: needs at least 2 lifetimes with some variance"),
         }
     }
-    let ideal = &s.ideal_non_learner;
+    let Some(ideal) = &s.ideal_non_learner else {
+        if let Some(why) = s.no_halves {
+            say!("  no halves: {why}");
+        }
+        return;
+    };
     let steps: Vec<String> = ideal
         .shortest_steps
         .iter()

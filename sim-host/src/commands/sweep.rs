@@ -329,7 +329,16 @@ pub(crate) fn print_merge(sweep: &Sweep, out: &Path) -> Result<(), SimError> {
 pub(crate) fn run_sweep_compare(files: &SweepFiles) -> Result<(), SimError> {
     let (sweep, out) = files.load()?;
     let (results, missing) = ssrl_lab::compare::compare(&sweep, &out)?;
-    let table = ssrl_lab::compare::markdown(&results, &missing);
+    // The obstacle task has its own goal (issue 20); the lights task's is issue 24's.
+    let obstacles = sweep
+        .cells
+        .first()
+        .is_some_and(|c| c.experiment.spec.kind != ssrl_lab::experiment::TaskKind::Lights);
+    let table = if obstacles {
+        ssrl_lab::compare::obstacle_markdown(&results, &missing)
+    } else {
+        ssrl_lab::compare::markdown(&results, &missing)
+    };
     let path = out.join("compare.md");
     std::fs::write(&path, &table).map_err(|source| SimError::Write { path, source })?;
     say!("{table}");

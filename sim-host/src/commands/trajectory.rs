@@ -74,6 +74,7 @@ pub(crate) fn run_trajectory(args: TrajectoryArgs) -> Result<(), SimError> {
         known: conditions::names().join(", "),
     })?;
     let run = run_lifetime(&spec, condition, args.lifetime, &[args.trial], &|_| {})?;
+    let lights = run.arena.lights().ok_or(SimError::NoTrajectories)?;
     let Some(trial) = run.recorded.first() else {
         return Err(SimError::TrialOutOfRange {
             trial: args.trial,
@@ -92,7 +93,7 @@ pub(crate) fn run_trajectory(args: TrajectoryArgs) -> Result<(), SimError> {
     figures::trajectories(
         &args.out,
         &spec.world.arena,
-        &run.layout,
+        lights,
         spec.world.body.radius,
         &[panel],
     )?;
@@ -100,8 +101,7 @@ pub(crate) fn run_trajectory(args: TrajectoryArgs) -> Result<(), SimError> {
         Some((c, v)) => format!("reached {} (raw {v})", colour_name(c)),
         None => "reached no light".to_string(),
     };
-    let colours: Vec<&str> = run
-        .layout
+    let colours: Vec<&str> = lights
         .colours
         .as_slice()
         .iter()

@@ -233,7 +233,7 @@ fn draw_arena(frame: &mut Frame<'_>, area: Rect, model: &Model) {
 mod tests {
     use ratatui::Terminal;
     use ratatui::backend::TestBackend;
-    use ssrl_lab::experiment::{ExperimentSpec, LifetimeRun, TrialRecord};
+    use ssrl_lab::experiment::{ExperimentSpec, LifetimeArena, LifetimeRun, TrialRecord};
 
     use super::*;
 
@@ -258,11 +258,12 @@ mod tests {
         LifetimeRun {
             condition,
             lifetime: 0,
-            layout: spec.layout(0),
+            arena: LifetimeArena::Lights(spec.layout(0)),
             trials: vec![
                 TrialRecord {
                     reward,
                     reached: None,
+                    collision: false,
                     steps: 1,
                 };
                 spec.trials as usize

@@ -36,7 +36,8 @@
 //! # Ok::<(), ssrl_lab::SimError>(())
 //! ```
 //!
-//! Its pieces: `sections` (the file's sections and their defaults), `resolve` (a file
+//! Its pieces: `sections` (the file's sections and their defaults), `obstacles` (the
+//! obstacle task's `[obstacles]` section, its layouts as data), `resolve` (a file
 //! checked and turned into an [`Experiment`]), `source` (where a file comes from and
 //! its overrides: [`Source`], [`Loaded`]); this module holds the file, the resolved
 //! experiment and the built-in paper's.
@@ -50,9 +51,12 @@ use crate::condition::Condition;
 use crate::conditions;
 use crate::experiment::ExperimentSpec;
 
+mod obstacles;
 mod resolve;
 mod sections;
 mod source;
+
+pub use obstacles::{DEFAULT_HEIGHT, ObstacleEntry, ObstaclesSection};
 
 pub use sections::{
     ArenaSection, ConditionSection, LearnerSection, LimitsSection, RewardsSection, RobotSection,
@@ -99,6 +103,11 @@ pub struct ExperimentFile {
     pub rewards: RewardsSection,
     /// `[robot]`.
     pub robot: RobotSection,
+    /// `[obstacles]`: present, the experiment is the obstacle task's in this arena
+    /// (`[arena]`, `[rewards]`, `[task]` and `limits.timeout_penalty` are then the
+    /// lights task's, unused); absent, the paper's lights.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<ObstaclesSection>,
     /// `[condition.<name>]`: parameters of conditions by name (absent: every
     /// condition at its defaults).
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
@@ -118,6 +127,7 @@ impl Default for ExperimentFile {
             arena: ArenaSection::default(),
             rewards: RewardsSection::default(),
             robot: RobotSection::default(),
+            obstacles: None,
             condition: BTreeMap::new(),
         }
     }

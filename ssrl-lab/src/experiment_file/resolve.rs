@@ -9,7 +9,7 @@ use crate::condition::Defaults;
 use crate::conditions;
 use crate::controller::HOST_WINDOW_CAPACITY;
 use crate::error::SimError;
-use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS, Parameters};
+use crate::experiment::{ExperimentSpec, MAX_LIFETIMES, MAX_TRIALS, Parameters, TaskKind};
 use crate::spec::MAX_SET_CONDITIONS;
 use ssrl_arena::body::{self, Body};
 use ssrl_arena::geometry::{ArenaGeometry, MAX_LIGHTS, MAX_SIDE, MIN_LIGHT_WIDTH, PerLight};
@@ -205,7 +205,34 @@ impl ExperimentFile {
         let body = self.check_robot()?;
         let arena = self.check_arena(body.radius)?;
         let rewards = self.check_rewards(arena.light_count())?;
+        let kind = match &self.obstacles {
+            None => TaskKind::Lights,
+            Some(section) => {
+                if self.learner.start.is_some() {
+                    return invalid(
+                        "learner.start",
+                        "a snapshot holds the lights task's network (19 x 2): the obstacle task's learners start fresh",
+                    );
+                }
+                // Leaked, like the start snapshot: one per resolved experiment.
+                TaskKind::Obstacles(Box::leak(Box::new(section.check(self.trials, body)?)))
+            }
+        };
+        if let Some(c) = conditions.iter().find(|c| !c.runs(&kind)) {
+            let (task, other) = match kind {
+                TaskKind::Lights => ("lights", "obstacle"),
+                TaskKind::Obstacles(_) => ("obstacle", "lights"),
+            };
+            return invalid(
+                "conditions",
+                format!(
+                    "`{}` has no controller for the {task} task (only the {other} task's): leave it out",
+                    c.name()
+                ),
+            );
+        }
         let spec = ExperimentSpec {
+            kind,
             lifetimes: self.lifetimes,
             trials: self.trials,
             master_seed: self.seed,

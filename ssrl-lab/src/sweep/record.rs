@@ -27,8 +27,12 @@ pub struct ConditionNumbers {
     pub first_half_mean: Option<f64>,
     /// Mean over the lifetimes of the trials from the swap on.
     pub second_half_mean: Option<f64>,
-    /// Fraction of trials that reached a light.
-    pub reached_fraction: f64,
+    /// Fraction of trials that reached a light (the lights task only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reached_fraction: Option<f64>,
+    /// Fraction of trials a collision ended (the obstacle task only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collision_fraction: Option<f64>,
     /// Lifetimes that beat the ideal non-learner in both halves / one / neither.
     pub good: usize,
     /// See `good`.
@@ -140,6 +144,7 @@ impl CellRecord {
                         .as_ref()
                         .and_then(|m| finite(stats::mean(m))),
                     reached_fraction: c.reached_fraction,
+                    collision_fraction: c.collision_fraction,
                     good: counts.good,
                     moderate: counts.moderate,
                     poor: counts.poor,

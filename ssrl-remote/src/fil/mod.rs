@@ -61,7 +61,9 @@ use ssrl_nostd::{Config, DefaultRng, LearnerOptions, TrialLimits, TrialRng};
 use ssrl_arena::SimWorld;
 use ssrl_lab::conditions::{self, Condition};
 use ssrl_lab::error::SimError;
-use ssrl_lab::experiment::{ExperimentSpec, LifetimeRun, LifetimeSeeds, TrialRecord};
+use ssrl_lab::experiment::{
+    ExperimentSpec, LifetimeArena, LifetimeRun, LifetimeSeeds, TaskKind, TrialRecord,
+};
 use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::observe::{Observer, Unwatched, WatchedTrial};
 use ssrl_lab::output::Staging;
@@ -405,6 +407,11 @@ pub fn parse_fault_rate(text: &str) -> Result<f64, String> {
 
 /// Refuses an experiment the firmware does not run.
 pub(crate) fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
+    if spec.kind != TaskKind::Lights {
+        return Err(FilError::NotThePaper {
+            what: "task (this experiment is the obstacle task's)",
+        });
+    }
     if spec.config != Config::PAPER {
         return Err(FilError::NotThePaper {
             what: "learner parameters",
@@ -715,6 +722,7 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
                 let record = TrialRecord {
                     reward: completed.outcome.reward,
                     reached: completed.outcome.reached,
+                    collision: false,
                     steps: completed.outcome.steps,
                 };
                 if watched {
@@ -765,7 +773,7 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
             let run = LifetimeRun {
                 condition: name,
                 lifetime,
-                layout,
+                arena: LifetimeArena::Lights(layout),
                 trials,
                 recorded: Vec::new(),
             };
