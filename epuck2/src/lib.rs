@@ -12,11 +12,14 @@
 //! - **Pure where it can be.** The stepper sequencer and step timing, the speed
 //!   conversion, the sensor's register sequence, the line reduction and the clock
 //!   arithmetic are state machines and functions, tested against hand-computed values.
-//!   Only [`stepper::Motor`] and [`camera::po8030::Po8030`] touch I/O, through
-//!   embedded-hal 1.0 traits, tested over embedded-hal-mock.
+//!   Only [`stepper::Motor`], [`camera::po8030::Po8030`] and
+//!   [`proximity::driver::ProximityDriver`] touch I/O, through embedded-hal 1.0 traits
+//!   (and, for the ADC, [`proximity::driver::ProximityAdc`]), tested over
+//!   embedded-hal-mock or a model of the peripheral.
 //! - **`no_std`, no allocation, no panics.** Bad input is a typed error
 //!   ([`stepper::StepperError`], [`camera::po8030::WindowError`],
-//!   [`camera::line::BandError`], [`clocks::ClockError`]); nothing indexes out of
+//!   [`camera::line::BandError`], [`clocks::ClockError`],
+//!   [`proximity::error::ReadingError`]); nothing indexes out of
 //!   bounds or overflows on any input the API accepts.
 //! - **The command unit is the simulator's**: a wheel's surface speed in cm/s.
 //!
@@ -29,6 +32,7 @@
 //! | [`camera::line`] | a DCMI band of RGB565 rows → 60 classified pixels (bins, orientation, white balance, thresholds) |
 //! | [`camera::capture`] | the DMA flags' verdicts (FEIF), the double-buffered capture's frame accounting, the band's timing arithmetic |
 //! | [`clocks`] | HSE 24 MHz → 168 MHz PLL checks, flash wait states, timer and UART dividers |
+//! | [`proximity`] | the eight IR sensors' pins, ADC channels and pulse lines; the pulse/sample sequence, ambient subtraction, calibration, normalisation to the obstacle task's [0, 1] readings and contact; a driver over an ADC trait, `OutputPin`s and `DelayNs` |
 //! | [`safety`] | the IWDG's registers and feeding policy, the dead-man (steps, operator) |
 //! | [`selector`] | the 16-position switch: settle, read twice, agree |
 //! | [`bringup`] | the bring-up report: per-device checks, figures against healthy ranges, the band dump, chip IDs |
@@ -50,6 +54,7 @@
 pub mod bringup;
 pub mod camera;
 pub mod clocks;
+pub mod proximity;
 pub mod safety;
 pub mod selector;
 pub mod stepper;

@@ -38,6 +38,20 @@ pub const LSI_MAX_HZ: u32 = 47_000;
 /// (17 kHz) after 941 ms.
 pub const WATCHDOG_TIMEOUT_MS: u32 = 500;
 
+/// The longest erase of one 128 KiB flash sector, ms: 4 s at ×8 parallelism
+/// (DS8626, "Flash memory programming", t_ERASE128KB max; ssrl-store's README quotes
+/// the same 2–4 s). The CPU stalls while its own flash bank erases, so nothing feeds
+/// the watchdog meanwhile.
+pub const SECTOR_ERASE_MAX_MS: u32 = 4_000;
+
+/// The watchdog's timeout while the firmware saves a snapshot to flash, ms: a save
+/// erases at most two sectors (ssrl-store: the target half before its first write of a
+/// boot, and once more to retry a frame that did not read back), 8 s, and at the LSI's
+/// fastest (47 kHz) 16 s nominal fires after 10.9 s. The firmware sets it, with the
+/// wheels stopped, just before a save and puts [`WATCHDOG_TIMEOUT_MS`] back just
+/// after.
+pub const SAVE_WATCHDOG_TIMEOUT_MS: u32 = 16_000;
+
 /// IWDG register values for a timeout.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]

@@ -3,8 +3,8 @@
 
 use epuck2::safety::{
     DeadMan, DeadManError, IwdgSetup, LSI_MAX_HZ, LSI_MIN_HZ, LSI_TYPICAL_HZ, LoopEvent,
-    OPERATOR_DEADMAN_STEPS, STEP_DEADMAN_TICKS, Verdict, WATCHDOG_TIMEOUT_MS, WatchdogError,
-    feeds_watchdog,
+    OPERATOR_DEADMAN_STEPS, SAVE_WATCHDOG_TIMEOUT_MS, SECTOR_ERASE_MAX_MS, STEP_DEADMAN_TICKS,
+    Verdict, WATCHDOG_TIMEOUT_MS, WatchdogError, feeds_watchdog,
 };
 use epuck2::selector::{ATTEMPTS, SelectorError, debounce, position, read_stable};
 
@@ -346,4 +346,18 @@ fn one_failed_capture_does_not_reset_but_a_wait_with_the_wheels_turning_does() {
         });
         assert!(running.is_some());
     }
+}
+
+#[test]
+fn the_save_timeout_outlasts_two_sector_erases_at_the_fastest_lsi_and_fits_the_iwdg() {
+    let save = IwdgSetup::for_timeout_ms(SAVE_WATCHDOG_TIMEOUT_MS).unwrap();
+    // Two 4 s erases (the first write of a boot, one retry), at the LSI's fastest.
+    let two_erases_us = 2 * u64::from(SECTOR_ERASE_MAX_MS) * 1000;
+    assert!(save.timeout_us(LSI_MAX_HZ) > two_erases_us);
+    assert_eq!(save.timeout_us(LSI_MAX_HZ) / 1000, 10_893);
+    // Half the timeout would not: the bound is not loose by accident of rounding.
+    let half = IwdgSetup::for_timeout_ms(SAVE_WATCHDOG_TIMEOUT_MS / 2).unwrap();
+    assert!(half.timeout_us(LSI_MAX_HZ) < two_erases_us);
+    // The loop's own timeout is far shorter: the long one is only for the save.
+    const { assert!(WATCHDOG_TIMEOUT_MS * 10 < SAVE_WATCHDOG_TIMEOUT_MS) };
 }
