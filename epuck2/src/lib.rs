@@ -34,6 +34,7 @@
 //! | [`clocks`] | HSE 24 MHz → 168 MHz PLL checks, flash wait states, timer and UART dividers |
 //! | [`proximity`] | the eight IR sensors' pins, ADC channels and pulse lines; the pulse/sample sequence, ambient subtraction, calibration, normalisation to the obstacle task's [0, 1] readings and contact; a driver over an ADC trait, `OutputPin`s and `DelayNs` |
 //! | [`safety`] | the IWDG's registers and feeding policy, the dead-man (steps, operator) |
+//! | [`standalone`] | the standalone obstacle mode's rules: the recovery after a contact (back off, turn away), the save schedule, giving up after failed trials |
 //! | [`selector`] | the 16-position switch: settle, read twice, agree |
 //! | [`bringup`] | the bring-up report: per-device checks, figures against healthy ranges, the band dump, chip IDs |
 //!
@@ -57,4 +58,5 @@ pub mod clocks;
 pub mod proximity;
 pub mod safety;
 pub mod selector;
+pub mod standalone;
 pub mod stepper;
