@@ -327,8 +327,13 @@ pub fn save<const I: usize, const O: usize, const W: usize, R: TrialRng>(
     head[4..6].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
     head[6..10].copy_from_slice(&(body_len as u32).to_le_bytes());
     let end = HEADER + body_len;
-    let crc = crc32c::checksum(&out[..end]);
-    out[end..end + TRAILER].copy_from_slice(&crc.to_le_bytes());
+    // `get`, not indexing: postcard's length is at most `body_room`, but the optimiser
+    // cannot see it, and an index would leave a panic (with this file's path) in a
+    // firmware's flash.
+    let crc = crc32c::checksum(out.get(..end).ok_or(SnapshotError::BufferTooSmall)?);
+    out.get_mut(end..end + TRAILER)
+        .ok_or(SnapshotError::BufferTooSmall)?
+        .copy_from_slice(&crc.to_le_bytes());
     Ok(end + TRAILER)
 }
 
