@@ -100,7 +100,7 @@ pub fn check_clocks(frozen: &Clocks, rcc: &RCC, flash: &FLASH) -> Result<(), Clo
 /// |---|---|---|
 /// | PD5, PD6, PD10, PD11 | LED1, LED3, LED5, LED7 (red, active low: `set_led` in `src/leds.c` clears the pad to light one) | high: off |
 /// | PB2, PD14 | body LED, front LED (active high) | low: off |
-/// | PB12, PB14, PE2, PE3 | PULSE_0–3, the IR emitters' drive | low: off |
+/// | PB12, PB14, PE2, PE3 | PULSE_0–3, the IR emitters' drive (returned, [`IrPulses`]) | low: off |
 /// | PD7 | AUDIO_PWR, the amplifier's enable | low: off |
 /// | PA15, PB10, PD12 | SPI1 chip-selects of the ESP32 and the two encoders' ports | high: deselected |
 ///
@@ -128,14 +128,16 @@ pub fn safe_pins(
         stm32f4xx_hal::gpio::PB10,
         stm32f4xx_hal::gpio::PD12,
     ),
-) {
+) -> IrPulses {
     use stm32f4xx_hal::gpio::PinState::{High, Low};
     let _ = body.into_push_pull_output_in_state(Low);
     let _ = front.into_push_pull_output_in_state(Low);
-    let _ = pulses.0.into_push_pull_output_in_state(Low);
-    let _ = pulses.1.into_push_pull_output_in_state(Low);
-    let _ = pulses.2.into_push_pull_output_in_state(Low);
-    let _ = pulses.3.into_push_pull_output_in_state(Low);
+    let ir_pulses = [
+        pulses.0.into_push_pull_output_in_state(Low).erase(),
+        pulses.1.into_push_pull_output_in_state(Low).erase(),
+        pulses.2.into_push_pull_output_in_state(Low).erase(),
+        pulses.3.into_push_pull_output_in_state(Low).erase(),
+    ];
     let _ = audio_pwr.into_push_pull_output_in_state(Low);
     let _ = cs.0.into_push_pull_output_in_state(High);
     let _ = cs.1.into_push_pull_output_in_state(High);
@@ -144,7 +146,13 @@ pub fn safe_pins(
     let _ = led3.into_push_pull_output_in_state(High);
     let _ = led5.into_push_pull_output_in_state(High);
     let _ = led7.into_push_pull_output_in_state(High);
+    ir_pulses
 }
+
+/// PULSE_0 … PULSE_3 (PB12, PB14, PE2, PE3) as push-pull outputs, low: returned by
+/// [`safe_pins`] for the IR driver (mode 4); the other modes drop them, and an output
+/// keeps its level when its handle is dropped.
+pub type IrPulses = [stm32f4xx_hal::gpio::AnyPin<stm32f4xx_hal::gpio::Output>; 4];
 
 /// The independent watchdog (IWDG), started with `epuck2::safety`'s registers and fed
 /// only through [`feed`] with an event the policy accepts.
@@ -188,6 +196,32 @@ pub fn feed(event: epuck2::safety::LoopEvent) {
         let iwdg = unsafe { stm32f4xx_hal::pac::IWDG::steal() };
         iwdg.kr().write(|w| w.key().feed());
     }
+}
+
+/// Sets the running watchdog's timeout to `timeout_ms` and reloads it: the long
+/// `epuck2::safety::SAVE_WATCHDOG_TIMEOUT_MS` around a flash save (the CPU stalls
+/// while its flash bank erases, and nothing can feed the watchdog), the loop's
+/// `WATCHDOG_TIMEOUT_MS` after. Call it with the wheels stopped. RM0090 §21.3: PR and
+/// RLR are writable after the 0x5555 key while the IWDG runs; their new values take
+/// effect once PVU and RVU clear (waited for up to 1 ms of CPU cycles, as at start),
+/// and the reload (0xAAAA) loads the counter from the new RLR.
+pub fn set_watchdog_timeout(timeout_ms: u32) -> Result<(), epuck2::safety::WatchdogError> {
+    let setup = epuck2::safety::IwdgSetup::for_timeout_ms(timeout_ms)?;
+    // SAFETY: the IWDG is only ever written here, in `Watchdog::start` and in `feed`,
+    // all from the single-threaded main loop (no interrupt touches it), so nothing
+    // else is mid-sequence with its keys.
+    let iwdg = unsafe { stm32f4xx_hal::pac::IWDG::steal() };
+    iwdg.kr().write(|w| w.key().feed());
+    iwdg.kr().write(|w| w.key().unlock());
+    iwdg.pr().write(|w| w.pr().set(setup.pr));
+    iwdg.rlr().write(|w| w.rl().set(setup.rlr));
+    let t = cortex_m::peripheral::DWT::cycle_count();
+    while iwdg.sr().read().bits() != 0
+        && cortex_m::peripheral::DWT::cycle_count().wrapping_sub(t)
+            < epuck2::clocks::SYSCLK_HZ / 1000
+    {}
+    iwdg.kr().write(|w| w.key().feed());
+    Ok(())
 }
 
 /// DBGMCU_IDCODE: the chip's DEV_ID and REV_ID (RM0090 §38.6.1).

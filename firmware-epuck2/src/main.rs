@@ -6,10 +6,11 @@
 //!
 //! | position | mode |
 //! |---|---|
-//! | 0 (and 4–15) | camera monitor: the classified line, capture timings and frame counters every control tick, wheels off |
+//! | 0 (and 5–15) | camera monitor: the classified line, capture timings and frame counters every control tick, wheels off |
 //! | 1 | wheel check: 1 s each of forward, backward, spin left, spin right at 5 cm/s, then the monitor |
 //! | 2 | trials: lifetimes of the paper's learner (or the random control) through `ssrl_nostd::run_trial` on this body, the arena (placing the robot, the light's worth) the operator's over USART3: run `sim-host operator --serial PORT` on the host (`robot.rs`) |
 //! | 3 | bring-up: chip IDs, the camera's frame period and counters, the step interrupt's cycles, the stack's high-water mark, a wheel move's step counts, the dead-man, one camera band dumped for `band2png.py` (`bringup.rs`), then the monitor |
+//! | 4 | obstacle avoidance, standalone: the IR sensors calibrated, then `ssrl_nostd::obstacle`'s learner trial after trial through `run_trial` on this body, no operator; a trial begins where the robot is (after a contact it backs off and turns away first); the learned state saved to flash (ssrl-store, sectors 10–11) every 10 trials and resumed at boot (`obstacle.rs`) |
 //!
 //! The independent watchdog runs in every mode once the boot is over (500 ms, fed only
 //! by a healthy control step or an idle wait with the wheels stopped), and the step
@@ -23,8 +24,10 @@
 mod board;
 mod bringup;
 mod camera;
+mod ir;
 mod log;
 mod motors;
+mod obstacle;
 mod robot;
 mod tick;
 
@@ -93,7 +96,7 @@ fn main() -> ! {
     let wheels = Wheels::start(dp.TIM3, left, right, &mut rcc);
     // Then the other pins GCtronic's board file drives at reset: LEDs off, IR emitters
     // off, the audio amplifier off, the SPI chip-selects of the unused devices high.
-    board::safe_pins(
+    let ir_pulses = board::safe_pins(
         gpiod.pd5,
         gpiod.pd6,
         gpiod.pd10,
@@ -238,6 +241,23 @@ fn main() -> ! {
             },
             &mut log,
         ),
+        4 => {
+            // IR0 … IR7 as analog inputs (GCtronic's board.h sets them so at reset).
+            let ir_pins = ir::IrPins {
+                ir0: gpioc.pc2.into_analog(),
+                ir1: gpioc.pc3.into_analog(),
+                ir2: gpioc.pc4.into_analog(),
+                ir3: gpioc.pc5.into_analog(),
+                ir4: gpiob.pb1.into_analog(),
+                ir5: gpiob.pb0.into_analog(),
+                ir6: gpioc.pc0.into_analog(),
+                ir7: gpioc.pc1.into_analog(),
+            };
+            match ir::start(dp.ADC1, ir_pins, ir_pulses, &mut rcc) {
+                Ok(mut ir) => obstacle::run(&mut ir, &mut wheels, &mut tick, dp.FLASH, &mut log),
+                Err(e) => log!(log, "ir=FAIL {:?} obstacle=not_started", e),
+            }
+        }
         _ => {}
     }
     match camera.as_mut() {
