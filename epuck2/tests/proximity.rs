@@ -485,6 +485,10 @@ struct Model {
     adc_returns_at: Option<(usize, u16)>,
     /// The pulse pin whose set_high fails.
     pin_fails: Option<usize>,
+    /// The pulse pin whose set_low fails (the emitter stays as it was).
+    pin_low_fails: Option<usize>,
+    /// set_low calls, per pin.
+    lows: [u32; 4],
 }
 
 const CROSSTALK: u16 = 777;
@@ -533,6 +537,10 @@ impl ErrorType for FakePin {
 impl OutputPin for FakePin {
     fn set_low(&mut self) -> Result<(), ErrorKind> {
         let mut m = self.0.borrow_mut();
+        m.lows[self.1] += 1;
+        if m.pin_low_fails == Some(self.1) {
+            return Err(ErrorKind::Other);
+        }
         if let Some(t) = m.on_since[self.1].take() {
             let length = m.now_ns - t;
             m.pulse_ns.push(length);
@@ -730,4 +738,36 @@ fn a_sequence_without_the_settle_would_read_no_reflection() {
     assert_eq!(adc.sample(0).unwrap(), 2_900);
     // And a lit neighbour is crosstalk on an ambient sample.
     assert_eq!(adc.sample(1).unwrap(), 3_800 - CROSSTALK);
+}
+
+#[test]
+fn a_new_driver_switches_every_emitter_off_first() {
+    let mut m = room();
+    m.on_since = [Some(0), None, Some(0), Some(0)]; // lit at reset, say
+    let (_, model) = driver(m, Calibration::NONE);
+    let m = model.borrow();
+    assert_eq!(m.on_since, [None; 4]);
+    assert_eq!(m.lows, [1; 4]);
+}
+
+#[test]
+fn switching_off_tries_every_pin_even_after_one_fails() {
+    let shared = Rc::new(RefCell::new(Model {
+        on_since: [Some(0); 4],
+        pin_low_fails: Some(0),
+        ..room()
+    }));
+    let pins = [0, 1, 2, 3].map(|i| FakePin(shared.clone(), i));
+    let made = ProximityDriver::new(
+        FakeAdc(shared.clone()),
+        pins,
+        FakeDelay(shared.clone()),
+        Calibration::NONE,
+        Normalisation::EPUCK2,
+    );
+    assert!(matches!(made, Err(DriverError::Pin(ErrorKind::Other))));
+    let m = shared.borrow();
+    // PULSE_0 failed and stays on; PULSE_1-3 were still switched off.
+    assert_eq!(m.on_since, [Some(0), None, None, None]);
+    assert_eq!(m.lows, [1; 4]);
 }

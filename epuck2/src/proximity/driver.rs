@@ -3,9 +3,10 @@
 //! sensor's channel), the four pulse lines (embedded-hal `OutputPin`s) and a delay
 //! (embedded-hal `DelayNs`), then [`reading::proximity`].
 //!
-//! Every path out of [`ProximityDriver::scan`], an error included, leaves all four
-//! emitters switched off (it tries each pin even if an earlier one fails), so a
-//! failed scan never leaves an LED lit.
+//! Every path out of [`ProximityDriver::scan`], an error included, switches all four
+//! emitters off (it tries each pin even if an earlier one fails), so a failed scan
+//! leaves no LED lit — unless a pin itself refuses to switch off, which is reported
+//! ([`DriverError::Pin`]).
 //!
 //! ```
 //! # use core::convert::Infallible;
@@ -144,8 +145,9 @@ where
     }
 
     /// Runs the sequence once: the sixteen counts, each checked as
-    /// [`Scan::record`](super::scan::Scan::record) does. Every emitter is off when it
-    /// returns, whatever it returns.
+    /// [`Scan::record`](super::scan::Scan::record) does. Every emitter is switched off
+    /// before it returns, whatever it returns; the error is the first: a failed step,
+    /// else a pin that refused to switch off.
     pub fn scan(&mut self) -> Result<RawScan, DriverError<A::Error, P::Error>> {
         let mut scan = Scan::new();
         let mut result = Ok(());
