@@ -71,7 +71,11 @@ impl ProximityAdc for IrAdc {
     }
 }
 
-/// A busy-wait delay counted in CPU cycles at 168 MHz (the settle is 260 µs).
+/// A busy-wait delay counted in CPU cycles at 168 MHz (the settle is 260 µs). The
+/// step interrupt (50 kHz) and the camera's interrupts can only lengthen it: the
+/// reflected samples come at least 260 µs into the pulse, and the pulse a few
+/// percent longer than `epuck2::proximity::pulse_on_ns` (still far below the
+/// emitters' duty limit at 30 scans a second).
 pub struct CycleDelay;
 
 impl embedded_hal::delay::DelayNs for CycleDelay {

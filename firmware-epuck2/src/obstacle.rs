@@ -17,7 +17,7 @@
 //! `epuck2::standalone::SAVE_EVERY` trials learned a save, between trials, wheels
 //! stopped, under the long save watchdog timeout. After
 //! `epuck2::standalone::MAX_CONSECUTIVE_FAILURES` failed trials in a row the mode
-//! stops the wheels and waits for a reset.
+//! saves what it learned since the last save, stops the wheels and waits for a reset.
 
 use core::convert::Infallible;
 
@@ -413,6 +413,11 @@ pub fn run(
                         "obstacle=stopped failures_in_a_row={}",
                         failures.in_a_row()
                     );
+                    // Keep what was learned since the last save before waiting.
+                    if learner.trials() != saved_at {
+                        body.wheels.stop();
+                        save(&mut store, learner, seed, log);
+                    }
                     stay_stopped(body.wheels, body.tick);
                 }
                 // A second's rest, wheels stopped, before the next try.
