@@ -145,22 +145,32 @@ fn board_firmware_dir() -> PathBuf {
         .join("firmware-epuck2")
 }
 
-/// `cargo build --release` of the e-puck2 board binary in firmware-epuck2/, into its
-/// default target directory: the one CI's size step (`.ci/run`) and a user's build
-/// use, so CI builds it once. Returns the ELF.
+/// `cargo build --release` of the e-puck2 board binary in firmware-epuck2/, with the
+/// checkout's folder remapped to `/ssrl` in the paths the binary records: mode 4's
+/// snapshot store (`ssrl-store`, a path dependency, so cargo gives rustc its absolute
+/// path) drives async fns whose never-reached "resumed after completion" panics keep
+/// their source locations in `.rodata`, so without the remap the figures would change
+/// with the length of the checkout's path. The remap is added to the firmware's own
+/// rustflags (cargo joins `--config` arrays with its config files'). Returns the ELF.
 fn build_board_firmware() -> PathBuf {
     let _one_at_a_time = BUILD_LOCK
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
     let dir = board_firmware_dir();
+    let checkout = std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
+        .expect("the checkout's folder");
+    let remap = format!(
+        "target.thumbv7em-none-eabihf.rustflags=[\"--remap-path-prefix={}={BOARD_REMAPPED_CHECKOUT}\"]",
+        checkout.display()
+    );
     let status = clean_command("cargo")
         .current_dir(&dir)
-        .args(["build", "--release"])
+        .args(["build", "--release", "--config", &remap])
         .status()
         .expect("run cargo for the board firmware");
     assert!(
         status.success(),
-        "board firmware build failed: cargo build --release in firmware-epuck2/"
+        "board firmware build failed: cargo build --release --config {remap} in firmware-epuck2/"
     );
     dir.join("target/thumbv7em-none-eabihf/release/firmware-epuck2")
 }
@@ -198,7 +208,7 @@ fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
     let ram = |s| size(s, ".data") + size(s, ".bss") + size(s, ".uninit");
     let mut r = String::new();
     r += "\n## The e-puck2 board binary (`firmware-epuck2`)\n\n";
-    r += "Built with `cargo build --release` in `firmware-epuck2/` (stm32f4xx-hal, fat LTO, opt-level 3, every function 8-byte aligned, `.rodata` laid out by alignment, so neither size depends on the checkout's folder; ";
+    r += &format!("Built with `cargo build --release` in `firmware-epuck2/` with the checkout's folder remapped to `{BOARD_REMAPPED_CHECKOUT}` (`--remap-path-prefix`: mode 4's snapshot store keeps the source locations of its async fns' unreachable panics; a build without the remap is larger by their paths' length beyond it) (stm32f4xx-hal, fat LTO, opt-level 3, every function 8-byte aligned, `.rodata` laid out by alignment, so neither size depends on the checkout's folder; ");
     r += "QEMU cannot run it: see firmware-epuck2/README.md). `cargo test -p ssrl-tests --test firmware_qemu` ";
     r +=
         "checks the board's column against a fresh build. `.rodata` holds the dependencies' panic ";
@@ -567,13 +577,9 @@ fn board_binary_figures_in_budgets_md_are_current() {
     );
     let checkout = std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join(".."))
         .expect("the checkout's folder");
-    let mut named = flash_strings_naming(&board, checkout.to_string_lossy().as_bytes());
-    // Except ssrl-store's (mode 4's snapshot store): its blocking API drives async fns,
-    // and each async fn's state machine keeps a "resumed after completion" panic with
-    // the fn's location, which the blocking executor never reaches but the optimiser
-    // does not remove. Their paths name the checkout, so the board's `.rodata` (and its
-    // column in BUDGETS.md) varies with the length of the checkout's path.
-    named.retain(|s| !STORE_SOURCES.iter().any(|f| s.ends_with(f)));
+    // The build remaps the checkout's folder (`build_board_firmware`): a path that
+    // escaped the remap would make the figures depend on the folder again.
+    let named = flash_strings_naming(&board, checkout.to_string_lossy().as_bytes());
     assert!(
         named.is_empty(),
         "the board binary's flash names the checkout's folder, so its bytes differ from one \
@@ -613,8 +619,8 @@ fn board_binary_figures_in_budgets_md_are_current() {
     );
 }
 
-/// The ssrl-store sources whose panic locations the board binary may carry.
-const STORE_SOURCES: [&str; 2] = ["/ssrl-store/src/store.rs", "/ssrl-store/src/blocking.rs"];
+/// What the board build records instead of the checkout's folder.
+const BOARD_REMAPPED_CHECKOUT: &str = "/ssrl";
 
 /// The printable strings of the ELF's flash sections (vectors, code, constants,
 /// initialised data) that contain `needle`.
