@@ -11,8 +11,8 @@ use crate::dynamics::{COLLAPSED_SIGMA, DiagnosedLifetime, DynamicsSummary};
 use crate::error::SimError;
 use crate::figures::{light_value_entries, rank_rgb};
 use crate::plot::{
-    Axes, LegendEntry, Swatch, draw_axes, draw_legend, draw_swap, fit_range, legend_width,
-    plot_error, ticks, title, titled_chart,
+    Axes, LIGHTS_SWAP, LegendEntry, Swatch, draw_axes, draw_legend, draw_swap, fit_range,
+    legend_width, plot_error, ticks, title, titled_chart,
 };
 
 /// The σ-collapse figure's file.
@@ -288,7 +288,8 @@ pub fn timeline(path: &Path, lifetimes: &[DiagnosedLifetime]) -> Result<(), SimE
     let mut legend = timeline_legend(lifetimes);
     if let Some(first) = lifetimes.first() {
         let swap = first.run.arena.change_trial();
-        draw_swap(&mut chart, swap, trials, (lo, hi), &mut legend).map_err(|e| err(&e))?;
+        draw_swap(&mut chart, swap, trials, (lo, hi), &mut legend, LIGHTS_SWAP)
+            .map_err(|e| err(&e))?;
     }
     let (left, top) = chart.backend_coord(&(0.0, hi));
     draw_legend(&root, &legend, (left + 8, top + 6), 15.0).map_err(|e| err(&e))?;

@@ -8,15 +8,24 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::error::SimError;
-use crate::experiment::{LifetimeRun, TrialRecord};
+use crate::experiment::{LifetimeArena, LifetimeRun, TrialRecord};
 use crate::ideal::IdealHalves;
 use crate::layout::{FigureLayout, PanelLayout, PixelRect, polyline_marks};
 use crate::plot::{
-    Axes, Chart, LegendEntry, Swatch, draw_axes, draw_legend, draw_legend_rows, draw_swap,
-    fit_range, legend_rows_size, legend_size, plot_area, plot_error, swap_entry, ticks, title,
-    titled_chart_with_legend,
+    Axes, Chart, LIGHTS_SWAP, LegendEntry, OBSTACLES_CHANGE, Swatch, draw_axes, draw_legend,
+    draw_legend_rows, draw_swap, fit_range, legend_rows_size, legend_size, plot_area, plot_error,
+    swap_entry, ticks, title, titled_chart_with_legend,
 };
 pub use crate::trajectory_figure::{TrajectoryPanel, trajectories};
+
+/// What the dashed line of a lifetime in `arena` marks: the lights' swap or the
+/// obstacles' new layout.
+fn change_name(arena: Option<&LifetimeArena>) -> &'static str {
+    match arena {
+        Some(LifetimeArena::Obstacles { .. }) => OBSTACLES_CHANGE,
+        _ => LIGHTS_SWAP,
+    }
+}
 
 /// Trials per smoothing block in Fig. 3b/3c.
 pub const SMOOTHING_BLOCK: usize = 20;
@@ -242,7 +251,8 @@ pub fn reward_per_trial(
     ];
     // The swap's entry is known before its line is drawn (with the data, below): the
     // legend's place depends on its size.
-    legend.extend(swap_entry(swap_trial, trials));
+    let what = change_name(runs.first().map(|r| &r.arena));
+    legend.extend(swap_entry(swap_trial, trials, what));
     let marks_of = |chart: &Chart<'_, _>| {
         // The band between two block centres lies in the box of its four corners.
         let mut marks = Vec::new();
@@ -309,7 +319,15 @@ pub fn reward_per_trial(
             )
             .map_err(|e| err(&e))?;
     }
-    draw_swap(&mut chart, swap_trial, trials, (lo, hi), &mut Vec::new()).map_err(|e| err(&e))?;
+    draw_swap(
+        &mut chart,
+        swap_trial,
+        trials,
+        (lo, hi),
+        &mut Vec::new(),
+        what,
+    )
+    .map_err(|e| err(&e))?;
     let marks = marks_of(&chart);
     let at = (legend_rect.left, legend_rect.top);
     let drawn = draw_legend(&root, &legend, at, 16.0).map_err(|e| err(&e))?;
@@ -402,7 +420,11 @@ pub fn lifetimes(
         .max()
         .unwrap_or(1);
     if let Some(run) = panels.iter().find_map(|p| p.run) {
-        legend.extend(swap_entry(run.arena.change_trial(), trials));
+        legend.extend(swap_entry(
+            run.arena.change_trial(),
+            trials,
+            change_name(Some(&run.arena)),
+        ));
     }
     let width = 1000;
     let legend_width = width as i32 - 40;
@@ -504,6 +526,7 @@ fn draw_lifetime_panel<DB: DrawingBackend>(
         trials,
         (lo, hi),
         &mut Vec::new(),
+        change_name(Some(&run.arena)),
     )?;
     Ok(drawn)
 }

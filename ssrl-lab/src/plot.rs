@@ -300,8 +300,9 @@ pub fn draw_swap<DB: DrawingBackend>(
     trials: usize,
     (lo, hi): (f64, f64),
     legend: &mut Vec<LegendEntry>,
+    what: &str,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let Some(entry) = swap_entry(swap_trial, trials) else {
+    let Some(entry) = swap_entry(swap_trial, trials, what) else {
         return Ok(());
     };
     let swap = f64::from(swap_trial);
@@ -318,12 +319,18 @@ pub fn draw_swap<DB: DrawingBackend>(
     Ok(())
 }
 
-/// The legend entry of [`draw_swap`]'s line, which names the first swapped trial;
-/// `None` when the swap is not inside a lifetime of `trials` trials.
-pub fn swap_entry(swap_trial: u32, trials: usize) -> Option<LegendEntry> {
+/// What the line marks in the lights task: the highest and lowest light values swap.
+pub const LIGHTS_SWAP: &str = "high/low swap";
+/// What the line marks in the obstacle task: the second layout replaces the first.
+pub const OBSTACLES_CHANGE: &str = "layout change";
+
+/// The legend entry of [`draw_swap`]'s line, `what` it marks ([`LIGHTS_SWAP`],
+/// [`OBSTACLES_CHANGE`]) and the first trial after it; `None` when that is not inside a
+/// lifetime of `trials` trials.
+pub fn swap_entry(swap_trial: u32, trials: usize, what: &str) -> Option<LegendEntry> {
     (swap_trial != 0 && (swap_trial as usize) < trials).then(|| {
         LegendEntry::new(
-            format!("high/low swap (from trial {swap_trial})"),
+            format!("{what} (from trial {swap_trial})"),
             SWAP_RGB,
             SWAP_LINE,
         )

@@ -300,3 +300,23 @@ fn the_change_trial_must_leave_both_parts_trials_and_a_snapshot_start_is_refused
         .to_string();
     assert!(message.contains("learner.start"), "{message}");
 }
+
+#[test]
+fn the_per_trial_figure_marks_the_layout_change_not_a_light_swap() {
+    let experiment = short("[\"random\"]", 5);
+    let runs = run_conditions(&experiment.spec, &experiment.conditions, 1, &|_| {}).unwrap();
+    let of: Vec<_> = runs.iter().collect();
+    let dir = tempfile::tempdir().unwrap();
+    let figure = ssrl_lab::figures::reward_per_trial(
+        &dir.path().join("random.png"),
+        "random",
+        &of,
+        experiment.spec.change_trial(),
+        false,
+        (0.0, 1.0),
+    )
+    .unwrap();
+    let own = figure.panels.first().and_then(|p| p.legend.clone());
+    let legend = figure.legend.or(own).expect("a legend").entries;
+    assert_eq!(legend, ["mean", "± sd", "layout change (from trial 15)"]);
+}

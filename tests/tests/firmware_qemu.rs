@@ -208,7 +208,9 @@ fn board_report(qemu_elf: &[u8], board_elf: &[u8]) -> String {
     let ram = |s| size(s, ".data") + size(s, ".bss") + size(s, ".uninit");
     let mut r = String::new();
     r += "\n## The e-puck2 board binary (`firmware-epuck2`)\n\n";
-    r += &format!("Built with `cargo build --release` in `firmware-epuck2/` with the checkout's folder remapped to `{BOARD_REMAPPED_CHECKOUT}` (`--remap-path-prefix`: mode 4's snapshot store keeps the source locations of its async fns' unreachable panics; a build without the remap is larger by their paths' length beyond it) (stm32f4xx-hal, fat LTO, opt-level 3, every function 8-byte aligned, `.rodata` laid out by alignment, so neither size depends on the checkout's folder; ");
+    r += &format!(
+        "Built with `cargo build --release` in `firmware-epuck2/` with the checkout's folder remapped to `{BOARD_REMAPPED_CHECKOUT}` (`--remap-path-prefix`: mode 4's snapshot store keeps the source locations of its async fns' unreachable panics; a build without the remap is larger by their paths' length beyond it) (stm32f4xx-hal, fat LTO, opt-level 3, every function 8-byte aligned, `.rodata` laid out by alignment, so neither size depends on the checkout's folder; "
+    );
     r += "QEMU cannot run it: see firmware-epuck2/README.md). `cargo test -p ssrl-tests --test firmware_qemu` ";
     r +=
         "checks the board's column against a fresh build. `.rodata` holds the dependencies' panic ";
