@@ -35,7 +35,7 @@ use core::mem::MaybeUninit;
 use cortex_m_rt::{ExceptionFrame, entry, exception};
 use epuck2::stepper::StepRate;
 use ssrl_link::Link;
-use ssrl_link::brain::Brain;
+use ssrl_link::paper::Brain;
 use ssrl_nostd::paper::vision::{CAMERA_PIXELS, Pixel};
 use stm32f4xx_hal::pac;
 use stm32f4xx_hal::prelude::*;

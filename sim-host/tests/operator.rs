@@ -16,6 +16,7 @@ use ssrl_lab::output::Staging;
 use ssrl_lab::reproduce::{Outputs, run_staged};
 use ssrl_link::Link;
 use ssrl_link::brain::Brain;
+use ssrl_link::paper::Paper;
 use ssrl_link::stdio::FromStd;
 use ssrl_nostd::DefaultRng;
 use ssrl_nostd::drive::WheelSpeeds;
@@ -137,7 +138,7 @@ fn the_command_runs_a_lifetime_over_tcp_with_a_terminal_operator() {
     let port = listener.local_addr().unwrap().port();
     let robot = std::thread::spawn(move || {
         let (stream, _) = listener.accept().unwrap();
-        let mut link = Link::new(FromStd(stream));
+        let mut link = Link::<Paper, _>::new(FromStd(stream));
         let mut body = SelfPlacing {
             body: Body(Arc::new(Mutex::new(world))),
             idle: true,

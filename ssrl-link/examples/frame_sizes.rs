@@ -3,6 +3,10 @@
 //! `cargo run -p ssrl-link --example frame_sizes`
 
 use ssrl_link::frame::{self, CRC_BYTES, HEADER_BYTES, REPLY_MAX_FRAME};
+use ssrl_link::obstacle::{self, Collided, Readings};
+use ssrl_link::paper::{
+    Light, PACKED_LINE_BYTES, PackedLine, Reply, Request, StepAction, TrialReport, TrialResult,
+};
 use ssrl_link::*;
 use ssrl_nostd::paper::vision::LightColour;
 
@@ -33,19 +37,65 @@ fn main() {
         "trial 3999",
         &Request::BeginTrial { trial: 3999 },
     );
-    row("Camera", "step 0", &Request::Camera { step: 0, line });
-    row("Camera", "step 999", &Request::Camera { step: 999, line });
     row(
-        "Camera",
-        "step u32::MAX (largest request)",
-        &Request::Camera {
-            step: u32::MAX,
-            line,
+        "Observe (paper)",
+        "step 0",
+        &Request::Observe {
+            step: 0,
+            observation: line,
         },
     );
-    let reached = TrialResult::Reached {
-        colour: LightColour::Green,
-        raw_value: 0.9,
+    row(
+        "Observe (paper)",
+        "step 999",
+        &Request::Observe {
+            step: 999,
+            observation: line,
+        },
+    );
+    row(
+        "Observe (paper)",
+        "step u32::MAX (the paper's largest request)",
+        &Request::Observe {
+            step: u32::MAX,
+            observation: line,
+        },
+    );
+    let readings = Readings {
+        readings: [0.03; 8],
+        contact: false,
+    };
+    row(
+        "Observe (obstacle)",
+        "step 999",
+        &obstacle::Request::Observe {
+            step: 999,
+            observation: readings,
+        },
+    );
+    row(
+        "Observe (obstacle)",
+        "step u32::MAX (largest request)",
+        &obstacle::Request::Observe {
+            step: u32::MAX,
+            observation: readings,
+        },
+    );
+    row(
+        "EndTrial (obstacle)",
+        "trial 3999, 512 steps, collision",
+        &obstacle::Request::EndTrial {
+            trial: 3999,
+            steps: 512,
+            result: obstacle::TrialResult::Ended {
+                event: Collided,
+                value: (),
+            },
+        },
+    );
+    let reached = TrialResult::Ended {
+        event: Light(LightColour::Green),
+        value: 0.9,
     };
     row(
         "EndTrial",
@@ -66,14 +116,6 @@ fn main() {
         },
     );
     row("Status", "", &Request::Status);
-    row(
-        "Snapshot",
-        "offset 3968",
-        &Request::Snapshot {
-            offset: 3968,
-            max_len: MAX_CHUNK as u16,
-        },
-    );
     row("Stop", "", &Request::Stop);
     row(
         "BeginLifetime",
@@ -95,7 +137,7 @@ fn main() {
         "",
         &Reply::HelloAck(HelloAck {
             version: PROTOCOL_VERSION,
-            max_chunk: MAX_CHUNK as u16,
+            task: 1,
         }),
     );
     row(
@@ -120,7 +162,7 @@ fn main() {
         "step 512, reached",
         &Reply::Step {
             step: 512,
-            action: StepAction::Reached(LightColour::Red),
+            action: StepAction::Ended(Light(LightColour::Red)),
         },
     );
     row(
@@ -145,6 +187,27 @@ fn main() {
             expected_reward: None,
             update: Update::Refused(Refusal::NonFiniteReward),
             ..ack
+        }),
+    );
+    row(
+        "Status",
+        "every counter at its largest (largest reply)",
+        &Reply::Status(Status {
+            version: u8::MAX,
+            controller: Some(ControllerKind::RandomControl),
+            in_trial: Some(u32::MAX),
+            trials: u32::MAX,
+            refused: u32::MAX,
+            abandoned: u32::MAX,
+            steps: u64::MAX,
+            digest: u64::MAX,
+            healthy: false,
+            link: LinkCounters {
+                frames_ok: u32::MAX,
+                frames_refused: u32::MAX,
+                duplicates: u32::MAX,
+                garbled_sent: u32::MAX,
+            },
         }),
     );
     row(
@@ -189,8 +252,8 @@ fn main() {
         "trial 3999, reached at step 999",
         &Reply::Outcome {
             trial: 3999,
-            report: TrialReport::Reached {
-                colour: LightColour::Green,
+            report: TrialReport::Ended {
+                event: Light(LightColour::Green),
                 steps: 999,
             },
         },
@@ -211,11 +274,13 @@ fn main() {
             },
         },
     );
-    let full = SnapshotChunk::of(&[0x5A; 4096], 3968, MAX_CHUNK).expect("in range");
     row(
-        "Snapshot",
-        "128-byte chunk of 4 KiB (largest reply)",
-        &Reply::Snapshot(full),
+        "Step (obstacle)",
+        "step 512, collision",
+        &obstacle::Reply::Step {
+            step: 512,
+            action: obstacle::StepAction::Ended(Collided),
+        },
     );
     row("Stopped", "", &Reply::Stopped);
     row("Refused", "", &Reply::Refused(Refusal::NoSession));

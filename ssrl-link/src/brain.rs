@@ -1,5 +1,7 @@
 //! The robot's brain in *firmware in the loop*: the control loop's four HAL seams
-//! served over the link, and the session that runs whole lifetimes as the host asks.
+//! served over the link, and the session that runs whole lifetimes as the host asks,
+//! for any task the link carries ([`RobotTask`]: the paper's camera task, the
+//! obstacle task).
 //!
 //! The firmware runs the very same [`run_trial`] as the
 //! host-only simulator; only its HAL is different. Each seam becomes a wait for a
@@ -8,23 +10,22 @@
 //! | seam (called by `run_trial`) | over the link |
 //! |---|---|
 //! | `Arena::begin_trial` | answers the pending [`BeginTrial`](Request::BeginTrial) with [`TrialBegun`](Reply::TrialBegun) |
-//! | `Sensor::sense` | waits for the step's [`Camera`](Request::Camera) frame, keeps it pending, returns its unpacked line |
+//! | `Sensor::sense` | waits for the step's [`Observe`](Request::Observe) frame, keeps it pending, returns its observation ([`LinkTask::sense`]: the paper's unpacked line; an observation the task cannot take is refused [`Refusal::ObservationOutOfRange`] and the trial abandoned) |
 //! | `Actuator::actuate` | answers the pending frame with [`StepAction::Drive`] |
 //! | `ControlClock::wait_for_tick` | returns at once: the host's world advances when it gets the command |
-//! | `Arena::raw_value` | answers the pending frame with [`StepAction::Reached`], waits for the [`EndTrial`](Request::EndTrial) that must match it, returns its r_v |
+//! | `Arena::raw_value` | answers the pending frame with [`StepAction::Ended`] (the paper: a light; the obstacle task: a collision), waits for the [`EndTrial`](Request::EndTrial) that must match it, returns its value (the paper's r_v; the obstacle task's `()`) |
 //! | `Actuator::stop` at t_m | answers the pending frame with [`StepAction::OutOfSteps`], waits for the matching `EndTrial` |
 //! | after `run_trial` returns | [`Brain::serve`] answers the `EndTrial` with [`TrialEnded`](Reply::TrialEnded): the reward, the expected reward, applied or refused |
 //!
-//! While a seam waits, [`Status`](Request::Status) is answered and
-//! [`Snapshot`](Request::Snapshot) refused ([`Refusal::Unsupported`]: uploading and
-//! downloading the learned state is not part of this protocol yet) without
-//! disturbing the trial.
+//! While a seam waits, [`Status`](Request::Status) is answered without disturbing the
+//! trial.
 //!
 //! # A trial that cannot be completed is not learned from
 //!
 //! Any request that does not fit the trial ends it: an
 //! [`AbandonTrial`](Request::AbandonTrial) (answered [`TrialAbandoned`](Reply::TrialAbandoned)),
-//! a camera frame of the wrong step ([`Refusal::OutOfOrder`]), an `EndTrial` that
+//! an observation of the wrong step ([`Refusal::OutOfOrder`]) or out of range
+//! ([`Refusal::ObservationOutOfRange`]), an `EndTrial` that
 //! contradicts what the robot reported ([`Refusal::Mismatch`]), a new `Hello`, or a
 //! `BeginTrial`, `BeginLifetime` or `Stop` (carried out next). The seam then
 //! returns an error, and the control loop guarantees that a trial ending in an error
@@ -38,15 +39,17 @@
 //! [`BeginLifetime`](Request::BeginLifetime) builds the controller the host names
 //! from a generator seeded with the host's seed, exactly as the host-only runner
 //! does (the learner draws its μ first, then every weight sample), with the paper's
-//! parameters ([`Config::PAPER`], [`TrialLimits::PAPER`], [`PaperTask::PAPER`]): a
-//! host whose experiment differs must not use this robot. Trials are numbered from 0
+//! parameters ([`Config::PAPER`], [`TrialLimits::PAPER`], and the task's
+//! [`RobotTask::CORE`]: `PaperTask::PAPER`, `ObstacleTask::EPUCK`): a host whose
+//! experiment differs must not use this robot. Trials are numbered from 0
 //! in each lifetime and must come in order: the robot accepts
 //! `BeginTrial { trial: trials + refused }` only.
 //!
 //! ```
 //! use ssrl_link::brain::{Brain, digest};
 //! use ssrl_link::frame::{self, REQUEST_MAX_FRAME};
-//! use ssrl_link::{ControllerKind, Duplex, Link, Reply, Request, PROTOCOL_VERSION};
+//! use ssrl_link::paper::{Paper, Reply, Request};
+//! use ssrl_link::{ControllerKind, Duplex, Link, PROTOCOL_VERSION};
 //!
 //! // A host's first three requests, then Stop.
 //! let mut wire = Vec::new();
@@ -65,11 +68,11 @@
 //! }
 //! let mut out = [0u8; 512];
 //! let mut link = Link::new(Duplex { rx: &wire[..], tx: &mut out[..] });
-//! let mut brain = Brain::new();
+//! let mut brain = Brain::<Paper>::new();
 //! brain.serve(&mut link, &mut ()).unwrap(); // returns once Stop is answered
 //! drop(link);
 //!
-//! let replies: Vec<_> = ssrl_link::frame::ReplyDecoder::new()
+//! let replies: Vec<_> = ssrl_link::frame::ReplyDecoder::<Paper>::new()
 //!     .frames(&out)
 //!     .filter_map(Result::ok)
 //!     .map(|f| f.message)
@@ -84,59 +87,24 @@
 
 use embedded_io::{Read, Write};
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::paper::vision::{CameraLine, LightColour};
-use ssrl_nostd::paper::{PaperLearner, PaperRandomControl, PaperTask};
-use ssrl_nostd::{
-    Config, DefaultRng, LearnerOptions, LoopError, Synapses, Task, TrialEnd, TrialLimits, TrialRng,
-    run_trial,
-};
+use ssrl_nostd::{DefaultRng, LoopError, TrialEnd, TrialLimits, TrialRng};
+
+pub use crate::controllers::{Controllers, Lifetimes, RobotTask, WorldError, digest};
 
 use crate::message::{
-    ControllerKind, LifetimeAck, PROTOCOL_VERSION, Refusal, Reply, Request, Status, StepAction,
-    TrialEndAck, TrialResult, Update, WheelSpeeds,
+    ControllerKind, LifetimeAck, LinkTask, PROTOCOL_VERSION, Refusal, Reply, Request, Status,
+    StepAction, TrialEndAck, TrialResult, Update,
 };
 use crate::robot::{Link, LinkError, LinkStats};
-
-/// FNV-1a (64-bit) over the bits of every μ, then every σ, column-major: the same
-/// number `ssrl_nostd::self_test::digest` gives for a learner, so a digest means the
-/// same wherever the project prints one.
-///
-/// ```
-/// use ssrl_link::brain::digest;
-/// use ssrl_nostd::Synapses;
-/// let a = digest(&Synapses::<3, 2>::splat(0.5), &Synapses::splat(0.9));
-/// assert_ne!(a, digest(&Synapses::<3, 2>::splat(0.5), &Synapses::splat(0.8)));
-/// ```
-pub fn digest<const I: usize, const O: usize>(mu: &Synapses<I, O>, sigma: &Synapses<I, O>) -> u64 {
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for value in mu.iter().chain(sigma.iter()) {
-        for byte in value.to_bits().to_le_bytes() {
-            hash = (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    hash
-}
-
-/// Whether every μ is finite and every σ within `config`'s bounds.
-fn healthy<const I: usize, const O: usize>(
-    config: &Config,
-    mu: &Synapses<I, O>,
-    sigma: &Synapses<I, O>,
-) -> bool {
-    mu.iter().all(|m| m.is_finite())
-        && sigma
-            .iter()
-            .all(|s| (config.sigma_min..=config.sigma_max).contains(s))
-}
 
 /// Which part of a control step's link work a [`Meter`] timed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Span {
-    /// Receiving the step's camera frame: `Sensor::sense`, from its call to its return
-    /// (decoding, checking, unpacking, and the wait for the bytes, which a meter
+    /// Receiving the step's observation: `Sensor::sense`, from its call to its return
+    /// (decoding, checking, converting, and the wait for the bytes, which a meter
     /// subtracts if it can).
     Camera,
-    /// Answering it with the wheel command: `Actuator::actuate` (encoding, sending).
+    /// Answering it with the command: `Actuator::actuate` (encoding, sending).
     Command,
 }
 
@@ -151,15 +119,6 @@ pub trait Meter<T> {
 }
 
 impl<T> Meter<T> for () {}
-
-/// [`digest`] of a controller's μ and σ, and whether they are healthy.
-pub(crate) fn state_of<const I: usize, const O: usize>(
-    config: &Config,
-    mu: &Synapses<I, O>,
-    sigma: &Synapses<I, O>,
-) -> (u64, bool) {
-    (digest(mu, sigma), healthy(config, mu, sigma))
-}
 
 /// What the robot counted in the lifetime under way.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -182,24 +141,34 @@ pub(crate) struct Lifetime {
     pub(crate) record: Record,
 }
 
-/// The robot's brain: both controllers, the lifetime under way, and what the
-/// session carries between trials. About 4.3 KiB (the learner); give it a `static`
-/// home on a microcontroller. The learner has its own place: every lifetime restarts
-/// it there, whatever its window length (`Learner::restart` with its options), so the
-/// ~3.9 KiB learner never passes through the stack.
+/// The robot's brain for task `K`: both controllers, the lifetime under way, and what
+/// the session carries between trials. About 4.3 KiB for either task (the learner's
+/// 800-trial reward window most of it); give it a `static` home on a microcontroller.
 #[derive(Clone, Debug)]
-pub struct Brain {
-    pub(crate) learner: PaperLearner,
-    pub(crate) random: Option<PaperRandomControl>,
+pub struct Brain<K: RobotTask> {
+    pub(crate) controllers: K::Controllers,
     pub(crate) lifetime: Option<Lifetime>,
     /// A request a trial's seam received but could not carry out itself; the session
     /// carries it out next.
-    pub(crate) carried: Option<Request>,
+    pub(crate) carried: Option<Request<K>>,
 }
 
-impl Default for Brain {
+impl<K: RobotTask> Default for Brain<K> {
     fn default() -> Self {
         Brain::new()
+    }
+}
+
+impl<K, const I: usize, const O: usize, const W: usize> Brain<K>
+where
+    K: RobotTask<Controllers = Controllers<I, O, W>>,
+{
+    /// The learner, if the lifetime under way is a learner's.
+    pub fn learner(&self) -> Option<&ssrl_nostd::Learner<I, O, W>> {
+        match self.controller() {
+            Some(ControllerKind::Learner) => Some(self.controllers.learner()),
+            _ => None,
+        }
     }
 }
 
@@ -221,12 +190,19 @@ impl<E> From<LinkError<E>> for SeamError<E> {
     }
 }
 
-impl Brain {
+/// How a trial run by [`Brain::run`] ended.
+pub(crate) enum Ran<E> {
+    /// Completed: the acknowledgement to give (applied, or refused by the controller).
+    Acked(TrialEndAck),
+    /// Ended by a world error (counted abandoned).
+    Failed(E),
+}
+
+impl<K: RobotTask> Brain<K> {
     /// A brain with no lifetime yet.
-    pub const fn new() -> Brain {
+    pub const fn new() -> Brain<K> {
         Brain {
-            learner: PaperLearner::blank(),
-            random: None,
+            controllers: K::BLANK,
             lifetime: None,
             carried: None,
         }
@@ -237,34 +213,18 @@ impl Brain {
         self.lifetime.as_ref().map(|l| l.kind)
     }
 
-    /// The learner, if the lifetime under way is a learner's.
-    pub fn learner(&self) -> Option<&PaperLearner> {
-        match self.controller() {
-            Some(ControllerKind::Learner) => Some(&self.learner),
-            _ => None,
-        }
-    }
-
-    /// The digest and health of `kind`'s controller as it is now.
-    pub(crate) fn state(&self, kind: ControllerKind) -> (u64, bool) {
-        match (kind, &self.random) {
-            (ControllerKind::Learner, _) => {
-                let c = &self.learner;
-                state_of(c.config(), c.mu(), c.sigma())
-            }
-            (ControllerKind::RandomControl, Some(c)) => state_of(c.config(), c.mu(), c.sigma()),
-            (ControllerKind::RandomControl, None) => (0, false),
-        }
+    /// The controllers, as they are now.
+    pub fn controllers(&self) -> &K::Controllers {
+        &self.controllers
     }
 
     /// Serves the host until it sends [`Stop`](Request::Stop) (answered, then `Ok`) or
     /// the link fails. Requests outside a trial: `Hello` (the link answers it),
-    /// `BeginLifetime`, `BeginTrial` (which runs the whole trial), `Status`; `Snapshot`
-    /// is refused [`Refusal::Unsupported`], trial requests with no trial running
-    /// [`Refusal::NotInTrial`].
+    /// `BeginLifetime`, `BeginTrial` (which runs the whole trial), `Status`; trial
+    /// requests with no trial running are refused [`Refusal::NotInTrial`].
     pub fn serve<T: Read + Write, M: Meter<T>>(
         &mut self,
-        link: &mut Link<T>,
+        link: &mut Link<K, T>,
         meter: &mut M,
     ) -> Result<(), LinkError<T::Error>> {
         loop {
@@ -284,7 +244,7 @@ impl Brain {
                     link.reply(&reply)?;
                 }
                 Request::BeginTrial { trial } => self.trial(link, trial, meter)?,
-                Request::Camera { .. }
+                Request::Observe { .. }
                 | Request::EndTrial { .. }
                 | Request::AbandonTrial { .. }
                 | Request::Outcome { .. } => link.refuse(Refusal::NotInTrial)?,
@@ -292,7 +252,6 @@ impl Brain {
                     let status = self.status(link.stats());
                     link.reply(&Reply::Status(status))?;
                 }
-                Request::Snapshot { .. } => link.refuse(Refusal::Unsupported)?,
                 Request::Stop => {
                     link.reply(&Reply::Stopped)?;
                     return Ok(());
@@ -304,30 +263,16 @@ impl Brain {
     /// Builds the lifetime's controller; the reply says what was built, or why not
     /// (then nothing changed).
     #[inline(never)]
-    pub(crate) fn begin_lifetime(&mut self, kind: ControllerKind, seed: u64, window: u32) -> Reply {
-        let mut rng = DefaultRng::lifetime_start(seed);
-        let built = match kind {
-            // Restarted in place, whatever the window's length.
-            ControllerKind::Learner => match usize::try_from(window) {
-                Ok(w) => self.learner.restart(
-                    LearnerOptions {
-                        window: Some(w),
-                        ..Config::PAPER.into()
-                    },
-                    &mut rng,
-                ),
-                Err(_) => Err(ssrl_nostd::Error::InvalidConfig(
-                    ssrl_nostd::ConfigField::WindowLength,
-                )),
-            },
-            ControllerKind::RandomControl => {
-                PaperRandomControl::new(Config::PAPER).map(|c| self.random = Some(c))
-            }
-        };
-        if let Err(err) = built {
+    pub(crate) fn begin_lifetime(
+        &mut self,
+        kind: ControllerKind,
+        seed: u64,
+        window: u32,
+    ) -> Reply<K> {
+        if let Err(err) = self.controllers.build(kind, seed, window) {
             return Reply::Refused(err.into());
         }
-        let (digest, healthy) = self.state(kind);
+        let (digest, healthy) = self.controllers.state(kind).unwrap_or((0, false));
         self.lifetime = Some(Lifetime {
             kind,
             seed,
@@ -364,7 +309,7 @@ impl Brain {
                 link: link.counters(),
             };
         };
-        let (digest, healthy) = self.state(lifetime.kind);
+        let (digest, healthy) = self.controllers.state(lifetime.kind).unwrap_or((0, false));
         Status {
             digest,
             healthy,
@@ -372,29 +317,96 @@ impl Brain {
         }
     }
 
+    /// Checks that trial `trial` may begin now: the lifetime's kind and seed, or the
+    /// refusal to answer its `BeginTrial` with.
+    pub(crate) fn may_begin(&self, trial: u32) -> Result<(ControllerKind, u64), Refusal> {
+        let lifetime = self.lifetime.as_ref().ok_or(Refusal::NoLifetime)?;
+        let record = &lifetime.record;
+        if trial != record.trials.saturating_add(record.refused) {
+            return Err(Refusal::OutOfOrder);
+        }
+        if self.controllers.state(lifetime.kind).is_none() {
+            return Err(Refusal::NoLifetime);
+        }
+        Ok((lifetime.kind, lifetime.seed))
+    }
+
+    /// Runs trial `trial` of `kind` (checked by [`may_begin`](Self::may_begin)) in
+    /// `world`, whose seams record the trial's end in `end` as they see it, and counts
+    /// it: updated, refused or abandoned.
+    pub(crate) fn run<W>(
+        controllers: &mut K::Controllers,
+        lifetime: &mut Lifetime,
+        trial: u32,
+        world: &mut W,
+        end: impl FnOnce(&W) -> Option<(u32, TrialResult<K>)>,
+    ) -> Ran<WorldError<W>>
+    where
+        W: Sensor<Observation = K::Sensed>
+            + Actuator<Command = K::Actuated>
+            + ControlClock
+            + Arena<Event = K::Ending, Value = K::Worth>,
+    {
+        let limits = TrialLimits::PAPER;
+        let mut task = K::CORE;
+        let rng = &mut DefaultRng::for_trial(lifetime.seed, trial);
+        let kind = lifetime.kind;
+        let result = controllers.run(kind, &mut task, &limits, world, rng);
+        let end = end(world);
+        let record = &mut lifetime.record;
+        match result {
+            Some(Ok(outcome)) => {
+                record.trials = record.trials.saturating_add(1);
+                (record.digest, record.healthy) = controllers.state(kind).unwrap_or((0, false));
+                Ran::Acked(TrialEndAck {
+                    trial,
+                    reward: outcome.reward,
+                    expected_reward: outcome.expected_reward,
+                    update: Update::Applied,
+                })
+            }
+            Some(Err(LoopError::Controller(err))) => {
+                // The controller refused the reward: its state is as before.
+                record.refused = record.refused.saturating_add(1);
+                let reward = K::Controllers::reward(&mut task, &trial_end(end, &limits));
+                Ran::Acked(TrialEndAck {
+                    trial,
+                    reward,
+                    expected_reward: None,
+                    update: Update::Refused(err.into()),
+                })
+            }
+            Some(Err(err)) => {
+                record.abandoned = record.abandoned.saturating_add(1);
+                Ran::Failed(err)
+            }
+            // Not reachable: `may_begin` checked the controller is built.
+            None => {
+                record.abandoned = record.abandoned.saturating_add(1);
+                Ran::Acked(TrialEndAck {
+                    trial,
+                    reward: 0.0,
+                    expected_reward: None,
+                    update: Update::Refused(Refusal::NoLifetime),
+                })
+            }
+        }
+    }
+
     /// Runs the trial `trial` asked for (its `BeginTrial` is pending) to its end.
     fn trial<T: Read + Write, M: Meter<T>>(
         &mut self,
-        link: &mut Link<T>,
+        link: &mut Link<K, T>,
         trial: u32,
         meter: &mut M,
     ) -> Result<(), LinkError<T::Error>> {
+        let kind = match self.may_begin(trial) {
+            Ok((kind, _)) => kind,
+            Err(code) => return link.refuse(code),
+        };
         let Some(lifetime) = self.lifetime.as_mut() else {
             return link.refuse(Refusal::NoLifetime);
         };
-        if trial
-            != lifetime
-                .record
-                .trials
-                .saturating_add(lifetime.record.refused)
-        {
-            return link.refuse(Refusal::OutOfOrder);
-        }
-        let limits = TrialLimits::PAPER;
-        let kind = lifetime.kind;
-        if kind == ControllerKind::RandomControl && self.random.is_none() {
-            return link.refuse(Refusal::NoLifetime);
-        }
         let mut seams = Seams {
             link,
             meter,
@@ -403,84 +415,40 @@ impl Brain {
             pending: None,
             end: None,
             carried: &mut self.carried,
-            record: &mut lifetime.record,
+            record: lifetime.record,
             kind,
-            max_steps: limits.max_steps(),
+            max_steps: TrialLimits::PAPER.max_steps(),
         };
-        let mut task = PaperTask::PAPER;
-        let rng = &mut DefaultRng::for_trial(lifetime.seed, trial);
-        let result = match (kind, &mut self.random) {
-            (ControllerKind::Learner, _) => {
-                run_trial(&mut task, &limits, &mut self.learner, &mut seams, rng)
-            }
-            (ControllerKind::RandomControl, Some(c)) => {
-                run_trial(&mut task, &limits, c, &mut seams, rng)
-            }
-            // Not reachable: a random-control lifetime begins only once it is built
-            // (checked above).
-            (ControllerKind::RandomControl, None) => Err(LoopError::Arena(SeamError::Sequence)),
-        };
-        let end = seams.end;
-        let record = &mut lifetime.record;
-        match result {
-            Ok(outcome) => {
-                record.trials = record.trials.saturating_add(1);
-                (record.digest, record.healthy) = match (kind, &self.random) {
-                    (ControllerKind::RandomControl, Some(c)) => {
-                        state_of(c.config(), c.mu(), c.sigma())
-                    }
-                    _ => state_of(
-                        self.learner.config(),
-                        self.learner.mu(),
-                        self.learner.sigma(),
-                    ),
-                };
-                link.reply(&Reply::TrialEnded(TrialEndAck {
-                    trial,
-                    reward: outcome.reward,
-                    expected_reward: outcome.expected_reward,
-                    update: Update::Applied,
-                }))
-            }
-            Err(LoopError::Controller(err)) => {
-                // The controller refused the reward: its state is as before.
-                record.refused = record.refused.saturating_add(1);
-                let reward = task.reward(&trial_end(end, &limits));
-                link.reply(&Reply::TrialEnded(TrialEndAck {
-                    trial,
-                    reward,
-                    expected_reward: None,
-                    update: Update::Refused(err.into()),
-                }))
-            }
-            Err(
+        let ran = Self::run(&mut self.controllers, lifetime, trial, &mut seams, |s| {
+            s.end
+        });
+        // `run` counted the trial, the seams its steps.
+        lifetime.record.steps = seams.record.steps;
+        let link = seams.link;
+        match ran {
+            Ran::Acked(ack) => link.reply(&Reply::TrialEnded(ack)),
+            Ran::Failed(
                 LoopError::Sensor(e)
                 | LoopError::Actuator(e)
                 | LoopError::Clock(e)
                 | LoopError::Arena(e),
-            ) => {
-                record.abandoned = record.abandoned.saturating_add(1);
-                match e {
-                    SeamError::Link(e) => Err(e),
-                    SeamError::Abandoned | SeamError::Sequence => Ok(()),
-                }
-            }
-            // The paper's task refuses no camera line (`LoopError::Task`), and the loop
-            // has no other error: counted as an abandoned trial all the same.
-            Err(_) => {
-                record.abandoned = record.abandoned.saturating_add(1);
-                Ok(())
-            }
+            ) => match e {
+                SeamError::Link(e) => Err(e),
+                SeamError::Abandoned | SeamError::Sequence => Ok(()),
+            },
+            // The task refused an observation the link let through, or a loop error
+            // of a later version: abandoned all the same.
+            Ran::Failed(_) => Ok(()),
         }
     }
 }
 
 /// The finished trial the task scores, from what the seams recorded of its end (the
 /// reward of a trial whose update the controller refused is still reported).
-pub(crate) fn trial_end(
-    end: Option<(u32, TrialResult)>,
+pub(crate) fn trial_end<K: LinkTask>(
+    end: Option<(u32, TrialResult<K>)>,
     limits: &TrialLimits,
-) -> TrialEnd<LightColour, f32> {
+) -> TrialEnd<K::Ending, K::Worth> {
     let max_steps = limits.max_steps();
     let (steps, result) = end.unwrap_or((max_steps, TrialResult::TimedOut));
     result.end(steps, max_steps)
@@ -508,23 +476,24 @@ pub(crate) fn status_of(
 }
 
 /// The four seams of one trial, over the link.
-struct Seams<'a, T: Read + Write, M> {
-    link: &'a mut Link<T>,
+struct Seams<'a, K: LinkTask, T: Read + Write, M> {
+    link: &'a mut Link<K, T>,
     meter: &'a mut M,
     trial: u32,
-    /// The step whose camera frame comes next.
+    /// The step whose observation comes next.
     next_step: u32,
-    /// The camera frame received and not yet answered: its step.
+    /// The observation received and not yet answered: its step.
     pending: Option<u32>,
     /// The trial's end as the host's `EndTrial` said it: t_c and the result.
-    end: Option<(u32, TrialResult)>,
-    carried: &'a mut Option<Request>,
-    record: &'a mut Record,
+    end: Option<(u32, TrialResult<K>)>,
+    carried: &'a mut Option<Request<K>>,
+    /// The lifetime's counts as the trial began, and its steps since.
+    record: Record,
     kind: ControllerKind,
     max_steps: u32,
 }
 
-impl<T: Read + Write, M: Meter<T>> Seams<'_, T, M> {
+impl<K: LinkTask, T: Read + Write, M: Meter<T>> Seams<'_, K, T, M> {
     /// Refuses the pending request with `code` and abandons the trial.
     fn abort<V>(&mut self, code: Refusal) -> Result<V, SeamError<T::Error>> {
         self.link.refuse(code)?;
@@ -533,15 +502,12 @@ impl<T: Read + Write, M: Meter<T>> Seams<'_, T, M> {
 
     /// Deals with a request other than the one a seam waits for: a query is answered
     /// and the wait goes on (`Ok`); anything else ends the trial.
-    fn interject(&mut self, request: Request) -> Result<(), SeamError<T::Error>> {
+    fn interject(&mut self, request: Request<K>) -> Result<(), SeamError<T::Error>> {
         match request {
             Request::Status => {
-                let status = status_of(self.kind, self.record, Some(self.trial), self.link.stats());
+                let status =
+                    status_of(self.kind, &self.record, Some(self.trial), self.link.stats());
                 self.link.reply(&Reply::Status(status))?;
-                Ok(())
-            }
-            Request::Snapshot { .. } => {
-                self.link.refuse(Refusal::Unsupported)?;
                 Ok(())
             }
             // A new session: the link answered the Hello; this trial is over.
@@ -555,7 +521,7 @@ impl<T: Read + Write, M: Meter<T>> Seams<'_, T, M> {
                 *self.carried = Some(request);
                 Err(SeamError::Abandoned)
             }
-            Request::Camera { .. } | Request::EndTrial { .. } => self.abort(Refusal::Mismatch),
+            Request::Observe { .. } | Request::EndTrial { .. } => self.abort(Refusal::Mismatch),
             // The host is the body here: nobody runs a trial it has to poll.
             Request::Outcome { .. } => {
                 self.link.refuse(Refusal::Unsupported)?;
@@ -564,20 +530,20 @@ impl<T: Read + Write, M: Meter<T>> Seams<'_, T, M> {
         }
     }
 
-    /// Answers the pending camera frame with `action`.
-    fn answer(&mut self, action: StepAction) -> Result<u32, SeamError<T::Error>> {
+    /// Answers the pending observation with `action`.
+    fn answer(&mut self, action: StepAction<K>) -> Result<u32, SeamError<T::Error>> {
         let step = self.pending.take().ok_or(SeamError::Sequence)?;
         self.link.reply(&Reply::Step { step, action })?;
         Ok(step)
     }
 
-    /// Waits for the `EndTrial` of a trial that ended at `step` with the light
-    /// `colour` (or none: the timeout); returns its r_v (0 for a timeout).
+    /// Waits for the `EndTrial` of a trial that ended at `step` on `event` (or none:
+    /// the timeout); returns the event's value (`None` for a timeout).
     fn await_end(
         &mut self,
         step: u32,
-        colour: Option<LightColour>,
-    ) -> Result<f32, SeamError<T::Error>> {
+        event: Option<K::Event>,
+    ) -> Result<Option<K::Value>, SeamError<T::Error>> {
         loop {
             match self.link.recv()? {
                 Request::EndTrial {
@@ -585,21 +551,20 @@ impl<T: Read + Write, M: Meter<T>> Seams<'_, T, M> {
                     steps,
                     result,
                 } => {
-                    let fits = trial == self.trial
-                        && steps == step
-                        && match (colour, result) {
-                            (Some(c), TrialResult::Reached { colour, .. }) => c == colour,
-                            (None, TrialResult::TimedOut) => true,
-                            _ => false,
-                        };
-                    if !fits {
-                        return self.abort(Refusal::Mismatch);
+                    let value = match (event, result) {
+                        (Some(e), TrialResult::Ended { event, value }) if e == event => {
+                            Some(Some(value))
+                        }
+                        (None, TrialResult::TimedOut) => Some(None),
+                        _ => None,
+                    };
+                    match value {
+                        Some(value) if trial == self.trial && steps == step => {
+                            self.end = Some((steps, result));
+                            return Ok(value);
+                        }
+                        _ => return self.abort(Refusal::Mismatch),
                     }
-                    self.end = Some((steps, result));
-                    return Ok(match result {
-                        TrialResult::Reached { raw_value, .. } => raw_value,
-                        TrialResult::TimedOut => 0.0,
-                    });
                 }
                 other => self.interject(other)?,
             }
@@ -607,50 +572,50 @@ impl<T: Read + Write, M: Meter<T>> Seams<'_, T, M> {
     }
 }
 
-impl<T: Read + Write, M: Meter<T>> Sensor for Seams<'_, T, M> {
-    type Observation = CameraLine;
+impl<K: LinkTask, T: Read + Write, M: Meter<T>> Sensor for Seams<'_, K, T, M> {
+    type Observation = K::Sensed;
     type Error = SeamError<T::Error>;
 
-    /// Waits for the camera frame of the next step.
-    fn sense(&mut self) -> Result<CameraLine, Self::Error> {
+    /// Waits for the observation of the next step; refuses one the task cannot take.
+    fn sense(&mut self) -> Result<K::Sensed, Self::Error> {
         if self.pending.is_some() || self.end.is_some() {
             return Err(SeamError::Sequence);
         }
         self.meter.begin(self.link.transport());
         loop {
             match self.link.recv()? {
-                Request::Camera { step, line } if step == self.next_step => {
+                Request::Observe { step, observation } if step == self.next_step => {
+                    let sensed = match K::sense(&observation) {
+                        Ok(sensed) => sensed,
+                        Err(err) => return self.abort(err.into()),
+                    };
                     self.pending = Some(step);
-                    let line = line.unpack();
                     self.meter.end(self.link.transport(), Span::Camera);
-                    return Ok(line);
+                    return Ok(sensed);
                 }
-                Request::Camera { .. } => return self.abort(Refusal::OutOfOrder),
+                Request::Observe { .. } => return self.abort(Refusal::OutOfOrder),
                 other => self.interject(other)?,
             }
         }
     }
 }
 
-impl<T: Read + Write, M: Meter<T>> Actuator for Seams<'_, T, M> {
-    type Command = ssrl_nostd::drive::WheelSpeeds;
+impl<K: LinkTask, T: Read + Write, M: Meter<T>> Actuator for Seams<'_, K, T, M> {
+    type Command = K::Actuated;
     type Error = SeamError<T::Error>;
 
-    /// Answers the pending frame with the command.
-    fn actuate(&mut self, speeds: ssrl_nostd::drive::WheelSpeeds) -> Result<(), Self::Error> {
+    /// Answers the pending observation with the command.
+    fn actuate(&mut self, command: K::Actuated) -> Result<(), Self::Error> {
         self.meter.begin(self.link.transport());
-        let step = self.answer(StepAction::Drive(WheelSpeeds {
-            left_cm_s: speeds.left,
-            right_cm_s: speeds.right,
-        }))?;
+        let step = self.answer(StepAction::Drive(K::command(&command)))?;
         self.next_step = step.saturating_add(1);
         self.record.steps = self.record.steps.saturating_add(1);
         self.meter.end(self.link.transport(), Span::Command);
         Ok(())
     }
 
-    /// At the step limit (a frame pending at t_m), answers it with `OutOfSteps` and
-    /// waits for the `EndTrial`; otherwise there is nothing to stop.
+    /// At the step limit (an observation pending at t_m), answers it with
+    /// `OutOfSteps` and waits for the `EndTrial`; otherwise there is nothing to stop.
     fn stop(&mut self) -> Result<(), Self::Error> {
         match self.pending {
             Some(step) if step == self.max_steps && self.end.is_none() => {
@@ -665,7 +630,7 @@ impl<T: Read + Write, M: Meter<T>> Actuator for Seams<'_, T, M> {
     }
 }
 
-impl<T: Read + Write, M: Meter<T>> ControlClock for Seams<'_, T, M> {
+impl<K: LinkTask, T: Read + Write, M: Meter<T>> ControlClock for Seams<'_, K, T, M> {
     type Error = SeamError<T::Error>;
 
     /// Returns at once: time passes in the host's world, which advances one period
@@ -675,9 +640,9 @@ impl<T: Read + Write, M: Meter<T>> ControlClock for Seams<'_, T, M> {
     }
 }
 
-impl<T: Read + Write, M: Meter<T>> Arena for Seams<'_, T, M> {
-    type Event = LightColour;
-    type Value = f32;
+impl<K: LinkTask, T: Read + Write, M: Meter<T>> Arena for Seams<'_, K, T, M> {
+    type Event = K::Ending;
+    type Value = K::Worth;
     type Error = SeamError<T::Error>;
 
     /// Answers the pending `BeginTrial`.
@@ -686,9 +651,13 @@ impl<T: Read + Write, M: Meter<T>> Arena for Seams<'_, T, M> {
         Ok(())
     }
 
-    /// Tells the host the light is reached and waits for what it is worth.
-    fn raw_value(&mut self, colour: LightColour) -> Result<f32, Self::Error> {
-        let step = self.answer(StepAction::Reached(colour))?;
-        self.await_end(step, Some(colour))
+    /// Tells the host the trial ended on `ending` and waits for what it is worth.
+    fn raw_value(&mut self, ending: K::Ending) -> Result<K::Worth, Self::Error> {
+        let event = K::event(ending);
+        let step = self.answer(StepAction::Ended(event))?;
+        match self.await_end(step, Some(event))? {
+            Some(value) => Ok(K::worth(value)),
+            None => Err(SeamError::Sequence),
+        }
     }
 }

@@ -1,7 +1,7 @@
 //! Framing: a message with its header and CRC, COBS-stuffed, ended by `0x00`.
 //!
 //! ```text
-//! payload = version:u8 | direction:u8 | seq:u16 LE | postcard(message) | crc32c(everything before):u32 LE
+//! payload = version:u8 | direction:u8 | task:u8 | seq:u16 LE | postcard(message) | crc32c(everything before):u32 LE
 //! frame   = COBS(payload) | 0x00
 //! ```
 //!
@@ -14,7 +14,8 @@
 //!
 //! ```
 //! use ssrl_link::frame::{self, Decoder, REQUEST_MAX_FRAME};
-//! use ssrl_link::{Request, REQUEST_MAX_PAYLOAD};
+//! use ssrl_link::paper::Request;
+//! use ssrl_link::REQUEST_MAX_PAYLOAD;
 //!
 //! let mut wire = [0u8; REQUEST_MAX_FRAME];
 //! let n = frame::encode(7, &Request::BeginTrial { trial: 3 }, &mut wire).unwrap();
@@ -35,6 +36,7 @@ use core::marker::PhantomData;
 use crc::{CRC_32_ISCSI, Crc, Digest};
 use postcard::ser_flavors::Flavor;
 
+use crate::message::LinkTask;
 use crate::message::{Message, PROTOCOL_VERSION, Reply, Request};
 
 /// The frame check: CRC-32C (Castagnoli, as iSCSI, SCTP and ext4 use), table-driven
@@ -42,23 +44,54 @@ use crate::message::{Message, PROTOCOL_VERSION, Reply, Request};
 /// and why this polynomial.
 pub static CRC32C: Crc<u32> = Crc::<u32>::new(&CRC_32_ISCSI);
 
-/// Bytes before the message: version, direction, sequence number.
-pub const HEADER_BYTES: usize = 4;
+/// Bytes before the message: version, direction, task, sequence number.
+pub const HEADER_BYTES: usize = 5;
 /// Bytes of the CRC at the end of the payload.
 pub const CRC_BYTES: usize = 4;
 /// The shortest payload a frame can have: header, a one-byte message tag, CRC.
 pub const MIN_PAYLOAD: usize = HEADER_BYTES + 1 + CRC_BYTES;
 
-/// The largest payload (decoded bytes, header and CRC included) of a [`Request`];
-/// the robot's decoder buffer. The largest request, a camera frame, takes 29.
-pub const REQUEST_MAX_PAYLOAD: usize = 32;
-/// The largest payload of a [`Reply`]; the host's decoder buffer. The largest reply,
-/// a full snapshot chunk, takes 149.
-pub const REPLY_MAX_PAYLOAD: usize = 152;
+/// The largest payload (decoded bytes, header and CRC included) of a [`Request`] of
+/// any task; the robot's decoder buffer, the same for every task so it stays fixed.
+/// The largest request, the obstacle task's `Observe` (eight `f32` readings and the
+/// contact flag), takes 48; the paper's camera line 30. A task whose requests would
+/// not fit fails to compile ([`request_payload`]).
+pub const REQUEST_MAX_PAYLOAD: usize = 48;
+/// The largest payload of a [`Reply`] of any task; the host's decoder buffer and the
+/// robot's reply cache. The largest reply, a [`Status`](crate::Status) with every
+/// counter at its widest, takes 73.
+pub const REPLY_MAX_PAYLOAD: usize = 73;
 /// Room one encoded request needs: COBS adds one byte per 254, plus the delimiter.
 pub const REQUEST_MAX_FRAME: usize = max_frame(REQUEST_MAX_PAYLOAD);
 /// Room one encoded reply needs.
 pub const REPLY_MAX_FRAME: usize = max_frame(REPLY_MAX_PAYLOAD);
+
+/// The largest payload of a message of kind `M`: header, body, CRC.
+pub const fn payload<M: Message>() -> usize {
+    HEADER_BYTES + M::MAX_BODY + CRC_BYTES
+}
+
+/// The largest request payload of task `K`.
+pub const fn request_payload<K: LinkTask>() -> usize {
+    payload::<Request<K>>()
+}
+
+/// The largest reply payload of task `K`.
+pub const fn reply_payload<K: LinkTask>() -> usize {
+    payload::<Reply<K>>()
+}
+
+/// Task `K`'s messages fit the fixed buffers: evaluated (at compile time) by every
+/// end built for `K`, so a task whose messages would overflow a buffer does not
+/// compile.
+pub(crate) struct Fits<K>(PhantomData<K>);
+
+impl<K: LinkTask> Fits<K> {
+    pub(crate) const CHECK: () = assert!(
+        request_payload::<K>() <= REQUEST_MAX_PAYLOAD && reply_payload::<K>() <= REPLY_MAX_PAYLOAD,
+        "a task's largest request and reply fit REQUEST_MAX_PAYLOAD and REPLY_MAX_PAYLOAD"
+    );
+}
 
 /// The longest payload a decoder may buffer. At most 253 payload bytes COBS-encode to
 /// at most 254 bytes, so no valid frame holds a 0xFF code byte, and every payload has
@@ -106,6 +139,14 @@ pub enum FrameError {
         /// Its sequence number.
         seq: u16,
     },
+    /// A frame of another task (its task byte is not this decoder's
+    /// [`LinkTask::ID`]): never decoded as this task's message.
+    WrongTask {
+        /// The task byte received.
+        got: u8,
+        /// Its sequence number.
+        seq: u16,
+    },
     /// A message tag this side does not know.
     UnknownMessage {
         /// The tag byte received.
@@ -124,18 +165,6 @@ pub enum FrameError {
         /// Its sequence number.
         seq: u16,
     },
-    /// A length read from the body is beyond its limit (a snapshot chunk of more
-    /// than [`MAX_CHUNK`](crate::MAX_CHUNK) bytes), checked before anything is
-    /// decoded. Every other length on the wire is bounded by the decoder's buffer
-    /// ([`TooLong`](Self::TooLong)) or by the frame's own length.
-    OverLimit {
-        /// Its sequence number.
-        seq: u16,
-        /// The length the frame declares.
-        len: u32,
-        /// The most allowed.
-        limit: u32,
-    },
 }
 
 impl FrameError {
@@ -144,10 +173,10 @@ impl FrameError {
         match *self {
             FrameError::WrongVersion { seq, .. }
             | FrameError::WrongDirection { seq, .. }
+            | FrameError::WrongTask { seq, .. }
             | FrameError::UnknownMessage { seq, .. }
             | FrameError::Malformed { seq }
-            | FrameError::NonCanonical { seq }
-            | FrameError::OverLimit { seq, .. } => Some(seq),
+            | FrameError::NonCanonical { seq } => Some(seq),
             FrameError::TooLong
             | FrameError::BadCobs
             | FrameError::TooShort
@@ -170,13 +199,13 @@ pub enum EncodeError {
 ///
 /// ```
 /// use ssrl_link::frame::{encode, EncodeError, REPLY_MAX_FRAME};
-/// use ssrl_link::Reply;
+/// use ssrl_link::paper::Reply;
 /// let mut out = [0u8; REPLY_MAX_FRAME];
 /// let n = encode(1, &Reply::Stopped, &mut out).unwrap();
-/// assert_eq!(n, 11); // 9 payload bytes, 1 COBS byte, 1 delimiter
+/// assert_eq!(n, 12); // 10 payload bytes, 1 COBS byte, 1 delimiter
 /// assert_eq!(out[n - 1], 0);
 /// assert!(out[..n - 1].iter().all(|&b| b != 0));
-/// assert_eq!(encode(1, &Reply::Stopped, &mut out[..10]), Err(EncodeError::BufferTooSmall));
+/// assert_eq!(encode(1, &Reply::Stopped, &mut out[..11]), Err(EncodeError::BufferTooSmall));
 /// ```
 pub fn encode<M: Message>(seq: u16, message: &M, out: &mut [u8]) -> Result<usize, EncodeError> {
     let mut sink = FrameSink {
@@ -184,7 +213,7 @@ pub fn encode<M: Message>(seq: u16, message: &M, out: &mut [u8]) -> Result<usize
         crc: CRC32C.digest(),
     };
     let [lo, hi] = seq.to_le_bytes();
-    sink.try_extend(&[PROTOCOL_VERSION, M::DIRECTION as u8, lo, hi])
+    sink.try_extend(&[PROTOCOL_VERSION, M::DIRECTION as u8, M::TASK, lo, hi])
         .map_err(|_| EncodeError::BufferTooSmall)?;
     let len =
         postcard::serialize_with_flavor(message, sink).map_err(|_| EncodeError::BufferTooSmall)?;
@@ -271,7 +300,7 @@ pub fn decode_payload<M: Message>(payload: &[u8]) -> Result<Frame<M>, FrameError
         return Err(FrameError::BadCrc);
     }
     let (header, body) = checked.split_at(HEADER_BYTES);
-    let &[version, direction, lo, hi] = header else {
+    let &[version, direction, task, lo, hi] = header else {
         return Err(FrameError::TooShort);
     };
     let seq = u16::from_le_bytes([lo, hi]);
@@ -284,13 +313,13 @@ pub fn decode_payload<M: Message>(payload: &[u8]) -> Result<Frame<M>, FrameError
             seq,
         });
     }
+    if task != M::TASK {
+        return Err(FrameError::WrongTask { got: task, seq });
+    }
     // A tag below 128 is one varint byte; anything else is no tag this side knows.
     let tag = body.first().copied().ok_or(FrameError::TooShort)?;
     if tag >= M::VARIANTS {
         return Err(FrameError::UnknownMessage { tag, seq });
-    }
-    if let Some((len, limit)) = M::over_limit(body) {
-        return Err(FrameError::OverLimit { seq, len, limit });
     }
     let (message, rest) =
         postcard::take_from_bytes::<M>(body).map_err(|_| FrameError::Malformed { seq })?;
@@ -301,7 +330,8 @@ pub fn decode_payload<M: Message>(payload: &[u8]) -> Result<Frame<M>, FrameError
 }
 
 /// A streaming frame decoder over a fixed buffer of `N` payload bytes (no allocation),
-/// for messages of kind `M` ([`Request`] on the robot, [`Reply`] on the host).
+/// for messages of kind `M` (a task's [`Request`] on the robot, its [`Reply`] on the
+/// host).
 ///
 /// It undoes COBS as the bytes arrive, so the buffer holds payload bytes only, and
 /// checks the frame at its delimiter. `N` is at most [`MAX_DECODER_PAYLOAD`] (checked
@@ -315,10 +345,10 @@ pub struct Decoder<M, const N: usize> {
     _message: PhantomData<fn() -> M>,
 }
 
-/// The robot's decoder: requests, 32 bytes of buffer.
-pub type RequestDecoder = Decoder<Request, REQUEST_MAX_PAYLOAD>;
-/// The host's decoder: replies, 152 bytes of buffer.
-pub type ReplyDecoder = Decoder<Reply, REPLY_MAX_PAYLOAD>;
+/// The robot's decoder: task `K`'s requests, [`REQUEST_MAX_PAYLOAD`] bytes of buffer.
+pub type RequestDecoder<K> = Decoder<Request<K>, REQUEST_MAX_PAYLOAD>;
+/// The host's decoder: task `K`'s replies, [`REPLY_MAX_PAYLOAD`] bytes of buffer.
+pub type ReplyDecoder<K> = Decoder<Reply<K>, REPLY_MAX_PAYLOAD>;
 
 impl<M: Message, const N: usize> Default for Decoder<M, N> {
     fn default() -> Self {
@@ -401,12 +431,12 @@ impl<M: Message, const N: usize> Decoder<M, N> {
     ///
     /// ```
     /// use ssrl_link::frame::{self, FrameError, ReplyDecoder, REPLY_MAX_FRAME};
-    /// use ssrl_link::Reply;
+    /// use ssrl_link::paper::{Paper, Reply};
     /// let mut wire = [0u8; 2 * REPLY_MAX_FRAME];
     /// let n = frame::encode(1, &Reply::Stopped, &mut wire).unwrap();
     /// let m = frame::encode(2, &Reply::Stopped, &mut wire[n..]).unwrap();
     /// wire[3] ^= 0x10; // corrupt the first frame
-    /// let mut decoder = ReplyDecoder::new();
+    /// let mut decoder = ReplyDecoder::<Paper>::new();
     /// let events: Vec<_> = decoder.frames(&wire[..n + m]).collect();
     /// assert_eq!(events.len(), 2);
     /// assert_eq!(events[0], Err(FrameError::BadCrc));

@@ -38,15 +38,16 @@
 //! `WouldBlock`, `TimedOut` or `Interrupted` mean "nothing yet"; the deadline is kept
 //! with a [`Clock`] ([`StdClock`] by default; a test passes a simulated one).
 
-use std::boxed::Box;
+use std::format;
 use std::io::{self, ErrorKind, Read, Write};
+use std::string::String;
 use std::time::{Duration, Instant};
 use std::vec::Vec;
 
-use crate::frame::{self, FrameError, REQUEST_MAX_FRAME, ReplyDecoder};
+use crate::frame::{self, Fits, FrameError, REQUEST_MAX_FRAME, ReplyDecoder};
 use crate::message::{
-    ControllerKind, HelloAck, LifetimeAck, MAX_CHUNK, PROTOCOL_VERSION, PackedLine, Refusal, Reply,
-    Request, SnapshotChunk, Status, StepAction, TrialEndAck, TrialReport, TrialResult,
+    ControllerKind, HelloAck, LifetimeAck, LinkTask, PROTOCOL_VERSION, Refusal, Reply, Request,
+    Status, StepAction, TrialEndAck, TrialReport, TrialResult,
 };
 use crate::stats::FrameErrorCounts;
 
@@ -79,9 +80,6 @@ pub struct HostConfig {
     pub reply_timeout: Duration,
     /// Tries per request, the first included (≥ 1; 0 counts as 1).
     pub tries: u32,
-    /// Snapshot bytes asked for per chunk (1 ..= [`MAX_CHUNK`]; a noisy line gets
-    /// short frames through more often).
-    pub snapshot_chunk: u16,
 }
 
 impl HostConfig {
@@ -93,13 +91,12 @@ impl HostConfig {
 }
 
 impl Default for HostConfig {
-    /// 250 ms per try, 8 tries, full snapshot chunks: a robot in QEMU answers a step
-    /// in well under a millisecond, so a reply that takes 250 ms was lost.
+    /// 250 ms per try, 8 tries: a robot in QEMU answers a step in well under a
+    /// millisecond, so a reply that takes 250 ms was lost.
     fn default() -> Self {
         HostConfig {
             reply_timeout: Duration::from_millis(250),
             tries: 8,
-            snapshot_chunk: MAX_CHUNK as u16,
         }
     }
 }
@@ -124,10 +121,10 @@ pub enum HostError {
     /// The robot answered with a reply of the wrong kind or for the wrong trial/step
     /// (a robot bug, or a robot that restarted into another state).
     Unexpected {
-        /// What the request was.
-        request: Box<Request>,
-        /// What came back.
-        reply: Box<Reply>,
+        /// The request's kind ([`Request::name`]).
+        request: &'static str,
+        /// What came back, in full (its `Debug` form).
+        reply: String,
     },
     /// The robot speaks another protocol version (its `HelloAck` said so, or it
     /// answered in a frame of another version).
@@ -135,13 +132,13 @@ pub enum HostError {
         /// The robot's version.
         robot: u8,
     },
-    /// The snapshot's chunks do not add up (the total changed, an empty chunk before
-    /// the end, a chunk for another offset).
-    Snapshot {
-        /// The chunk that does not fit.
-        chunk: Box<SnapshotChunk>,
-        /// The offset asked for.
-        offset: u32,
+    /// The robot runs another task (it answered in frames of another
+    /// [`LinkTask::ID`]).
+    Task {
+        /// The robot's task id.
+        robot: u8,
+        /// This host's.
+        host: u8,
     },
 }
 
@@ -155,33 +152,27 @@ impl core::fmt::Display for HostError {
                 "the robot is not answering: no reply to request {seq} after {tries} tries"
             ),
             HostError::Refused(code) => write!(f, "the robot refused: {code} ({code:?})"),
-            // By kind: a camera line's Debug form alone is hundreds of characters.
             HostError::Unexpected { request, reply } => write!(
                 f,
-                "the robot answered {} to {}, which does not answer it (a robot of another build, or out of step with this host)",
-                reply.name(),
-                request.name()
+                "the robot answered {reply} to {request}, which does not answer it (a robot of another build, or out of step with this host)"
             ),
             HostError::Version { robot } => write!(
                 f,
                 "the robot speaks protocol version {robot}, this host {PROTOCOL_VERSION}"
             ),
-            HostError::Snapshot { chunk, offset } => write!(
+            HostError::Task { robot, host } => write!(
                 f,
-                "snapshot chunk at {} (total {}, {} bytes) does not fit offset {offset}",
-                chunk.offset,
-                chunk.total,
-                chunk.bytes.len()
+                "the robot runs task {robot}, this host task {host} (another firmware?)"
             ),
         }
     }
 }
 
 impl HostError {
-    fn unexpected(request: Request, reply: Reply) -> HostError {
+    fn unexpected<K: LinkTask>(request: Request<K>, reply: Reply<K>) -> HostError {
         HostError::Unexpected {
-            request: Box::new(request),
-            reply: Box::new(reply),
+            request: request.name(),
+            reply: format!("{reply:?}"),
         }
     }
 }
@@ -229,9 +220,9 @@ pub struct HostStats {
 }
 
 /// What the buffered bytes held.
-enum Buffered {
+enum Buffered<K: LinkTask> {
     /// The reply awaited.
-    Reply(Reply),
+    Reply(Reply<K>),
     /// A damaged frame, or the robot's [`Reply::Garbled`].
     Damaged,
     /// Neither (yet).
@@ -239,20 +230,21 @@ enum Buffered {
 }
 
 /// How one try of a request ended.
-enum TryEnd {
+enum TryEnd<K: LinkTask> {
     /// The reply for the request.
-    Reply(Reply),
+    Reply(Reply<K>),
     /// The exchange was damaged: resend now.
     Damaged,
     /// The reply timeout passed.
     TimedOut,
 }
 
-/// The host's end of the link (see the [module docs](self)).
+/// The host's end of the link for task `K` (see the [module docs](self)).
 ///
 /// ```
 /// use std::time::Duration;
 /// use ssrl_link::host::{Host, HostConfig, HostError};
+/// use ssrl_link::paper::Paper;
 ///
 /// // A robot that never answers: the request is sent `tries` times, then given up.
 /// struct Silent { written: usize }
@@ -268,35 +260,37 @@ enum TryEnd {
 /// }
 ///
 /// let config = HostConfig { reply_timeout: Duration::from_millis(5), tries: 3, ..HostConfig::default() };
-/// let mut host = Host::new(Silent { written: 0 }, config);
+/// let mut host = Host::<Paper, _>::new(Silent { written: 0 }, config);
 /// assert!(matches!(host.status(), Err(HostError::Timeout { tries: 3, .. })));
 /// assert_eq!(host.stats().frames_sent, 3);
 /// assert_eq!(host.stats().give_ups, 1);
 /// ```
-pub struct Host<T, C = StdClock> {
+pub struct Host<K: LinkTask, T, C = StdClock> {
     io: T,
     clock: C,
     config: HostConfig,
-    decoder: ReplyDecoder,
+    decoder: ReplyDecoder<K>,
     seq: u16,
     rx: Vec<u8>,
     rx_pos: usize,
     rx_len: usize,
-    /// The version of a frame that answered the pending request in another version.
-    peer_version: Option<u8>,
+    /// Why a frame for the pending request could not be its reply: the robot speaks
+    /// another version or runs another task.
+    peer: Option<HostError>,
     stats: HostStats,
 }
 
-impl<T: Read + Write> Host<T, StdClock> {
+impl<K: LinkTask, T: Read + Write> Host<K, T, StdClock> {
     /// A host over `io` keeping time with the system clock.
     pub fn new(io: T, config: HostConfig) -> Self {
         Host::with_clock(io, config, StdClock::default())
     }
 }
 
-impl<T: Read + Write, C: Clock> Host<T, C> {
+impl<K: LinkTask, T: Read + Write, C: Clock> Host<K, T, C> {
     /// A host over `io` keeping time with `clock`.
     pub fn with_clock(io: T, config: HostConfig, clock: C) -> Self {
+        let () = Fits::<K>::CHECK;
         Host {
             io,
             clock,
@@ -306,14 +300,14 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
             rx: std::vec![0; 256],
             rx_pos: 0,
             rx_len: 0,
-            peer_version: None,
+            peer: None,
             stats: HostStats::default(),
         }
     }
 
     /// Sends `request` and returns the robot's reply, whatever its kind (a
     /// [`Reply::Refused`] included), retrying as [`HostConfig`] says.
-    pub fn request(&mut self, request: &Request) -> Result<Reply, HostError> {
+    pub fn request(&mut self, request: &Request<K>) -> Result<Reply<K>, HostError> {
         self.request_with_tries(request, self.config.tries)
     }
 
@@ -322,9 +316,9 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
     /// ([`outcome`](Self::outcome)).
     pub fn request_with_tries(
         &mut self,
-        request: &Request,
+        request: &Request<K>,
         tries: u32,
-    ) -> Result<Reply, HostError> {
+    ) -> Result<Reply<K>, HostError> {
         self.seq = self.seq.wrapping_add(1);
         let seq = self.seq;
         // A leading delimiter ends any partial frame noise left in the robot's decoder.
@@ -359,7 +353,7 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
     /// deadline (at least one read). Signs of damage in bytes received before this
     /// try was sent are stale (they may be about an earlier copy): they are counted,
     /// but do not end the try.
-    fn await_reply(&mut self, seq: u16, deadline: Duration) -> Result<TryEnd, HostError> {
+    fn await_reply(&mut self, seq: u16, deadline: Duration) -> Result<TryEnd<K>, HostError> {
         let mut read = false;
         loop {
             match self.take_buffered(Some(seq)) {
@@ -369,8 +363,8 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
                 Buffered::Damaged => continue,
                 Buffered::Nothing => {}
             }
-            if let Some(robot) = self.peer_version.take() {
-                return Err(HostError::Version { robot });
+            if let Some(err) = self.peer.take() {
+                return Err(err);
             }
             if read && self.clock.now() >= deadline {
                 return Ok(TryEnd::TimedOut);
@@ -382,7 +376,7 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
 
     /// Decodes buffered bytes up to the reply for `seq`, or up to the first sign of a
     /// damaged exchange (counting everything else); with `None`, decodes them all.
-    fn take_buffered(&mut self, seq: Option<u16>) -> Buffered {
+    fn take_buffered(&mut self, seq: Option<u16>) -> Buffered<K> {
         let mut damaged = false;
         while self.rx_pos < self.rx_len && !damaged {
             let pending = self.rx.get(self.rx_pos..self.rx_len).unwrap_or(&[]);
@@ -402,12 +396,22 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
                 }
                 Some(Err(err)) => {
                     self.record(&err);
-                    // A robot of another version answers in its own framing; its
-                    // header (whose layout every version keeps) says which.
-                    if let FrameError::WrongVersion { got, seq: s } = err
-                        && Some(s) == seq
-                    {
-                        self.peer_version = Some(got);
+                    // A robot of another version or task answers in its own framing;
+                    // its header (whose first bytes every version keeps) says which.
+                    let peer = match err {
+                        FrameError::WrongVersion { got, seq: s } if Some(s) == seq => {
+                            Some(HostError::Version { robot: got })
+                        }
+                        FrameError::WrongTask { got, seq: s } if Some(s) == seq => {
+                            Some(HostError::Task {
+                                robot: got,
+                                host: K::ID,
+                            })
+                        }
+                        _ => None,
+                    };
+                    if peer.is_some() {
+                        self.peer = peer;
                         return Buffered::Nothing;
                     }
                     damaged = seq.is_some() && err.seq().is_none();
@@ -460,7 +464,7 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
     }
 
     /// Sends `request` and turns a refusal into [`HostError::Refused`].
-    fn call(&mut self, request: Request) -> Result<(Request, Reply), HostError> {
+    fn call(&mut self, request: Request<K>) -> Result<(Request<K>, Reply<K>), HostError> {
         match self.request(&request)? {
             Reply::Refused(code) => Err(HostError::Refused(code)),
             reply => Ok((request, reply)),
@@ -486,9 +490,13 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
         }
     }
 
-    /// Sends the camera frame of step `step` and returns what the robot did.
-    pub fn step(&mut self, step: u32, line: PackedLine) -> Result<StepAction, HostError> {
-        match self.call(Request::Camera { step, line })? {
+    /// Sends the observation of step `step` and returns what the robot did.
+    pub fn step(
+        &mut self,
+        step: u32,
+        observation: K::Observation,
+    ) -> Result<StepAction<K>, HostError> {
+        match self.call(Request::Observe { step, observation })? {
             (_, Reply::Step { step: s, action }) if s == step => Ok(action),
             (request, reply) => Err(HostError::unexpected(request, reply)),
         }
@@ -499,7 +507,7 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
         &mut self,
         trial: u32,
         steps: u32,
-        result: TrialResult,
+        result: TrialResult<K>,
     ) -> Result<TrialEndAck, HostError> {
         match self.call(Request::EndTrial {
             trial,
@@ -548,7 +556,7 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
     /// number, resent every [`HostConfig::reply_timeout`]) for up to `patience`, since
     /// the robot reads the link only once the trial is over from its side. Gives up
     /// with [`HostError::Timeout`] after `patience` (at least one try).
-    pub fn outcome(&mut self, trial: u32, patience: Duration) -> Result<TrialReport, HostError> {
+    pub fn outcome(&mut self, trial: u32, patience: Duration) -> Result<TrialReport<K>, HostError> {
         let per_try = self.config.reply_timeout.max(Duration::from_millis(1));
         let tries = u32::try_from(patience.as_nanos().div_ceil(per_try.as_nanos()))
             .unwrap_or(u32::MAX)
@@ -566,49 +574,6 @@ impl<T: Read + Write, C: Clock> Host<T, C> {
         match self.call(Request::Status)? {
             (_, Reply::Status(status)) => Ok(status),
             (request, reply) => Err(HostError::unexpected(request, reply)),
-        }
-    }
-
-    /// The chunk of the robot's snapshot at `offset`, at most `max_len` bytes.
-    pub fn snapshot_chunk(
-        &mut self,
-        offset: u32,
-        max_len: u16,
-    ) -> Result<SnapshotChunk, HostError> {
-        match self.call(Request::Snapshot { offset, max_len })? {
-            (_, Reply::Snapshot(chunk))
-                if chunk.offset == offset && chunk.bytes.len() <= usize::from(max_len) =>
-            {
-                Ok(chunk)
-            }
-            (request, reply) => Err(HostError::unexpected(request, reply)),
-        }
-    }
-
-    /// The robot's whole snapshot, chunk by chunk. Take it while no trial runs: the
-    /// robot serves one snapshot, and the host checks the chunks add up.
-    pub fn snapshot(&mut self) -> Result<Vec<u8>, HostError> {
-        let mut bytes = Vec::new();
-        let mut total = None;
-        loop {
-            let offset = u32::try_from(bytes.len()).unwrap_or(u32::MAX);
-            let max_len = self.config.snapshot_chunk.clamp(1, MAX_CHUNK as u16);
-            let chunk = self.snapshot_chunk(offset, max_len)?;
-            let consistent = total.is_none_or(|t| t == chunk.total)
-                && offset <= chunk.total
-                && (chunk.total - offset) as usize >= chunk.bytes.len()
-                && (!chunk.bytes.is_empty() || offset == chunk.total);
-            if !consistent {
-                return Err(HostError::Snapshot {
-                    chunk: Box::new(chunk),
-                    offset,
-                });
-            }
-            total = Some(chunk.total);
-            bytes.extend_from_slice(&chunk.bytes);
-            if bytes.len() == chunk.total as usize {
-                return Ok(bytes);
-            }
         }
     }
 

@@ -4,6 +4,7 @@
 //!
 //! ```
 //! use ssrl_link::io06::Io06;
+//! use ssrl_link::paper::Paper;
 //! use ssrl_link::Link;
 //! # use embedded_io_06 as eio06;
 //! # struct Uart;
@@ -13,7 +14,7 @@
 //! #     fn write(&mut self, b: &[u8]) -> Result<usize, Self::Error> { Ok(b.len()) }
 //! #     fn flush(&mut self) -> Result<(), Self::Error> { Ok(()) }
 //! # }
-//! let link = Link::new(Io06(Uart)); // `Uart` implements embedded-io 0.6 Read + Write
+//! let link = Link::<Paper, _>::new(Io06(Uart)); // `Uart` implements embedded-io 0.6 Read + Write
 //! # drop(link);
 //! ```
 

@@ -2,10 +2,28 @@
 //!
 //! In *firmware in the loop* the real firmware runs (in QEMU, or on an e-puck2) as
 //! the robot's brain, and a host program is its body and arena. They talk over a
-//! UART: each control step the host sends the camera frame, the robot runs its
-//! control loop and answers with the wheel command; at a trial's end the host tells
-//! what the light was worth and the robot updates its learner. This crate is that
-//! link: the messages, their framing, and both ends.
+//! UART: each control step the host sends the observation (the paper's camera line,
+//! the obstacle task's proximity readings), the robot runs its control loop and
+//! answers with the wheel command; at a trial's end the host tells what the ending
+//! was worth and the robot updates its learner. This crate is that link: the
+//! messages, their framing, and both ends.
+//!
+//! # Tasks
+//!
+//! The messages are generic over a [`LinkTask`]: the task's observation, command,
+//! trial-ending event and the arena's value of it, each a [`Wire`] type with a
+//! bounded encoding, and their mapping to the no_std core's types. Everything else —
+//! framing, CRC, sequence numbers and resends, fault injection, both ends' state
+//! machines, the brain's controllers ([`controllers::Controllers`]) — is one code
+//! for every task.
+//!
+//! | task | module | observation | command | event | value | id |
+//! |---|---|---|---|---|---|---:|
+//! | the paper's light seeking | [`paper`] ([`paper::Paper`]) | [`paper::PackedLine`], 60 pixels at 2 bits, 15 bytes | [`WheelSpeeds`], 8 bytes | [`paper::Light`], 1 byte | r_v, `f32` | 1 |
+//! | obstacle avoidance | [`obstacle`] ([`obstacle::Obstacle`]) | [`obstacle::Readings`], 8 × `f32` bit for bit + contact, 33 bytes | [`WheelSpeeds`] | [`obstacle::Collided`], 0 bytes | `()` (the robot computes its reward) | 2 |
+//!
+//! The task's id is a byte of every frame's header, so a frame of one task is never
+//! decoded as another's ([`FrameError::WrongTask`](frame::FrameError::WrongTask)).
 //!
 //! # Design goals
 //!
@@ -38,28 +56,30 @@
 //!
 //! | request (host → robot) | fields | when | reply (robot → host) |
 //! |---|---|---|---|
-//! | [`Hello`](Request::Hello) | `version` | first, and after either side restarts; opens a session | [`HelloAck`](Reply::HelloAck) `{ version, max_chunk }` |
+//! | [`Hello`](Request::Hello) | `version` | first, and after either side restarts; opens a session | [`HelloAck`](Reply::HelloAck) `{ version, task }` |
 //! | [`BeginLifetime`](Request::BeginLifetime) | `controller` ([`ControllerKind`]), `seed`, `window` | a lifetime begins: the robot builds a fresh controller from a generator seeded with `seed` | [`LifetimeBegun`](Reply::LifetimeBegun) ([`LifetimeAck`]: what was built, the digest of its μ and σ) |
 //! | [`BeginTrial`](Request::BeginTrial) | `trial` | the robot is at its start pose | [`TrialBegun`](Reply::TrialBegun) `{ trial }` |
-//! | [`Camera`](Request::Camera) | `step`, `line` (60 pixels, 2 bits each: [`PackedLine`]) | each control step t = 0, 1, … | [`Step`](Reply::Step) `{ step, action }`: [`Drive`](StepAction::Drive) with [`WheelSpeeds`] (cm/s), or [`Reached`](StepAction::Reached) a light, or [`OutOfSteps`](StepAction::OutOfSteps) at t_m |
-//! | [`EndTrial`](Request::EndTrial) | `trial`, `steps`, `result`: [`Reached`](TrialResult::Reached) `{ colour, raw_value }` or [`TimedOut`](TrialResult::TimedOut) | after the robot reported `Reached` or `OutOfSteps` | [`TrialEnded`](Reply::TrialEnded) ([`TrialEndAck`]: `trial`, `reward`, `expected_reward`, [`Update`] applied or refused with a [`Refusal`]) |
+//! | [`Observe`](Request::Observe) | `step`, `observation` (the task's: the paper's [`PackedLine`](paper::PackedLine)) | each control step t = 0, 1, … | [`Step`](Reply::Step) `{ step, action }`: [`Drive`](StepAction::Drive) with the task's command ([`WheelSpeeds`], cm/s), or [`Ended`](StepAction::Ended) with the task's event (a light; a collision), or [`OutOfSteps`](StepAction::OutOfSteps) at t_m |
+//! | [`EndTrial`](Request::EndTrial) | `trial`, `steps`, `result`: [`Ended`](TrialResult::Ended) `{ event, value }` (the paper: the light and its r_v; the obstacle task: the collision and `()`) or [`TimedOut`](TrialResult::TimedOut) | after the robot reported `Ended` or `OutOfSteps` | [`TrialEnded`](Reply::TrialEnded) ([`TrialEndAck`]: `trial`, `reward`, `expected_reward`, [`Update`] applied or refused with a [`Refusal`]) |
 //! | [`AbandonTrial`](Request::AbandonTrial) | `trial` | the host cannot complete the trial | [`TrialAbandoned`](Reply::TrialAbandoned) `{ trial }`: ended, nothing learned |
 //! | [`Status`](Request::Status) | — | any time, in a trial too | [`Status`](Reply::Status) ([`Status`]: the lifetime's trials updated / refused / abandoned, steps, μ/σ digest, health, the link's counters) |
-//! | [`Snapshot`](Request::Snapshot) | `offset`, `max_len` | between trials; chunk by chunk | [`Snapshot`](Reply::Snapshot) ([`SnapshotChunk`]: `offset`, `total`, ≤ [`MAX_CHUNK`] `bytes`); the [`brain`] refuses it ([`Refusal::Unsupported`]) until learned-state upload is specified |
 //! | [`Stop`](Request::Stop) | — | the session ends | [`Stopped`](Reply::Stopped) |
-//! | [`Outcome`](Request::Outcome) | `trial` | a robot with its own body ([`operator`]) runs the trial; the host polls (resending one sequence number) until the robot, stopped at a light or out of steps, reads it | [`Outcome`](Reply::Outcome) `{ trial, report }` ([`TrialReport`]: `Reached { colour, steps }`, then an `EndTrial` says its worth; or `TimedOut { steps, ack }`, already learned) |
+//! | [`Outcome`](Request::Outcome) | `trial` | a robot with its own body ([`operator`]) runs the trial; the host polls (resending one sequence number) until the robot, stopped at its event or out of steps, reads it | [`Outcome`](Reply::Outcome) `{ trial, report }` ([`TrialReport`]: `Ended { event, steps }`, then an `EndTrial` says its worth; or `TimedOut { steps, ack }`, already learned) |
 //! | any | | the robot will not carry it out (state unchanged) | [`Refused`](Reply::Refused) ([`Refusal`]) |
 //! | a damaged frame | | the robot's decoder refused it | [`Garbled`](Reply::Garbled), so the host resends at once |
 //!
 //! A lifetime, as the host drives it: `BeginLifetime`, then trial after trial.
-//! A trial: `BeginTrial(τ)`, then `Camera(0)`, `Camera(1)`, …
-//! each answered by a `Step`; when the robot answers `Reached(colour)` at step t_c
-//! (its own vision sees the light in all six regions) the host sends
-//! `EndTrial { steps: t_c, result: Reached { colour, raw_value: r_v } }`; when it
-//! answers `OutOfSteps` at t_m, `EndTrial { steps: t_m, result: TimedOut }`. The
-//! robot computes r = (t_m − t_c)/t_m · r_v (or the timeout penalty) exactly as the
-//! host does and answers with the reward, the expected reward its update used, and
-//! whether the update was applied; the host can check the reward bit for bit. A
+//! A trial: `BeginTrial(τ)`, then `Observe(0)`, `Observe(1)`, …
+//! each answered by a `Step`; when the robot answers `Ended(event)` at step t_c
+//! (the paper: its own vision sees the light in all six regions; the obstacle task:
+//! the reading says contact) the host sends
+//! `EndTrial { steps: t_c, result: Ended { event, value } }` (the paper's value: the
+//! light's r_v); when it answers `OutOfSteps` at t_m,
+//! `EndTrial { steps: t_m, result: TimedOut }`. The robot computes its reward (the
+//! paper: r = (t_m − t_c)/t_m · r_v or the timeout penalty, exactly as the host does,
+//! so the host can check it bit for bit; the obstacle task: its fitness sum, which
+//! only the robot has) and answers with it, the expected reward its update used, and
+//! whether the update was applied. A
 //! trial the host cannot complete it abandons; the robot then learns nothing from
 //! it and accepts the same trial index again ([`brain`] has the details).
 //!
@@ -78,33 +98,36 @@
 //! # Frames
 //!
 //! ```text
-//! payload = version:u8 | direction:u8 ('H' host→robot, 'R' robot→host) | seq:u16 LE
-//!           | postcard(message) | crc32c(all of the above):u32 LE
+//! payload = version:u8 | direction:u8 ('H' host→robot, 'R' robot→host) | task:u8
+//!           | seq:u16 LE | postcard(message) | crc32c(all of the above):u32 LE
 //! frame   = COBS(payload) | 0x00
 //! ```
 //!
 //! The message is [postcard](https://docs.rs/postcard) (varint integers,
 //! little-endian IEEE 754 floats, carried bit-exactly), its first byte the variant
-//! tag. Payloads are at most [`REQUEST_MAX_PAYLOAD`] (32) and [`REPLY_MAX_PAYLOAD`]
-//! (152) bytes, so COBS adds exactly one byte; a sender may put extra `0x00` bytes
+//! tag. Payloads are at most [`REQUEST_MAX_PAYLOAD`] (48) and [`REPLY_MAX_PAYLOAD`]
+//! (73) bytes for every task (each task's largest messages are checked against them
+//! at compile time: [`frame::request_payload`]), so COBS adds exactly one byte; a
+//! sender may put extra `0x00` bytes
 //! between frames (the host puts one before each request, to end any noise left in
 //! the robot's decoder) and receivers ignore empty frames. Frame sizes (run
 //! `cargo run -p ssrl-link --example frame_sizes` for every message):
 //!
 //! | message | frame bytes |
 //! |---|---:|
-//! | `Camera`, step 999 | 28 (+1 leading delimiter) |
-//! | `Step` with `Drive` | 22 |
-//! | `EndTrial`, reached, trial 3999 | 21 (+1) |
-//! | `TrialEnded`, applied | 23 |
-//! | `BeginLifetime` / `LifetimeBegun` | 22 (+1) / 30 |
-//! | `Status` reply | 46 |
-//! | `Snapshot` reply, 128-byte chunk | 145 |
-//! | `Hello`, `Status`, `Stop`, `Stopped`, `Garbled` | 11–12 |
-//! | `Outcome` request / reply (reached; timed out with the update) | 13 (+1) / 17; 28 |
+//! | `Observe` (paper), step 999 | 29 (+1 leading delimiter) |
+//! | `Observe` (obstacle), step 999 | 47 (+1) |
+//! | `Step` with `Drive` | 23 |
+//! | `EndTrial`, paper reached / obstacle collision, trial 3999 | 22 / 17 (+1) |
+//! | `TrialEnded`, applied | 24 |
+//! | `BeginLifetime` / `LifetimeBegun` | 23 (+1) / 31 |
+//! | `Status` reply (4000 trials; every counter at its largest) | 47; 75 |
+//! | `Hello`, `Status`, `Stop`, `Stopped`, `Garbled` | 12–13 |
+//! | `Outcome` request / reply (ended; timed out with the update) | 14 (+1) / 18; 29 |
 //!
-//! A control step costs 29 (with the leading delimiter) + 22 = 51 bytes on the wire:
-//! at 115 200 baud (10 bits a byte) 4.4 ms, well inside a 1/30 s control period.
+//! A control step of the camera task costs 30 (with the leading delimiter) + 23 = 53
+//! bytes on the wire: at 115 200 baud (10 bits a byte) 4.6 ms, well inside a 1/30 s
+//! control period; the obstacle task's 48 + 23 = 71 bytes, 6.2 ms.
 //!
 //! # Integrity
 //!
@@ -117,17 +140,18 @@
 //! larger Hamming distance. Measured by exhaustive search
 //! (`cargo run --release -p ssrl-link --example crc_distance`):
 //!
-//! | check | largest request (28 checked bytes) | largest reply (148 checked bytes) |
+//! | check | largest request (44 checked bytes) | largest reply (69 checked bytes) |
 //! |---|---:|---:|
 //! | CRC-32C (this protocol) | ≥ 6 | ≥ 6 |
-//! | CRC-32 (IEEE 802.3) | ≥ 6 | 5 |
+//! | CRC-32 (IEEE 802.3) | 5 | 5 |
 //! | CRC-16/CCITT | 4 | 4 |
 //!
 //! What is guaranteed, then:
 //! - every error of at most 5 flipped bits inside a frame's payload, and every error
 //!   burst of at most 32 bits, is detected (CRC properties, the first measured);
 //! - exhaustively tested on real frames of every message: every single-bit flip,
-//!   every double-bit flip of a camera frame, every truncation is refused;
+//!   every double-bit flip of a camera frame, every truncation is refused, by every
+//!   decoder of either task;
 //! - errors that change the COBS structure (a flipped code byte, a lost byte, a byte
 //!   become `0x00`) shift bytes or change the length: those are caught by the COBS
 //!   decoder, the length, the strict postcard decoding and canonical re-encoding, or
@@ -161,20 +185,26 @@
 //!   [`stdio::FromStd`]: the robot's end over `std::io`, for a robot in a thread.
 //!
 //! ```
-//! use ssrl_link::frame::{self, RequestDecoder, REQUEST_MAX_FRAME};
-//! use ssrl_link::{PackedLine, Request};
+//! use ssrl_link::frame::{self, FrameError, RequestDecoder, REQUEST_MAX_FRAME};
+//! use ssrl_link::obstacle::Obstacle;
+//! use ssrl_link::paper::{PackedLine, Paper, Request};
 //! use ssrl_nostd::paper::vision::{Pixel, CAMERA_PIXELS};
 //!
-//! // The host's camera frame for step 12, as the robot's decoder sees it.
-//! let line = PackedLine::pack(&[Pixel::GREEN; CAMERA_PIXELS]);
+//! // The host's camera line for step 12, as the robot's decoder sees it.
+//! let observation = PackedLine::pack(&[Pixel::GREEN; CAMERA_PIXELS]);
 //! let mut wire = [0u8; REQUEST_MAX_FRAME];
-//! let n = frame::encode(40, &Request::Camera { step: 12, line }, &mut wire).unwrap();
-//! assert_eq!(n, 27);
+//! let n = frame::encode(40, &Request::Observe { step: 12, observation }, &mut wire).unwrap();
+//! assert_eq!(n, 28);
 //!
-//! let mut decoder = RequestDecoder::new();
+//! let mut decoder = RequestDecoder::<Paper>::new();
 //! let frame = decoder.frames(&wire[..n]).next().unwrap().unwrap();
 //! assert_eq!(frame.seq, 40);
-//! assert_eq!(frame.message, Request::Camera { step: 12, line });
+//! assert_eq!(frame.message, Request::Observe { step: 12, observation });
+//!
+//! // The same frame is never an obstacle-task request.
+//! let mut other = RequestDecoder::<Obstacle>::new();
+//! let refused = other.frames(&wire[..n]).next().unwrap();
+//! assert_eq!(refused, Err(FrameError::WrongTask { got: 1, seq: 40 }));
 //! ```
 #![no_std]
 #![forbid(unsafe_code)]
@@ -189,6 +219,7 @@
 extern crate std;
 
 pub mod brain;
+pub mod controllers;
 #[cfg(feature = "std")]
 pub mod fault;
 pub mod frame;
@@ -197,7 +228,9 @@ pub mod host;
 #[cfg(feature = "embedded-io-06")]
 pub mod io06;
 pub mod message;
+pub mod obstacle;
 pub mod operator;
+pub mod paper;
 #[cfg(feature = "std")]
 pub mod remote;
 pub mod robot;
@@ -207,9 +240,8 @@ pub mod stdio;
 #[cfg(feature = "std")]
 pub mod textlog;
 
+pub use controllers::RobotTask;
 pub use frame::{REPLY_MAX_PAYLOAD, REQUEST_MAX_PAYLOAD};
-/// The `heapless` this crate uses, for building a [`SnapshotChunk`].
-pub use heapless;
 pub use message::*;
 pub use robot::{Duplex, DuplexError, Link, LinkError, LinkStats};
 pub use stats::FrameErrorCounts;

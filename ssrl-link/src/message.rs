@@ -4,10 +4,19 @@
 //! [crate docs](crate#protocol) says which reply answers which request. The types
 //! here are plain data: encoding and checking are the [`frame`](crate::frame) layer's
 //! job, sequence numbers the endpoints'.
+//!
+//! The messages are generic over a [`LinkTask`]: what a task's observation, command,
+//! trial-ending event and the arena's word on it are on the wire. The camera task's
+//! types are in [`paper`](crate::paper), the obstacle task's in
+//! [`obstacle`](crate::obstacle); everything else (framing, CRC, sequence numbers,
+//! both ends' state machines) is the same for every task.
 
+use core::fmt::Debug;
+use core::hash::Hash;
+
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use ssrl_nostd::TrialEnd;
-use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 
 /// The protocol version this crate speaks. It is the first byte of every frame and
 /// the field of [`Request::Hello`] and [`HelloAck`]; a peer speaking another version
@@ -18,93 +27,86 @@ use ssrl_nostd::paper::vision::{CAMERA_PIXELS, CameraLine, LightColour, Pixel};
 /// frame ([`Reply::Garbled`]) and the lifetime and link counters of [`Status`].
 /// Version 3 added the operator's poll of a trial run by a robot with its own body
 /// ([`Request::Outcome`], answered by [`Reply::Outcome`]: [`operator`](crate::operator)).
-pub const PROTOCOL_VERSION: u8 = 3;
+/// Version 4 made the messages task-generic ([`LinkTask`]: the task's id is the third
+/// byte of every frame; `Camera` became [`Request::Observe`], `Reached`
+/// [`StepAction::Ended`]) and removed the snapshot request, which no robot served.
+pub const PROTOCOL_VERSION: u8 = 4;
 
-/// The most snapshot bytes one [`SnapshotChunk`] carries. 128 keeps a reply frame
-/// under 160 bytes (a robot's RAM) while a 4 KiB learner state still takes only 32
-/// round trips.
-pub const MAX_CHUNK: usize = 128;
-
-/// Bytes of a [`PackedLine`]: 60 pixels at 2 bits each.
-pub const PACKED_LINE_BYTES: usize = CAMERA_PIXELS / 4;
-
-/// serde's stand-in for [`LightColour`], which `ssrl-nostd` keeps free of serde: the
-/// colour travels as its variant index (Red 0, Green 1, Blue 2), one byte.
-#[derive(Serialize, Deserialize)]
-#[serde(remote = "LightColour")]
-enum LightColourDef {
-    Red,
-    Green,
-    Blue,
+/// A value with a fixed-bound postcard encoding: at most [`MAX_BYTES`](Self::MAX_BYTES)
+/// bytes, so the robot's frame buffers can be sized at compile time for every task.
+/// The crate's tests encode each type's largest value and check the bound.
+pub trait Wire: Copy + Debug + PartialEq + Serialize + DeserializeOwned {
+    /// The most bytes its postcard encoding takes.
+    const MAX_BYTES: usize;
 }
 
-/// A camera line of 60 classified pixels packed 2 bits each (15 bytes): pixel `i`
-/// is bits `2·(i % 4) ..= 2·(i % 4) + 1` of byte `i / 4`, coded Background 0, Red 1,
-/// Green 2, Blue 3. All four codes are pixels, so every 15-byte value is a valid line.
+/// An IEEE 754 binary32, carried bit-exactly: 4 bytes, little-endian.
+impl Wire for f32 {
+    const MAX_BYTES: usize = 4;
+}
+
+/// Nothing to say: no bytes.
+impl Wire for () {
+    const MAX_BYTES: usize = 0;
+}
+
+/// A task as the link carries it: its id (in every frame, so a frame of one task is
+/// never taken for another's), its wire types, and how they map to the no_std core's
+/// types (what `ssrl_nostd::Task` and the HAL traits take).
 ///
-/// ```
-/// use ssrl_link::PackedLine;
-/// use ssrl_nostd::paper::vision::{Pixel, CAMERA_PIXELS};
-///
-/// let mut line = [Pixel::Background; CAMERA_PIXELS];
-/// line[0] = Pixel::RED;
-/// line[59] = Pixel::BLUE;
-/// let packed = PackedLine::pack(&line);
-/// assert_eq!(packed.0[0], 0b01);        // pixel 0: Red in the low bits of byte 0
-/// assert_eq!(packed.0[14], 0b11 << 6);  // pixel 59: Blue in the high bits of byte 14
-/// assert_eq!(packed.unpack(), line);
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-pub struct PackedLine(pub [u8; PACKED_LINE_BYTES]);
+/// The four conversions are the only task-specific code the link's ends run; the
+/// robot's [`sense`](Self::sense) is where an observation the task cannot take is
+/// refused ([`Refusal::ObservationOutOfRange`]) before any controller sees it.
+pub trait LinkTask: Copy + Debug + PartialEq + Eq + Hash + 'static {
+    /// The task's id, the third byte of every frame: [`Paper`](crate::paper::Paper)
+    /// is 1, [`Obstacle`](crate::obstacle::Obstacle) 2.
+    const ID: u8;
+    /// The task's name, for messages.
+    const NAME: &'static str;
 
-impl PackedLine {
-    /// Packs a line for the wire.
-    pub fn pack(line: &CameraLine) -> PackedLine {
-        let mut bytes = [0u8; PACKED_LINE_BYTES];
-        for (byte, pixels) in bytes.iter_mut().zip(line.as_chunks::<4>().0) {
-            *byte = pixels
-                .iter()
-                .enumerate()
-                .fold(0, |acc, (k, &p)| acc | (pixel_code(p) << (2 * k)));
-        }
-        PackedLine(bytes)
-    }
+    /// An observation on the wire (host → robot, each control step).
+    type Observation: Wire;
+    /// A command on the wire (robot → host, each control step).
+    type Command: Wire;
+    /// The event that ended a trial early, on the wire (robot → host).
+    type Event: Wire + Eq;
+    /// What the arena says of that event, on the wire (host → robot); `()` for a task
+    /// whose robot computes its reward itself.
+    type Value: Wire;
 
-    /// Unpacks the line the sender packed.
-    pub fn unpack(&self) -> CameraLine {
-        let mut line = [Pixel::Background; CAMERA_PIXELS];
-        for (pixels, &byte) in line.as_chunks_mut::<4>().0.iter_mut().zip(self.0.iter()) {
-            for (k, pixel) in pixels.iter_mut().enumerate() {
-                *pixel = code_pixel(byte >> (2 * k));
-            }
-        }
-        line
-    }
+    /// What the robot's `Sensor` reads (the core task's observation).
+    type Sensed;
+    /// What the robot's `Actuator` takes (the core task's command).
+    type Actuated;
+    /// The core task's event.
+    type Ending: Copy + PartialEq;
+    /// The core task's value of an event.
+    type Worth: Copy;
+
+    /// The host's side: a sensed observation for the wire. A robot's
+    /// [`sense`](Self::sense) of it gives back exactly `sensed`.
+    fn observation(sensed: &Self::Sensed) -> Self::Observation;
+    /// The robot's side: the observation the wire carried, or why the task cannot
+    /// take it (`InputOutOfRange` naming the reading).
+    fn sense(observation: &Self::Observation) -> Result<Self::Sensed, ssrl_nostd::Error>;
+    /// The robot's command for the wire.
+    fn command(actuated: &Self::Actuated) -> Self::Command;
+    /// The host's side: the command the wire carried.
+    fn actuated(command: &Self::Command) -> Self::Actuated;
+    /// The core event for the wire.
+    fn event(ending: Self::Ending) -> Self::Event;
+    /// The core event the wire carried.
+    fn ending(event: Self::Event) -> Self::Ending;
+    /// The arena's value for the wire.
+    fn value(worth: Self::Worth) -> Self::Value;
+    /// The value the wire carried.
+    fn worth(value: Self::Value) -> Self::Worth;
 }
 
-/// The 2-bit wire code of a pixel.
-const fn pixel_code(pixel: Pixel) -> u8 {
-    match pixel {
-        Pixel::Background => 0,
-        Pixel::Light(LightColour::Red) => 1,
-        Pixel::Light(LightColour::Green) => 2,
-        Pixel::Light(LightColour::Blue) => 3,
-    }
-}
-
-/// The pixel of the low two bits of `code`.
-const fn code_pixel(code: u8) -> Pixel {
-    match code & 0b11 {
-        0 => Pixel::Background,
-        1 => Pixel::RED,
-        2 => Pixel::GREEN,
-        _ => Pixel::BLUE,
-    }
-}
-
-/// Wheel speeds in the robot's unit, cm/s (the e-puck's Enki model clamps at ±12.8).
-/// Floats travel bit-exactly (IEEE 754 binary32, little-endian), NaN included: the
-/// receiver decides what a non-finite speed means ([`is_finite`](Self::is_finite)).
+/// Wheel speeds in the robot's unit, cm/s (the e-puck's Enki model clamps at ±12.8):
+/// both tasks' [`LinkTask::Command`]. Floats travel bit-exactly (IEEE 754 binary32,
+/// little-endian), NaN included: the receiver decides what a non-finite speed means
+/// ([`is_finite`](Self::is_finite)).
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct WheelSpeeds {
     /// The left wheel, cm/s, forward positive.
@@ -120,28 +122,52 @@ impl WheelSpeeds {
     }
 }
 
+impl Wire for WheelSpeeds {
+    const MAX_BYTES: usize = 8;
+}
+
+impl From<ssrl_nostd::drive::WheelSpeeds> for WheelSpeeds {
+    fn from(speeds: ssrl_nostd::drive::WheelSpeeds) -> Self {
+        WheelSpeeds {
+            left_cm_s: speeds.left,
+            right_cm_s: speeds.right,
+        }
+    }
+}
+
+impl From<WheelSpeeds> for ssrl_nostd::drive::WheelSpeeds {
+    fn from(speeds: WheelSpeeds) -> Self {
+        ssrl_nostd::drive::WheelSpeeds {
+            left: speeds.left_cm_s,
+            right: speeds.right_cm_s,
+        }
+    }
+}
+
 /// How a trial ended, as the arena saw it: what the robot needs to compute its reward
-/// exactly as the host does, r = (t_m − t_c)/t_m · r_v or the timeout penalty.
+/// exactly as the host does (the paper: r = (t_m − t_c)/t_m · r_v, or the timeout
+/// penalty).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum TrialResult {
-    /// The robot reached the light of `colour`, whose raw reward is `raw_value` (r_v).
-    Reached {
-        /// The light's colour.
-        #[serde(with = "LightColourDef")]
-        colour: LightColour,
-        /// Its raw reward r_v (paper: 0.9, 0.5 or 0.1).
-        raw_value: f32,
+#[serde(bound = "")]
+pub enum TrialResult<K: LinkTask> {
+    /// The trial ended early on `event` (the paper: a light reached), which the arena
+    /// says is worth `value` (the paper: its r_v).
+    Ended {
+        /// The event, as the robot reported it.
+        event: K::Event,
+        /// What the arena says it is worth.
+        value: K::Value,
     },
-    /// No light within t_m steps.
+    /// No event within t_m steps.
     TimedOut,
 }
 
-impl TrialResult {
+impl<K: LinkTask> TrialResult<K> {
     /// The finished trial a task scores: this result after `steps` of `max_steps`
     /// steps (a timeout's steps do not change its reward).
-    pub fn end(self, steps: u32, max_steps: u32) -> TrialEnd<LightColour, f32> {
+    pub fn end(self, steps: u32, max_steps: u32) -> TrialEnd<K::Ending, K::Worth> {
         let reached = match self {
-            TrialResult::Reached { colour, raw_value } => Some((colour, raw_value)),
+            TrialResult::Ended { event, value } => Some((K::ending(event), K::worth(value))),
             TrialResult::TimedOut => None,
         };
         TrialEnd {
@@ -153,8 +179,9 @@ impl TrialResult {
 }
 
 /// A request, host → robot.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Request {
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub enum Request<K: LinkTask> {
     /// Opens a session: the robot forgets earlier sequence numbers and answers
     /// [`Reply::HelloAck`]. Sent first, and again after either side restarts.
     Hello {
@@ -166,12 +193,13 @@ pub enum Request {
         /// The trial's index in the lifetime, from 0.
         trial: u32,
     },
-    /// The camera frame of control step `step` of the current trial.
-    Camera {
+    /// The observation of control step `step` of the current trial (the paper: the
+    /// camera line).
+    Observe {
         /// t, from 0 in each trial.
         step: u32,
-        /// The 60 classified pixels.
-        line: PackedLine,
+        /// What the robot senses.
+        observation: K::Observation,
     },
     /// The trial is over: the arena's verdict, so the robot can compute the reward
     /// and update its learner.
@@ -180,26 +208,19 @@ pub enum Request {
         trial: u32,
         /// t_c: control steps the robot took (t_m on a timeout).
         steps: u32,
-        /// The light reached and its r_v, or the timeout.
-        result: TrialResult,
+        /// The event and its value (the paper: the light reached and its r_v), or the
+        /// timeout.
+        result: TrialResult<K>,
     },
     /// Asks for [`Reply::Status`].
     Status,
-    /// Asks for the snapshot chunk starting at `offset` (the learner state, opaque).
-    Snapshot {
-        /// Byte offset into the snapshot.
-        offset: u32,
-        /// The most bytes wanted (the robot sends at most this, and at most its
-        /// [`HelloAck::max_chunk`]): short chunks get through a noisy line.
-        max_len: u16,
-    },
     /// The session ends: the robot stops its wheels and answers [`Reply::Stopped`].
     Stop,
     /// A lifetime begins: the robot builds a fresh controller of kind `controller`
     /// from a generator seeded with `seed` (the learner draws its μ from it first,
     /// then every weight sample), and answers [`Reply::LifetimeBegun`]. Trials are
     /// then numbered from 0 again. The learner's other parameters are the robot's
-    /// (the paper's, `Config::PAPER`).
+    /// (the paper's, `Config::PAPER`, for every task).
     BeginLifetime {
         /// Which controller the lifetime runs.
         controller: ControllerKind,
@@ -232,14 +253,15 @@ pub enum Request {
 /// How a trial run by a robot with its own body ended, as it answers
 /// [`Request::Outcome`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum TrialReport {
-    /// All six camera regions show `colour` at step `steps` (t_c): the robot has
-    /// stopped and waits for the [`EndTrial`](Request::EndTrial) that says what the
-    /// light is worth, or an [`AbandonTrial`](Request::AbandonTrial).
-    Reached {
-        /// The light the robot sees.
-        #[serde(with = "LightColourDef")]
-        colour: LightColour,
+#[serde(bound = "")]
+pub enum TrialReport<K: LinkTask> {
+    /// The trial ended on `event` at step `steps` (t_c; the paper: all six camera
+    /// regions show a light): the robot has stopped and waits for the
+    /// [`EndTrial`](Request::EndTrial) that says what the event is worth, or an
+    /// [`AbandonTrial`](Request::AbandonTrial).
+    Ended {
+        /// What the robot sensed.
+        event: K::Event,
         /// t_c.
         steps: u32,
     },
@@ -263,15 +285,17 @@ pub enum ControllerKind {
     RandomControl,
 }
 
-/// What a [`Reply::Step`] says the robot did with a camera frame.
+/// What a [`Reply::Step`] says the robot did with an observation.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum StepAction {
-    /// Drive with these speeds for one control period.
-    Drive(WheelSpeeds),
-    /// All six camera regions show this light: the robot has reached it and waits
-    /// for [`Request::EndTrial`] to learn its worth.
-    Reached(#[serde(with = "LightColourDef")] LightColour),
-    /// The step limit t_m is reached without a light: the robot waits for
+#[serde(bound = "")]
+pub enum StepAction<K: LinkTask> {
+    /// Carry out this command for one control period (both tasks: drive).
+    Drive(K::Command),
+    /// The observation ends the trial with this event (the paper: all six camera
+    /// regions show a light; the obstacle task: a collision): the robot waits for
+    /// [`Request::EndTrial`] to learn its worth.
+    Ended(K::Event),
+    /// The step limit t_m is reached without an event: the robot waits for
     /// [`Request::EndTrial`] with [`TrialResult::TimedOut`].
     OutOfSteps,
 }
@@ -290,8 +314,8 @@ pub enum Update {
 pub struct HelloAck {
     /// The robot's [`PROTOCOL_VERSION`].
     pub version: u8,
-    /// The most bytes the robot puts in one [`SnapshotChunk`] (≤ [`MAX_CHUNK`]).
-    pub max_chunk: u16,
+    /// The robot's task ([`LinkTask::ID`]; every frame's header carries it too).
+    pub task: u8,
 }
 
 /// The answer to [`Request::BeginLifetime`]: what the robot built, echoed so the host
@@ -372,45 +396,6 @@ pub struct LinkCounters {
     pub garbled_sent: u32,
 }
 
-/// The answer to [`Request::Snapshot`]: `bytes` are the snapshot's bytes
-/// `offset .. offset + bytes.len()` of `total`.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct SnapshotChunk {
-    /// Where these bytes start, as requested.
-    pub offset: u32,
-    /// The snapshot's whole length.
-    pub total: u32,
-    /// At most [`MAX_CHUNK`] bytes; empty only when `offset == total`.
-    pub bytes: heapless::Vec<u8, MAX_CHUNK>,
-}
-
-impl SnapshotChunk {
-    /// The chunk of `snapshot` at `offset`, at most `max` (≤ [`MAX_CHUNK`]) bytes, or
-    /// [`Refusal::OffsetOutOfRange`] past its end, [`Refusal::NoSnapshot`] for a
-    /// snapshot too long for a `u32` offset.
-    ///
-    /// ```
-    /// use ssrl_link::{Refusal, SnapshotChunk};
-    /// let snapshot = [7u8; 300];
-    /// let chunk = SnapshotChunk::of(&snapshot, 256, 128).unwrap();
-    /// assert_eq!((chunk.offset, chunk.total, chunk.bytes.len()), (256, 300, 44));
-    /// assert_eq!(SnapshotChunk::of(&snapshot, 301, 128), Err(Refusal::OffsetOutOfRange));
-    /// ```
-    pub fn of(snapshot: &[u8], offset: u32, max: usize) -> Result<SnapshotChunk, Refusal> {
-        let total = u32::try_from(snapshot.len()).map_err(|_| Refusal::NoSnapshot)?;
-        let start = usize::try_from(offset).map_err(|_| Refusal::OffsetOutOfRange)?;
-        let rest = snapshot.get(start..).ok_or(Refusal::OffsetOutOfRange)?;
-        let take = rest.len().min(max).min(MAX_CHUNK);
-        let bytes = heapless::Vec::from_slice(rest.get(..take).unwrap_or(&[]))
-            .map_err(|_| Refusal::NoSnapshot)?;
-        Ok(SnapshotChunk {
-            offset,
-            total,
-            bytes,
-        })
-    }
-}
-
 /// Why the robot refused a request (one byte on the wire). The robot's state is as
 /// before the request.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -425,7 +410,7 @@ pub enum Refusal {
     UnknownRequest,
     /// A well-checked frame whose body does not decode, or not canonically.
     MalformedRequest,
-    /// A camera frame or trial end with no trial running.
+    /// An observation or trial end with no trial running.
     NotInTrial,
     /// A trial begin while one runs.
     InTrial,
@@ -441,28 +426,28 @@ pub enum Refusal {
     NonFiniteUpdate,
     /// The robot's configuration or limits are invalid.
     InvalidConfig,
-    /// No snapshot can be served.
-    NoSnapshot,
-    /// A snapshot offset past its end.
-    OffsetOutOfRange,
     /// The robot does not implement this request.
     Unsupported,
     /// A camera, wheel or other hardware call failed.
     Hardware,
     /// A trial begun before any [`BeginLifetime`](Request::BeginLifetime).
     NoLifetime,
+    /// A well-checked frame of another task (its header's task id is not the robot's).
+    WrongTask,
+    /// An observation the task cannot take (a NaN or out-of-range reading): refused
+    /// before any controller saw it; the trial is abandoned.
+    ObservationOutOfRange,
 }
 
-impl Request {
+impl<K: LinkTask> Request<K> {
     /// The request's kind, as messages name it.
     pub const fn name(&self) -> &'static str {
         match self {
             Request::Hello { .. } => "Hello",
             Request::BeginTrial { .. } => "BeginTrial",
-            Request::Camera { .. } => "Camera",
+            Request::Observe { .. } => "Observe",
             Request::EndTrial { .. } => "EndTrial",
             Request::Status => "Status",
-            Request::Snapshot { .. } => "Snapshot",
             Request::Stop => "Stop",
             Request::BeginLifetime { .. } => "BeginLifetime",
             Request::AbandonTrial { .. } => "AbandonTrial",
@@ -471,7 +456,7 @@ impl Request {
     }
 }
 
-impl Reply {
+impl<K: LinkTask> Reply<K> {
     /// The reply's kind, as messages name it.
     pub const fn name(&self) -> &'static str {
         match self {
@@ -480,7 +465,6 @@ impl Reply {
             Reply::Step { .. } => "Step",
             Reply::TrialEnded(_) => "TrialEnded",
             Reply::Status(_) => "Status",
-            Reply::Snapshot(_) => "Snapshot",
             Reply::Stopped => "Stopped",
             Reply::Refused(_) => "Refused",
             Reply::LifetimeBegun(_) => "LifetimeBegun",
@@ -510,11 +494,13 @@ impl Refusal {
                 "the learner refused the update: a parameter would become non-finite"
             }
             Refusal::InvalidConfig => "the robot's configuration or limits are invalid",
-            Refusal::NoSnapshot => "no snapshot can be served",
-            Refusal::OffsetOutOfRange => "a snapshot offset past its end",
             Refusal::Unsupported => "the robot does not implement this request",
             Refusal::Hardware => "a camera, wheel or other hardware call failed",
             Refusal::NoLifetime => "no lifetime has begun",
+            Refusal::WrongTask => "a frame of another task than the robot's",
+            Refusal::ObservationOutOfRange => {
+                "an observation the task cannot take (a NaN or out-of-range reading)"
+            }
         }
     }
 }
@@ -542,6 +528,7 @@ impl From<ssrl_nostd::Error> for Refusal {
             ssrl_nostd::Error::NonFiniteReward => Refusal::NonFiniteReward,
             ssrl_nostd::Error::RewardOutOfRange => Refusal::RewardOutOfRange,
             ssrl_nostd::Error::NonFiniteUpdate => Refusal::NonFiniteUpdate,
+            ssrl_nostd::Error::InputOutOfRange { .. } => Refusal::ObservationOutOfRange,
             // The configuration, the synapses or the inputs: what the robot was asked
             // to run with is not valid.
             _ => Refusal::InvalidConfig,
@@ -550,8 +537,9 @@ impl From<ssrl_nostd::Error> for Refusal {
 }
 
 /// A reply, robot → host. Each answers the request whose sequence number it carries.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Reply {
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub enum Reply<K: LinkTask> {
     /// Answers [`Request::Hello`].
     HelloAck(HelloAck),
     /// Answers [`Request::BeginTrial`]: the robot is ready for step 0.
@@ -559,19 +547,17 @@ pub enum Reply {
         /// The trial begun.
         trial: u32,
     },
-    /// Answers [`Request::Camera`]: what the robot did at step `step`.
+    /// Answers [`Request::Observe`]: what the robot did at step `step`.
     Step {
         /// The step answered.
         step: u32,
         /// Drive, or the trial is over from the robot's view.
-        action: StepAction,
+        action: StepAction<K>,
     },
     /// Answers [`Request::EndTrial`].
     TrialEnded(TrialEndAck),
     /// Answers [`Request::Status`].
     Status(Status),
-    /// Answers [`Request::Snapshot`].
-    Snapshot(SnapshotChunk),
     /// Answers [`Request::Stop`]: the wheels are stopped.
     Stopped,
     /// Answers any request the robot will not carry out; its state is unchanged.
@@ -593,7 +579,7 @@ pub enum Reply {
         /// The trial reported on.
         trial: u32,
         /// How it ended.
-        report: TrialReport,
+        report: TrialReport<K>,
     },
 }
 
@@ -609,61 +595,71 @@ pub enum Direction {
 }
 
 mod sealed {
+    use super::{LinkTask, Reply, Request};
     pub trait Sealed {}
-    impl Sealed for super::Request {}
-    impl Sealed for super::Reply {}
+    impl<K: LinkTask> Sealed for Request<K> {}
+    impl<K: LinkTask> Sealed for Reply<K> {}
 }
 
-/// A message kind the frame layer carries: [`Request`] or [`Reply`].
-pub trait Message: Serialize + for<'de> Deserialize<'de> + sealed::Sealed {
+/// A message kind the frame layer carries: a task's [`Request`] or [`Reply`].
+pub trait Message: Serialize + DeserializeOwned + sealed::Sealed {
     /// The direction it travels.
     const DIRECTION: Direction;
+    /// Its task's [`LinkTask::ID`].
+    const TASK: u8;
     /// How many variants (tags `0 .. VARIANTS`) it has; a larger tag is an unknown
     /// message.
     const VARIANTS: u8;
-
-    /// A length field of `body` (the postcard message, its tag first) beyond its
-    /// limit: `(declared, limit)`. Checked before decoding, so such a frame is a
-    /// typed [`FrameError::OverLimit`](crate::frame::FrameError::OverLimit).
-    fn over_limit(_body: &[u8]) -> Option<(u32, u32)> {
-        None
-    }
+    /// The most bytes its postcard encoding (its tag included) takes.
+    const MAX_BODY: usize;
 }
 
-/// The postcard varint `u32` at the start of `bytes`, and the bytes after it.
-fn varint_u32(bytes: &[u8]) -> Option<(u32, &[u8])> {
-    let mut value = 0u32;
-    for (i, &byte) in bytes.iter().enumerate().take(5) {
-        value |= u32::from(byte & 0x7F).checked_shl(7 * i as u32)?;
-        if byte & 0x80 == 0 {
-            return Some((value, bytes.get(i + 1..)?));
-        }
-    }
-    None
+/// The most bytes a postcard varint `u32` takes.
+const VARINT_U32: usize = 5;
+
+const fn max(a: usize, b: usize) -> usize {
+    if a > b { a } else { b }
 }
 
-/// [`Reply::Snapshot`]'s tag.
-const SNAPSHOT_TAG: u8 = 5;
-
-impl Message for Request {
+impl<K: LinkTask> Message for Request<K> {
     const DIRECTION: Direction = Direction::HostToRobot;
-    const VARIANTS: u8 = 10;
+    const TASK: u8 = K::ID;
+    const VARIANTS: u8 = 9;
+    /// The tag, then the largest variant: `BeginLifetime` (kind, an 8-byte seed, a
+    /// window: 14 bytes), `Observe` (a step and the observation) or `EndTrial` (trial,
+    /// steps, the result's tag, event and value).
+    const MAX_BODY: usize = 1 + max(
+        max(1 + 8 + VARINT_U32, VARINT_U32 + K::Observation::MAX_BYTES),
+        2 * VARINT_U32 + 1 + K::Event::MAX_BYTES + K::Value::MAX_BYTES,
+    );
 }
 
-impl Message for Reply {
+/// The largest [`Status`]: version, controller (2), trial under way (6), three trial
+/// counts, steps (a 10-byte varint `u64`), the 8-byte digest, health, four counters.
+const STATUS_MAX_BYTES: usize =
+    1 + 2 + (1 + VARINT_U32) + 3 * VARINT_U32 + 10 + 8 + 1 + 4 * VARINT_U32;
+
+impl<K: LinkTask> Message for Reply<K> {
     const DIRECTION: Direction = Direction::RobotToHost;
-    const VARIANTS: u8 = 12;
-
-    /// A snapshot chunk's byte count (after its offset and total) above
-    /// [`MAX_CHUNK`].
-    fn over_limit(body: &[u8]) -> Option<(u32, u32)> {
-        let (&tag, rest) = body.split_first()?;
-        if tag != SNAPSHOT_TAG {
-            return None;
-        }
-        let (_offset, rest) = varint_u32(rest)?;
-        let (_total, rest) = varint_u32(rest)?;
-        let (len, _) = varint_u32(rest)?;
-        (len > MAX_CHUNK as u32).then_some((len, MAX_CHUNK as u32))
-    }
+    const TASK: u8 = K::ID;
+    const VARIANTS: u8 = 11;
+    /// The tag, then the largest variant: a [`Status`], a `Step` (a step, the
+    /// action's tag, a command or an event) or an `Outcome` (a trial, the report's
+    /// tag, then an event and t_c, or t_m and an 18-byte acknowledgement).
+    const MAX_BODY: usize = 1 + max(
+        max(
+            STATUS_MAX_BYTES,
+            VARINT_U32 + 1 + max(K::Command::MAX_BYTES, K::Event::MAX_BYTES),
+        ),
+        VARINT_U32
+            + 1
+            + max(
+                K::Event::MAX_BYTES + VARINT_U32,
+                VARINT_U32 + TRIAL_END_ACK_MAX_BYTES,
+            ),
+    );
 }
+
+/// The largest [`TrialEndAck`]: trial, reward, an optional expected reward, the
+/// update's tag and refusal.
+const TRIAL_END_ACK_MAX_BYTES: usize = VARINT_U32 + 4 + 5 + 2;

@@ -21,7 +21,7 @@
 //! |---|---|
 //! | `Sensor`, `Actuator`, `ControlClock` | the robot's own body (camera, wheels, the control tick) |
 //! | `Arena::begin_trial` | answers the pending [`BeginTrial`](Request::BeginTrial) (the operator has placed the robot) with [`TrialBegun`](Reply::TrialBegun) |
-//! | `Arena::raw_value(colour)` | stops the wheels, answers every [`Outcome`](Request::Outcome) poll with [`TrialReport::Reached`] (colour, t_c) and waits for the [`EndTrial`](Request::EndTrial) that says what the light is worth (its colour may differ: the operator saw the robot touch another light), returns its r_v |
+//! | `Arena::raw_value(event)` | stops the wheels, answers every [`Outcome`](Request::Outcome) poll with [`TrialReport::Ended`] (the event, t_c) and waits for the [`EndTrial`](Request::EndTrial) that says what it is worth (the paper: a light's r_v; its colour may differ: the operator saw the robot touch another light), returns that value |
 //! | after `run_trial` | a reached light: [`TrialEnded`](Reply::TrialEnded) answers the `EndTrial`; a timeout (the loop takes its penalty without asking the arena): the next `Outcome` poll is answered [`TrialReport::TimedOut`] with the update |
 //!
 //! A trial the operator cancels ([`AbandonTrial`](Request::AbandonTrial) while the
@@ -34,19 +34,16 @@
 //!
 //! Lifetimes are built exactly as [`Brain`] builds them for firmware in the loop
 //! (`BeginLifetime`: controller, seed, window; the paper's parameters): the same
-//! [`Brain`] value serves both, through [`Brain::serve`] or [`Brain::serve_operated`].
+//! [`Brain`] value serves both, through [`Brain::serve`] or [`Brain::serve_operated`],
+//! for any [`RobotTask`].
 
 use embedded_io::{Read, Write};
-use ssrl_nostd::drive::WheelSpeeds;
+use ssrl_nostd::LoopError;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::paper::PaperTask;
-use ssrl_nostd::paper::vision::{CameraLine, LightColour};
-use ssrl_nostd::{DefaultRng, LoopError, Task, TrialLimits, TrialRng, run_trial};
 
-use crate::brain::{Brain, Record, state_of, status_of, trial_end};
-use crate::message::{
-    ControllerKind, Refusal, Reply, Request, TrialEndAck, TrialReport, TrialResult, Update,
-};
+use crate::brain::{Brain, Ran, Record, status_of};
+use crate::controllers::RobotTask;
+use crate::message::{ControllerKind, LinkTask, Refusal, Reply, Request, TrialReport, TrialResult};
 use crate::robot::{Link, LinkError};
 
 /// Why the operator's arena ended a trial.
@@ -68,28 +65,29 @@ impl<E> From<LinkError<E>> for ArenaError<E> {
 
 /// How the last trial ended, for the `Outcome` polls that come after it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Finished {
+pub(crate) enum Finished<K: LinkTask> {
     /// Timed out: the report to give.
-    TimedOut(TrialReport),
+    TimedOut(TrialReport<K>),
     /// The body failed.
     Failed,
 }
 
 /// The robot of one operated trial: its own body, and the arena over the link.
-struct Operated<'a, T: Read + Write, B> {
-    link: &'a mut Link<T>,
+struct Operated<'a, K: LinkTask, T: Read + Write, B> {
+    link: &'a mut Link<K, T>,
     body: &'a mut B,
     trial: u32,
     /// Commands applied in this trial: t when the trial ends.
     steps: u32,
     /// The `EndTrial` received (and not yet answered): t_c and the result.
-    end: Option<(u32, TrialResult)>,
-    carried: &'a mut Option<Request>,
-    record: &'a mut Record,
+    end: Option<(u32, TrialResult<K>)>,
+    carried: &'a mut Option<Request<K>>,
+    /// The lifetime's counts as the trial began, and its steps since.
+    record: Record,
     kind: ControllerKind,
 }
 
-impl<T: Read + Write, B> Operated<'_, T, B> {
+impl<K: LinkTask, T: Read + Write, B> Operated<'_, K, T, B> {
     /// Refuses the pending request with `code` and abandons the trial.
     fn abort<V>(&mut self, code: Refusal) -> Result<V, ArenaError<T::Error>> {
         self.link.refuse(code)?;
@@ -97,7 +95,7 @@ impl<T: Read + Write, B> Operated<'_, T, B> {
     }
 }
 
-impl<T: Read + Write, B: Sensor> Sensor for Operated<'_, T, B> {
+impl<K: LinkTask, T: Read + Write, B: Sensor> Sensor for Operated<'_, K, T, B> {
     type Observation = B::Observation;
     type Error = B::Error;
     fn sense(&mut self) -> Result<B::Observation, B::Error> {
@@ -105,7 +103,7 @@ impl<T: Read + Write, B: Sensor> Sensor for Operated<'_, T, B> {
     }
 }
 
-impl<T: Read + Write, B: Actuator> Actuator for Operated<'_, T, B> {
+impl<K: LinkTask, T: Read + Write, B: Actuator> Actuator for Operated<'_, K, T, B> {
     type Command = B::Command;
     type Error = B::Error;
     fn actuate(&mut self, command: B::Command) -> Result<(), B::Error> {
@@ -119,16 +117,16 @@ impl<T: Read + Write, B: Actuator> Actuator for Operated<'_, T, B> {
     }
 }
 
-impl<T: Read + Write, B: ControlClock> ControlClock for Operated<'_, T, B> {
+impl<K: LinkTask, T: Read + Write, B: ControlClock> ControlClock for Operated<'_, K, T, B> {
     type Error = B::Error;
     fn wait_for_tick(&mut self) -> Result<(), B::Error> {
         self.body.wait_for_tick()
     }
 }
 
-impl<T: Read + Write, B: Actuator> Arena for Operated<'_, T, B> {
-    type Event = LightColour;
-    type Value = f32;
+impl<K: LinkTask, T: Read + Write, B: Actuator> Arena for Operated<'_, K, T, B> {
+    type Event = K::Ending;
+    type Value = K::Worth;
     type Error = ArenaError<T::Error>;
 
     /// Answers the pending `BeginTrial`: the operator has placed the robot.
@@ -137,13 +135,13 @@ impl<T: Read + Write, B: Actuator> Arena for Operated<'_, T, B> {
         Ok(())
     }
 
-    /// Stops the wheels, reports the light to every `Outcome` poll and waits for the
-    /// operator's `EndTrial` (its r_v) or `AbandonTrial`.
-    fn raw_value(&mut self, colour: LightColour) -> Result<f32, Self::Error> {
+    /// Stops the wheels, reports the event to every `Outcome` poll and waits for the
+    /// operator's `EndTrial` (its value) or `AbandonTrial`.
+    fn raw_value(&mut self, ending: K::Ending) -> Result<K::Worth, Self::Error> {
         // The wait for a person can last seconds: the robot must not drive on.
         self.body.stop().map_err(|_| ArenaError::Stop)?;
-        let report = TrialReport::Reached {
-            colour,
+        let report = TrialReport::Ended {
+            event: K::event(ending),
             steps: self.steps,
         };
         loop {
@@ -154,10 +152,10 @@ impl<T: Read + Write, B: Actuator> Arena for Operated<'_, T, B> {
                 Request::EndTrial {
                     trial,
                     steps,
-                    result: result @ TrialResult::Reached { raw_value, .. },
+                    result: result @ TrialResult::Ended { value, .. },
                 } if trial == self.trial && steps == self.steps => {
                     self.end = Some((steps, result));
-                    return Ok(raw_value);
+                    return Ok(K::worth(value));
                 }
                 Request::EndTrial { .. } | Request::Outcome { .. } => {
                     return self.abort(Refusal::Mismatch);
@@ -169,11 +167,11 @@ impl<T: Read + Write, B: Actuator> Arena for Operated<'_, T, B> {
                 Request::AbandonTrial { .. } => return self.abort(Refusal::OutOfOrder),
                 Request::Status => {
                     let status =
-                        status_of(self.kind, self.record, Some(self.trial), self.link.stats());
+                        status_of(self.kind, &self.record, Some(self.trial), self.link.stats());
                     self.link.reply(&Reply::Status(status))?;
                 }
-                // No camera frames cross this link: the robot has its own camera.
-                Request::Camera { .. } | Request::Snapshot { .. } => {
+                // No observations cross this link: the robot has its own sensors.
+                Request::Observe { .. } => {
                     self.link.refuse(Refusal::Unsupported)?;
                 }
                 // A new session: the link answered the Hello; this trial is over.
@@ -189,7 +187,7 @@ impl<T: Read + Write, B: Actuator> Arena for Operated<'_, T, B> {
     }
 }
 
-impl Brain {
+impl<K: RobotTask> Brain<K> {
     /// Serves an operator (`sim-host operator`) for a robot with its own `body`
     /// (camera, wheels, control tick) until the operator sends
     /// [`Stop`](Request::Stop) (answered, then `Ok`) or the link fails. Outside a
@@ -198,14 +196,14 @@ impl Brain {
     /// last; see the [module docs](self).
     pub fn serve_operated<T, B>(
         &mut self,
-        link: &mut Link<T>,
+        link: &mut Link<K, T>,
         body: &mut B,
     ) -> Result<(), LinkError<T::Error>>
     where
         T: Read + Write,
-        B: Sensor<Observation = CameraLine> + Actuator<Command = WheelSpeeds> + ControlClock,
+        B: Sensor<Observation = K::Sensed> + Actuator<Command = K::Actuated> + ControlClock,
     {
-        let mut finished: Option<(u32, Finished)> = None;
+        let mut finished: Option<(u32, Finished<K>)> = None;
         loop {
             let request = match self.carried.take() {
                 Some(request) => request,
@@ -232,14 +230,13 @@ impl Brain {
                     Some((t, Finished::Failed)) if t == trial => link.refuse(Refusal::Hardware)?,
                     _ => link.refuse(Refusal::NotInTrial)?,
                 },
-                Request::Camera { .. }
+                Request::Observe { .. }
                 | Request::EndTrial { .. }
                 | Request::AbandonTrial { .. } => link.refuse(Refusal::NotInTrial)?,
                 Request::Status => {
                     let status = self.status(link.stats());
                     link.reply(&Reply::Status(status))?;
                 }
-                Request::Snapshot { .. } => link.refuse(Refusal::Unsupported)?,
                 Request::Stop => {
                     // A body that will not stop has nothing better to say than Stopped.
                     let _ = body.stop();
@@ -256,34 +253,25 @@ impl Brain {
     #[inline(never)]
     fn operated_trial<T, B>(
         &mut self,
-        link: &mut Link<T>,
+        link: &mut Link<K, T>,
         body: &mut B,
         trial: u32,
-    ) -> Result<Option<Finished>, LinkError<T::Error>>
+    ) -> Result<Option<Finished<K>>, LinkError<T::Error>>
     where
         T: Read + Write,
-        B: Sensor<Observation = CameraLine> + Actuator<Command = WheelSpeeds> + ControlClock,
+        B: Sensor<Observation = K::Sensed> + Actuator<Command = K::Actuated> + ControlClock,
     {
+        let kind = match self.may_begin(trial) {
+            Ok((kind, _)) => kind,
+            Err(code) => {
+                link.refuse(code)?;
+                return Ok(None);
+            }
+        };
         let Some(lifetime) = self.lifetime.as_mut() else {
             link.refuse(Refusal::NoLifetime)?;
             return Ok(None);
         };
-        if trial
-            != lifetime
-                .record
-                .trials
-                .saturating_add(lifetime.record.refused)
-        {
-            link.refuse(Refusal::OutOfOrder)?;
-            return Ok(None);
-        }
-        let kind = lifetime.kind;
-        if kind == ControllerKind::RandomControl && self.random.is_none() {
-            link.refuse(Refusal::NoLifetime)?;
-            return Ok(None);
-        }
-        let limits = TrialLimits::PAPER;
-        let mut task = PaperTask::PAPER;
         let mut robot = Operated {
             link,
             body,
@@ -291,83 +279,39 @@ impl Brain {
             steps: 0,
             end: None,
             carried: &mut self.carried,
-            record: &mut lifetime.record,
+            record: lifetime.record,
             kind,
         };
-        let rng = &mut DefaultRng::for_trial(lifetime.seed, trial);
-        let result = match &mut self.random {
-            Some(c) if kind == ControllerKind::RandomControl => {
-                run_trial(&mut task, &limits, c, &mut robot, rng)
-            }
-            _ => run_trial(&mut task, &limits, &mut self.learner, &mut robot, rng),
-        };
-        let (end, steps) = (robot.end, robot.steps);
-        let record = &mut lifetime.record;
-        // The `EndTrial` is pending when the robot reached a light and the operator
-        // said its worth; otherwise (a timeout) nothing is, and an `Outcome` poll asks.
-        let answer = |link: &mut Link<T>, ack: TrialEndAck| -> Result<Option<Finished>, _> {
-            if end.is_some() {
+        let ran = Self::run(&mut self.controllers, lifetime, trial, &mut robot, |r| {
+            r.end
+        });
+        // `run` counted the trial, the body its steps.
+        lifetime.record.steps = robot.record.steps;
+        let (end, steps, link) = (robot.end, robot.steps, robot.link);
+        match ran {
+            // The `EndTrial` is pending when the robot ended on an event and the
+            // operator said its worth; otherwise (a timeout) nothing is, and an
+            // `Outcome` poll asks.
+            Ran::Acked(ack) if end.is_some() => {
                 link.reply(&Reply::TrialEnded(ack))?;
                 Ok(None)
-            } else {
-                Ok(Some(Finished::TimedOut(TrialReport::TimedOut {
-                    steps,
-                    ack,
-                })))
             }
-        };
-        match result {
-            Ok(outcome) => {
-                record.trials = record.trials.saturating_add(1);
-                (record.digest, record.healthy) = match (kind, &self.random) {
-                    (ControllerKind::RandomControl, Some(c)) => {
-                        state_of(c.config(), c.mu(), c.sigma())
-                    }
-                    _ => state_of(
-                        self.learner.config(),
-                        self.learner.mu(),
-                        self.learner.sigma(),
-                    ),
-                };
-                let ack = TrialEndAck {
-                    trial,
-                    reward: outcome.reward,
-                    expected_reward: outcome.expected_reward,
-                    update: Update::Applied,
-                };
-                answer(link, ack)
+            Ran::Acked(ack) => Ok(Some(Finished::TimedOut(TrialReport::TimedOut {
+                steps,
+                ack,
+            }))),
+            Ran::Failed(LoopError::Arena(e)) => match e {
+                ArenaError::Link(e) => Err(e),
+                ArenaError::Abandoned => Ok(None),
+                ArenaError::Stop => Ok(Some(Finished::Failed)),
+            },
+            // The robot's own hardware failed (or the task refused its reading).
+            Ran::Failed(_) if end.is_some() => {
+                // The wheels failed to stop after the operator's answer.
+                link.refuse(Refusal::Hardware)?;
+                Ok(None)
             }
-            Err(LoopError::Controller(err)) => {
-                record.refused = record.refused.saturating_add(1);
-                let reward = task.reward(&trial_end(end, &limits));
-                let ack = TrialEndAck {
-                    trial,
-                    reward,
-                    expected_reward: None,
-                    update: Update::Refused(err.into()),
-                };
-                answer(link, ack)
-            }
-            Err(LoopError::Arena(e)) => {
-                record.abandoned = record.abandoned.saturating_add(1);
-                match e {
-                    ArenaError::Link(e) => Err(e),
-                    ArenaError::Abandoned => Ok(None),
-                    ArenaError::Stop => Ok(Some(Finished::Failed)),
-                }
-            }
-            // The paper's task refuses no camera line (`LoopError::Task`): what is left
-            // is the robot's own hardware.
-            Err(_) => {
-                record.abandoned = record.abandoned.saturating_add(1);
-                if end.is_some() {
-                    // The wheels failed to stop after the operator's answer.
-                    link.refuse(Refusal::Hardware)?;
-                    Ok(None)
-                } else {
-                    Ok(Some(Finished::Failed))
-                }
-            }
+            Ran::Failed(_) => Ok(Some(Finished::Failed)),
         }
     }
 }

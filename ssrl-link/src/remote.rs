@@ -1,7 +1,9 @@
 //! The host's side of *firmware in the loop* (feature `std`): a world — the robot's
 //! body and arena, behind the same four HAL traits the robot's control loop runs on
 //! — driven through a remote [`Brain`](crate::brain::Brain)'s answers, one trial at
-//! a time, every answer checked.
+//! a time, every answer checked. For the camera task ([`Paper`]); the obstacle
+//! task's host side (its world, and the host's checks of a reward only the robot
+//! computes) is still to come: its messages and the robot's end are ready.
 //!
 //! [`drive_trial`] calls the world's seams in exactly the order
 //! [`run_trial`](ssrl_nostd::run_trial) does (`begin_trial`; then per step `sense`,
@@ -32,10 +34,12 @@ use ssrl_nostd::paper::PaperTask;
 use ssrl_nostd::paper::vision::{self, CameraLine, LightColour};
 use ssrl_nostd::{Task, TrialLimits, TrialOutcome, drive};
 
-use crate::host::{Clock, Host, HostError};
-use crate::message::{
-    ControllerKind, PackedLine, Refusal, Status, StepAction, TrialResult, Update,
-};
+use crate::host::{Clock, HostError};
+use crate::message::{ControllerKind, Refusal, Status, Update};
+use crate::paper::{Light, PackedLine, Paper, StepAction, TrialResult};
+
+/// The camera task's host.
+type Host<T, C> = crate::host::Host<Paper, T, C>;
 
 /// A world the host can drive: the paper's camera line in, wheel speeds in cm/s out,
 /// lights as the trial's events. Anything implementing the four HAL traits so is one.
@@ -314,9 +318,15 @@ fn drive_steps<T: Read + Write, C: Clock, W: World>(
         let light = vision::reached_light(&inputs);
         let action = host.step(step, PackedLine::pack(&line))?;
         match (action, light) {
-            (StepAction::Reached(colour), Some(seen)) if colour == seen => {
+            (StepAction::Ended(Light(colour)), Some(seen)) if colour == seen => {
                 let raw_value = world.raw_value(colour).map_err(self::world)?;
-                return Ok(Some((step, TrialResult::Reached { colour, raw_value })));
+                return Ok(Some((
+                    step,
+                    TrialResult::Ended {
+                        event: Light(colour),
+                        value: raw_value,
+                    },
+                )));
             }
             (StepAction::OutOfSteps, None) if step == limits.max_steps() => {
                 return Ok(Some((step, TrialResult::TimedOut)));
@@ -325,10 +335,7 @@ fn drive_steps<T: Read + Write, C: Clock, W: World>(
                 if step < limits.max_steps() && speeds.is_finite() =>
             {
                 world
-                    .actuate(drive::WheelSpeeds {
-                        left: speeds.left_cm_s,
-                        right: speeds.right_cm_s,
-                    })
+                    .actuate(drive::WheelSpeeds::from(speeds))
                     .map_err(self::world)?;
                 world.wait_for_tick().map_err(self::world)?;
                 step += 1;

@@ -14,14 +14,15 @@
 //!
 //! ```
 //! use ssrl_link::frame::{self, ReplyDecoder, REQUEST_MAX_FRAME};
-//! use ssrl_link::{Duplex, Link, Reply, Request, PROTOCOL_VERSION};
+//! use ssrl_link::paper::{Paper, Reply, Request};
+//! use ssrl_link::{Duplex, Link, PROTOCOL_VERSION};
 //!
 //! // What a host sends: Hello (seq 1), then a trial begin (seq 2).
 //! let mut wire = [0u8; 2 * REQUEST_MAX_FRAME];
 //! let n = frame::encode(1, &Request::Hello { version: PROTOCOL_VERSION }, &mut wire).unwrap();
 //! let m = frame::encode(2, &Request::BeginTrial { trial: 0 }, &mut wire[n..]).unwrap();
 //! let mut out = [0u8; 64];
-//! let mut link = Link::new(Duplex { rx: &wire[..n + m], tx: &mut out[..] });
+//! let mut link = Link::<Paper, _>::new(Duplex { rx: &wire[..n + m], tx: &mut out[..] });
 //!
 //! // The Hello is answered by the link itself; the application sees it and the next request.
 //! assert_eq!(link.recv().unwrap(), Request::Hello { version: PROTOCOL_VERSION });
@@ -31,7 +32,7 @@
 //!
 //! // The two answers, as the host decodes them.
 //! drop(link);
-//! let replies: Vec<_> = ReplyDecoder::new().frames(&out).filter_map(Result::ok).collect();
+//! let replies: Vec<_> = ReplyDecoder::<Paper>::new().frames(&out).filter_map(Result::ok).collect();
 //! assert_eq!(replies[0].seq, 1);
 //! assert!(matches!(replies[0].message, Reply::HelloAck(_)));
 //! assert_eq!((replies[1].seq, &replies[1].message), (2, &Reply::TrialBegun { trial: 0 }));
@@ -39,15 +40,13 @@
 
 use embedded_io::{ErrorType, Read, Write};
 
-use crate::frame::{self, FrameError, REPLY_MAX_FRAME, RequestDecoder};
-use crate::message::{
-    HelloAck, LinkCounters, MAX_CHUNK, PROTOCOL_VERSION, Refusal, Reply, Request,
-};
+use crate::frame::{self, Fits, FrameError, REPLY_MAX_FRAME, RequestDecoder};
+use crate::message::{HelloAck, LinkCounters, LinkTask, PROTOCOL_VERSION, Refusal, Reply, Request};
 use crate::stats::FrameErrorCounts;
 
 /// Bytes read from the transport per call.
 const RX_CHUNK: usize = 16;
-/// Room for a refusal frame (12 bytes).
+/// Room for a refusal frame (13 bytes).
 const REFUSAL_FRAME: usize = 16;
 
 /// Why the link could not go on.
@@ -112,15 +111,16 @@ struct Session {
     last_was_hello: bool,
 }
 
-/// The robot's end of the link over a transport `T` (see the [module docs](self)).
+/// The robot's end of the link for task `K` over a transport `T` (see the
+/// [module docs](self)).
 ///
-/// Memory: about 300 bytes besides `T` on a 32-bit target (a 32-byte request
-/// buffer, a 154-byte reply cache, a 16-byte read buffer, 72 bytes of counters; 328
-/// on a 64-bit host), no allocation; a call adds a 16-byte refusal buffer on the
-/// stack.
-pub struct Link<T> {
+/// Memory: about 250 bytes besides `T` on a 32-bit target (a 48-byte request
+/// buffer, a 75-byte reply cache, a 16-byte read buffer, 76 bytes of counters; 264
+/// on a 64-bit host), no allocation, the same for every task; a call adds a 16-byte
+/// refusal buffer on the stack.
+pub struct Link<K: LinkTask, T> {
     io: T,
-    decoder: RequestDecoder,
+    decoder: RequestDecoder<K>,
     rx: [u8; RX_CHUNK],
     rx_pos: usize,
     rx_len: usize,
@@ -135,10 +135,11 @@ fn bump(counter: &mut u32) {
     *counter = counter.saturating_add(1);
 }
 
-impl<T: Read + Write> Link<T> {
+impl<K: LinkTask, T: Read + Write> Link<K, T> {
     /// A link with no session yet: every request but `Hello` is refused with
     /// [`Refusal::NoSession`] until the host says Hello.
     pub fn new(io: T) -> Self {
+        let () = Fits::<K>::CHECK;
         Link {
             io,
             decoder: RequestDecoder::new(),
@@ -159,7 +160,7 @@ impl<T: Read + Write> Link<T> {
     /// [`Request::Hello`] is returned too, already answered with a [`HelloAck`]: it
     /// tells the application that a (new) host session began, so a trial in progress
     /// is abandoned. Do not `reply` to it.
-    pub fn recv(&mut self) -> Result<Request, LinkError<T::Error>> {
+    pub fn recv(&mut self) -> Result<Request<K>, LinkError<T::Error>> {
         if let Some(session) = self.session
             && !session.answered
         {
@@ -199,8 +200,8 @@ impl<T: Read + Write> Link<T> {
     fn accept(
         &mut self,
         seq: u16,
-        request: Request,
-    ) -> Result<Option<Request>, LinkError<T::Error>> {
+        request: Request<K>,
+    ) -> Result<Option<Request<K>>, LinkError<T::Error>> {
         if let Request::Hello { version } = request {
             if let Some(s) = self.session
                 && s.last_seq == seq
@@ -225,9 +226,9 @@ impl<T: Read + Write> Link<T> {
             });
             self.answer(
                 seq,
-                &Reply::HelloAck(HelloAck {
+                &Reply::<K>::HelloAck(HelloAck {
                     version: PROTOCOL_VERSION,
-                    max_chunk: MAX_CHUNK as u16,
+                    task: K::ID,
                 }),
             )?;
             return Ok(Some(request));
@@ -265,9 +266,10 @@ impl<T: Read + Write> Link<T> {
         let code = match err {
             FrameError::WrongVersion { .. } => Refusal::UnsupportedVersion,
             FrameError::UnknownMessage { .. } => Refusal::UnknownRequest,
-            FrameError::Malformed { .. }
-            | FrameError::NonCanonical { .. }
-            | FrameError::OverLimit { .. } => Refusal::MalformedRequest,
+            FrameError::WrongTask { .. } => Refusal::WrongTask,
+            FrameError::Malformed { .. } | FrameError::NonCanonical { .. } => {
+                Refusal::MalformedRequest
+            }
             FrameError::TooLong
             | FrameError::BadCobs
             | FrameError::TooShort
@@ -287,7 +289,7 @@ impl<T: Read + Write> Link<T> {
         bump(&mut self.stats.garbled);
         let seq = self.session.map_or(0, |s| s.last_seq);
         let mut frame = [0u8; REFUSAL_FRAME];
-        let n = frame::encode(seq, &Reply::Garbled, &mut frame).unwrap_or(0);
+        let n = frame::encode(seq, &Reply::<K>::Garbled, &mut frame).unwrap_or(0);
         self.write_frame(n, Some(&frame))
     }
 
@@ -296,13 +298,13 @@ impl<T: Read + Write> Link<T> {
     fn refuse_outside(&mut self, seq: u16, code: Refusal) -> Result<(), LinkError<T::Error>> {
         bump(&mut self.stats.refusals);
         let mut frame = [0u8; REFUSAL_FRAME];
-        let n = frame::encode(seq, &Reply::Refused(code), &mut frame).unwrap_or(0);
+        let n = frame::encode(seq, &Reply::<K>::Refused(code), &mut frame).unwrap_or(0);
         self.write_frame(n, Some(&frame))
     }
 
     /// Answers the request [`recv`](Self::recv) returned last; the reply is cached so
     /// a repeat of the request is answered the same without the application.
-    pub fn reply(&mut self, reply: &Reply) -> Result<(), LinkError<T::Error>> {
+    pub fn reply(&mut self, reply: &Reply<K>) -> Result<(), LinkError<T::Error>> {
         match self.session {
             Some(session) if !session.answered => {
                 self.session = Some(Session {
@@ -321,13 +323,17 @@ impl<T: Read + Write> Link<T> {
     }
 
     /// Encodes `reply` for `seq` into the cache and sends it.
-    fn answer(&mut self, seq: u16, reply: &Reply) -> Result<(), LinkError<T::Error>> {
+    fn answer(&mut self, seq: u16, reply: &Reply<K>) -> Result<(), LinkError<T::Error>> {
         // Every reply fits REPLY_MAX_FRAME (the crate's tests check the largest); should
         // one not, a refusal goes out instead, and that always fits.
         self.cache_len = match frame::encode(seq, reply, &mut self.cache) {
             Ok(n) => n,
-            Err(_) => frame::encode(seq, &Reply::Refused(Refusal::Unsupported), &mut self.cache)
-                .unwrap_or(0),
+            Err(_) => frame::encode(
+                seq,
+                &Reply::<K>::Refused(Refusal::Unsupported),
+                &mut self.cache,
+            )
+            .unwrap_or(0),
         };
         self.resend_cached()
     }

@@ -23,8 +23,8 @@ pub struct FrameErrorCounts {
     pub malformed: u32,
     /// [`FrameError::NonCanonical`].
     pub non_canonical: u32,
-    /// [`FrameError::OverLimit`].
-    pub over_limit: u32,
+    /// [`FrameError::WrongTask`].
+    pub wrong_task: u32,
 }
 
 impl FrameErrorCounts {
@@ -40,7 +40,7 @@ impl FrameErrorCounts {
             FrameError::UnknownMessage { .. } => &mut self.unknown_message,
             FrameError::Malformed { .. } => &mut self.malformed,
             FrameError::NonCanonical { .. } => &mut self.non_canonical,
-            FrameError::OverLimit { .. } => &mut self.over_limit,
+            FrameError::WrongTask { .. } => &mut self.wrong_task,
         };
         *counter = counter.saturating_add(1);
     }
@@ -57,7 +57,7 @@ impl FrameErrorCounts {
             self.unknown_message,
             self.malformed,
             self.non_canonical,
-            self.over_limit,
+            self.wrong_task,
         ]
         .iter()
         .fold(0u32, |sum, &n| sum.saturating_add(n))

@@ -8,15 +8,16 @@
 //! use ssrl_link::brain::Brain;
 //! use ssrl_link::host::{Host, HostConfig};
 //! use ssrl_link::stdio::FromStd;
+//! use ssrl_link::obstacle::Obstacle;
 //! use ssrl_link::Link;
 //!
 //! let (host_end, robot_end) = UnixStream::pair().unwrap();
 //! let robot = std::thread::spawn(move || {
 //!     let mut link = Link::new(FromStd(robot_end));
-//!     Brain::new().serve(&mut link, &mut ()).is_ok()
+//!     Brain::<Obstacle>::new().serve(&mut link, &mut ()).is_ok()
 //! });
 //! host_end.set_read_timeout(Some(std::time::Duration::from_millis(5))).unwrap();
-//! let mut host = Host::new(host_end, HostConfig::default());
+//! let mut host = Host::<Obstacle, _>::new(host_end, HostConfig::default());
 //! host.hello().unwrap();
 //! assert_eq!(host.status().unwrap().controller, None);
 //! host.stop().unwrap();

@@ -6,7 +6,7 @@
 //! UART through) ends every log line with a `0x00`, so each line is a segment of its
 //! own between two delimiters and never runs into a frame. A segment made only of
 //! printable ASCII (0x20–0x7E, tab, CR, LF) is a log line: every frame's second byte
-//! is the protocol version (3; COBS leaves it in place, since it is not 0), a control
+//! is the protocol version (4; COBS leaves it in place, since it is not 0), a control
 //! character, so no frame is ever taken for a line. Anything else — frames, damaged
 //! frames, noise — passes on to the decoder unchanged, delimiter included.
 //!
@@ -14,7 +14,7 @@
 //! use std::io::{Cursor, Read};
 //! use ssrl_link::frame::{self, ReplyDecoder, REPLY_MAX_FRAME};
 //! use ssrl_link::textlog::LogLines;
-//! use ssrl_link::Reply;
+//! use ssrl_link::paper::{Paper, Reply};
 //!
 //! let mut wire = b"clocks=ok\r\n\0".to_vec();
 //! let mut frame = [0u8; REPLY_MAX_FRAME];
@@ -25,7 +25,7 @@
 //! let mut link = LogLines::new(Cursor::new(wire), |line: &str| lines.push(line.to_string()));
 //! let mut got = [0u8; 64];
 //! let k = link.read(&mut got).unwrap();
-//! let reply = ReplyDecoder::new().frames(&got[..k]).next().unwrap().unwrap();
+//! let reply = ReplyDecoder::<Paper>::new().frames(&got[..k]).next().unwrap().unwrap();
 //! assert_eq!(reply.message, Reply::Stopped);
 //! drop(link);
 //! assert_eq!(lines, ["clocks=ok"]);

@@ -12,6 +12,7 @@ use std::time::Duration;
 use ssrl_link::brain::{Brain, digest};
 use ssrl_link::fault::{self, FaultRates, Faulty};
 use ssrl_link::host::{Host, HostConfig, HostError};
+use ssrl_link::paper::{Light, PackedLine, Paper, Reply, Request, StepAction, TrialResult};
 use ssrl_link::remote::{Recovery, drive_trial_recovering};
 use ssrl_link::stdio::FromStd;
 use ssrl_link::*;
@@ -22,7 +23,7 @@ use ssrl_nostd::{
     Config, DefaultRng, LearnerOptions, TrialLimits, TrialOutcome, TrialRng, run_trial,
 };
 
-type TestHost = Host<Faulty<UnixStream>>;
+type TestHost = Host<Paper, Faulty<UnixStream>>;
 
 /// What the brain's thread ends with.
 struct Ended {
@@ -34,8 +35,8 @@ struct Ended {
 fn start(seed: u64, rates: FaultRates, config: HostConfig) -> (TestHost, JoinHandle<Ended>) {
     let (host_end, robot_end) = UnixStream::pair().expect("a socket pair");
     let robot = std::thread::spawn(move || {
-        let mut link = Link::new(FromStd(robot_end));
-        let mut brain = Brain::new();
+        let mut link = Link::<Paper, _>::new(FromStd(robot_end));
+        let mut brain = Brain::<Paper>::new();
         let served = brain
             .serve(&mut link, &mut ())
             .map_err(|e| format!("{e:?}"));
@@ -47,7 +48,7 @@ fn start(seed: u64, rates: FaultRates, config: HostConfig) -> (TestHost, JoinHan
     host_end
         .set_read_timeout(Some(Duration::from_millis(1)))
         .expect("a read timeout");
-    let host = Host::new(Faulty::new(host_end, seed, rates, rates), config);
+    let host = Host::<Paper, _>::new(Faulty::new(host_end, seed, rates, rates), config);
     (host, robot)
 }
 
@@ -252,11 +253,11 @@ fn a_trial_abandoned_in_any_way_leaves_the_learner_untouched() {
     host.begin_trial(6).unwrap();
     assert_eq!(
         host.step(0, red).unwrap(),
-        StepAction::Reached(LightColour::Red)
+        StepAction::Ended(Light(LightColour::Red))
     );
-    let wrong = TrialResult::Reached {
-        colour: LightColour::Green,
-        raw_value: 0.5,
+    let wrong = TrialResult::Ended {
+        event: Light(LightColour::Green),
+        value: 0.5,
     };
     assert!(matches!(
         host.end_trial(6, 0, wrong),
@@ -270,11 +271,11 @@ fn a_trial_abandoned_in_any_way_leaves_the_learner_untouched() {
     host.step(0, dark).unwrap();
     assert_eq!(
         host.step(1, red).unwrap(),
-        StepAction::Reached(LightColour::Red)
+        StepAction::Ended(Light(LightColour::Red))
     );
-    let right_colour = TrialResult::Reached {
-        colour: LightColour::Red,
-        raw_value: 0.9,
+    let right_colour = TrialResult::Ended {
+        event: Light(LightColour::Red),
+        value: 0.9,
     };
     assert!(matches!(
         host.end_trial(6, 0, right_colour),
@@ -306,7 +307,7 @@ fn a_trial_abandoned_in_any_way_leaves_the_learner_untouched() {
     }
     assert_eq!(
         host.step(3, red).unwrap(),
-        StepAction::Reached(LightColour::Red)
+        StepAction::Ended(Light(LightColour::Red))
     );
     let ack = host.end_trial(6, 3, right_colour).unwrap();
     assert_eq!(ack.update, Update::Applied);
@@ -323,11 +324,11 @@ fn a_trial_abandoned_in_any_way_leaves_the_learner_untouched() {
     host.begin_trial(7).unwrap();
     assert_eq!(
         host.step(0, red).unwrap(),
-        StepAction::Reached(LightColour::Red)
+        StepAction::Ended(Light(LightColour::Red))
     );
-    let poisoned = TrialResult::Reached {
-        colour: LightColour::Red,
-        raw_value: f32::NAN,
+    let poisoned = TrialResult::Ended {
+        event: Light(LightColour::Red),
+        value: f32::NAN,
     };
     let ack = host.end_trial(7, 0, poisoned).unwrap();
     assert_eq!(ack.update, Update::Refused(Refusal::NonFiniteReward));
@@ -368,9 +369,9 @@ fn requests_out_of_place_are_refused() {
     );
     let dark = PackedLine::pack(&[Pixel::Background; CAMERA_PIXELS]);
     for request in [
-        Request::Camera {
+        Request::Observe {
             step: 0,
-            line: dark,
+            observation: dark,
         },
         Request::EndTrial {
             trial: 0,
@@ -381,14 +382,6 @@ fn requests_out_of_place_are_refused() {
     ] {
         assert_eq!(refused(host.request(&request)), Refusal::NotInTrial);
     }
-    assert_eq!(
-        refused(host.request(&Request::Snapshot {
-            offset: 0,
-            max_len: 64
-        })),
-        Refusal::Unsupported,
-        "learned-state upload is not part of this protocol yet"
-    );
     for window in [0, PAPER_WINDOW as u32 + 1, u32::MAX] {
         assert!(matches!(
             host.begin_lifetime(ControllerKind::Learner, 1, window),
@@ -421,7 +414,6 @@ fn a_noisy_line_still_updates_every_trial_exactly_once() {
     let config = HostConfig {
         reply_timeout: Duration::from_millis(5),
         tries: 8,
-        ..HostConfig::default()
     };
     let (mut host, robot) = start(0x0FA1, rates, config);
     host.hello().unwrap();
@@ -486,7 +478,6 @@ fn cut_status(
     let config = HostConfig {
         reply_timeout: Duration::from_millis(20),
         tries,
-        ..HostConfig::default()
     };
     let (mut host, robot) = start(5, FaultRates::NONE, config);
     host.hello().unwrap();
@@ -552,7 +543,6 @@ fn past_the_bound_the_robot_is_not_answering_and_the_run_resumes() {
         let patience = HostConfig {
             reply_timeout: Duration::from_millis(20),
             tries: TRIES,
-            ..HostConfig::default()
         }
         .patience();
         assert!(elapsed >= patience, "{elapsed:?} < {patience:?}");

@@ -11,6 +11,9 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use ssrl_link::brain::Brain;
 use ssrl_link::frame::{self, REQUEST_MAX_FRAME};
+use ssrl_link::paper::{
+    Light, PACKED_LINE_BYTES, PackedLine, Paper, Reply, Request, StepAction, TrialResult,
+};
 use ssrl_link::*;
 use ssrl_nostd::paper::vision::LightColour;
 
@@ -31,12 +34,16 @@ fn request() -> impl Strategy<Value = Request> {
     ];
     let result = prop_oneof![
         Just(TrialResult::TimedOut),
-        (colour.clone(), any::<u32>()).prop_map(|(colour, bits)| TrialResult::Reached {
-            colour,
-            raw_value: f32::from_bits(bits),
+        (colour.clone(), any::<u32>()).prop_map(|(colour, bits)| TrialResult::Ended {
+            event: Light(colour),
+            value: f32::from_bits(bits)
         }),
-        (colour, prop_oneof![Just(0.9f32), Just(0.5), Just(0.1)])
-            .prop_map(|(colour, raw_value)| TrialResult::Reached { colour, raw_value }),
+        (colour, prop_oneof![Just(0.9f32), Just(0.5), Just(0.1)]).prop_map(
+            |(colour, raw_value)| TrialResult::Ended {
+                event: Light(colour),
+                value: raw_value
+            }
+        ),
     ];
     prop_oneof![
         1 => Just(Request::Hello { version: PROTOCOL_VERSION }),
@@ -48,19 +55,19 @@ fn request() -> impl Strategy<Value = Request> {
             }),
         4 => (0u32..4).prop_map(|trial| Request::BeginTrial { trial }),
         12 => (0u32..3, line())
-            .prop_map(|(step, line)| Request::Camera { step, line }),
+            .prop_map(|(step, line)| Request::Observe { step, observation: line }),
         4 => (0u32..4, 0u32..3, result)
             .prop_map(|(trial, steps, result)| Request::EndTrial { trial, steps, result }),
         4 => (0u32..2).prop_map(|trial| Request::AbandonTrial { trial }),
         2 => Just(Request::Status),
-        1 => (any::<u32>(), any::<u16>()).prop_map(|(offset, max_len)| Request::Snapshot { offset, max_len }),
     ]
 }
 
 /// One thing on the wire: a request with a sequence number step (0: a repeat of
 /// the last, 1: the next, more: a gap, `u16::MAX`: an older one), noise, or a
 /// whole well-formed trial (the next index since the last lifetime began, `steps`
-/// dark frames, then a light, then its ending with `raw_value`).
+/// dark frames, then a light, then its ending with `raw_value`), or a well-formed
+/// trial abandoned after `steps` dark frames.
 #[derive(Clone, Debug)]
 enum Item {
     Request(Request, u16),
@@ -69,6 +76,9 @@ enum Item {
         steps: u32,
         colour: LightColour,
         raw_value: f32,
+    },
+    Abandoned {
+        steps: u32,
     },
 }
 
@@ -88,12 +98,20 @@ fn item() -> impl Strategy<Value = Item> {
         1 => proptest::collection::vec(any::<u8>(), 1..40).prop_map(Item::Noise),
         4 => (0u32..5, colour, raw)
             .prop_map(|(steps, colour, raw_value)| Item::Trial { steps, colour, raw_value }),
+        1 => (0u32..3).prop_map(|steps| Item::Abandoned { steps }),
     ]
 }
 
 /// Runs one session of `items` (after a Hello, before a Stop) through a brain;
 /// returns how serving ended, the link's counters, the replies and the brain.
-fn session(items: &[Item]) -> (Result<(), LinkError<Drained>>, LinkStats, Vec<Reply>, Brain) {
+fn session(
+    items: &[Item],
+) -> (
+    Result<(), LinkError<Drained>>,
+    LinkStats,
+    Vec<Reply>,
+    Brain<Paper>,
+) {
     let mut wire = Vec::new();
     let send = |seq: u16, request: &Request, wire: &mut Vec<u8>| {
         let mut frame = [0u8; REQUEST_MAX_FRAME];
@@ -117,6 +135,21 @@ fn session(items: &[Item]) -> (Result<(), LinkError<Drained>>, LinkStats, Vec<Re
                 send(seq, request, &mut wire);
             }
             Item::Noise(bytes) => wire.extend_from_slice(bytes),
+            &Item::Abandoned { steps } => {
+                // The same index begins again next.
+                let trial = next_trial;
+                let dark = PackedLine([0; PACKED_LINE_BYTES]);
+                let requests = std::iter::once(Request::BeginTrial { trial })
+                    .chain((0..steps).map(|step| Request::Observe {
+                        step,
+                        observation: dark,
+                    }))
+                    .chain([Request::AbandonTrial { trial }]);
+                for request in requests {
+                    seq = seq.wrapping_add(1);
+                    send(seq, &request, &mut wire);
+                }
+            }
             &Item::Trial {
                 steps,
                 colour,
@@ -126,13 +159,19 @@ fn session(items: &[Item]) -> (Result<(), LinkError<Drained>>, LinkStats, Vec<Re
                 next_trial += 1;
                 let dark = PackedLine([0; PACKED_LINE_BYTES]);
                 let lit = PackedLine([[0x55, 0xAA, 0xFF][colour as usize]; PACKED_LINE_BYTES]);
-                let result = TrialResult::Reached { colour, raw_value };
+                let result = TrialResult::Ended {
+                    event: Light(colour),
+                    value: raw_value,
+                };
                 let requests = std::iter::once(Request::BeginTrial { trial })
-                    .chain((0..steps).map(|step| Request::Camera { step, line: dark }))
+                    .chain((0..steps).map(|step| Request::Observe {
+                        step,
+                        observation: dark,
+                    }))
                     .chain([
-                        Request::Camera {
+                        Request::Observe {
                             step: steps,
-                            line: lit,
+                            observation: lit,
                         },
                         Request::EndTrial {
                             trial,
@@ -150,11 +189,11 @@ fn session(items: &[Item]) -> (Result<(), LinkError<Drained>>, LinkStats, Vec<Re
     // End with Stop, after a delimiter that closes any noise.
     send(seq.wrapping_add(1), &Request::Stop, &mut wire);
 
-    let mut link = Link::new(MemIo {
+    let mut link = Link::<Paper, _>::new(MemIo {
         rx: wire.into_iter().collect(),
         tx: Vec::new(),
     });
-    let mut brain = Brain::new();
+    let mut brain = Brain::<Paper>::new();
     let served = brain.serve(&mut link, &mut ());
     let stats = *link.stats();
     // Repeats answered from the cache are the same reply again: keep the first.
@@ -231,7 +270,7 @@ fn sampled_sessions_reach_every_outcome() {
                     ..
                 } => "drive",
                 Reply::Step {
-                    action: StepAction::Reached(_),
+                    action: StepAction::Ended(Light(_)),
                     ..
                 } => "reached",
                 Reply::TrialEnded(TrialEndAck {
@@ -251,7 +290,9 @@ fn sampled_sessions_reach_every_outcome() {
             *counts.entry(kind).or_default() += 1;
         }
         applied += since_lifetime;
-        if let Some(learner) = brain.learner() {
+        if let Some(learner) = (brain.controller() == Some(ControllerKind::Learner))
+            .then(|| brain.controllers().learner())
+        {
             assert_eq!(
                 learner.trials(),
                 applied,

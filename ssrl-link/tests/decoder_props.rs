@@ -3,10 +3,12 @@
 
 mod common;
 
-use common::{encoded, frame_around, replies, requests};
+use common::{encoded, frame_around, obstacle_replies, obstacle_requests, replies, requests};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use ssrl_link::frame::{Decoder, Frame, FrameError};
+use ssrl_link::obstacle::{self, Obstacle, Readings};
+use ssrl_link::paper::{Light, Paper, Reply, Request, StepAction, TrialReport};
 use ssrl_link::*;
 use ssrl_nostd::paper::vision::LightColour;
 
@@ -58,9 +60,22 @@ fn check_stream<M: Message + PartialEq + std::fmt::Debug, const N: usize>(
     events
 }
 
-fn check_both(bytes: &[u8], pieces: &[usize]) {
-    check_stream::<Request, REQUEST_MAX_PAYLOAD>(bytes, pieces);
-    check_stream::<Reply, REPLY_MAX_PAYLOAD>(bytes, pieces);
+/// Checks `bytes` in every decoder: both directions of both tasks; whether any
+/// accepted a frame.
+fn check_both(bytes: &[u8], pieces: &[usize]) -> bool {
+    let a = check_stream::<Request, REQUEST_MAX_PAYLOAD>(bytes, pieces)
+        .iter()
+        .any(Result::is_ok);
+    let b = check_stream::<Reply, REPLY_MAX_PAYLOAD>(bytes, pieces)
+        .iter()
+        .any(Result::is_ok);
+    let c = check_stream::<obstacle::Request, REQUEST_MAX_PAYLOAD>(bytes, pieces)
+        .iter()
+        .any(Result::is_ok);
+    let d = check_stream::<obstacle::Reply, REPLY_MAX_PAYLOAD>(bytes, pieces)
+        .iter()
+        .any(Result::is_ok);
+    a || b || c || d
 }
 
 /// Bytes biased towards what frames are made of: zeros, small codes, header bytes.
@@ -69,7 +84,7 @@ fn frameish_byte() -> impl Strategy<Value = u8> {
         4 => any::<u8>(),
         2 => Just(0u8),
         1 => 1u8..=8,
-        1 => prop_oneof![Just(PROTOCOL_VERSION), Just(b'H'), Just(b'R')],
+        1 => prop_oneof![Just(PROTOCOL_VERSION), Just(b'H'), Just(b'R'), Just(Paper::ID), Just(Obstacle::ID)],
     ]
 }
 
@@ -102,18 +117,23 @@ proptest! {
     fn sound_frames_with_arbitrary_bodies(
         version in prop_oneof![8 => Just(PROTOCOL_VERSION), 1 => any::<u8>()],
         direction in prop_oneof![Just(b'H'), Just(b'R'), any::<u8>()],
+        task in prop_oneof![4 => Just(Paper::ID), 4 => Just(Obstacle::ID), 1 => any::<u8>()],
         seq in any::<u16>(),
-        tag in 0u8..10,
-        rest in proptest::collection::vec(frameish_byte(), 0..40),
+        tag in 0u8..12,
+        rest in proptest::collection::vec(frameish_byte(), 0..44),
     ) {
         let [lo, hi] = seq.to_le_bytes();
-        let mut payload = vec![version, direction, lo, hi, tag];
+        let mut payload = vec![version, direction, task, lo, hi, tag];
         payload.extend_from_slice(&rest);
         let wire = frame_around(&payload);
         for events in [
             check_stream::<Request, REQUEST_MAX_PAYLOAD>(&wire, &[wire.len()])
                 .into_iter().map(|e| e.map(|f| f.seq)).collect::<Vec<_>>(),
             check_stream::<Reply, REPLY_MAX_PAYLOAD>(&wire, &[3])
+                .into_iter().map(|e| e.map(|f| f.seq)).collect(),
+            check_stream::<obstacle::Request, REQUEST_MAX_PAYLOAD>(&wire, &[wire.len()])
+                .into_iter().map(|e| e.map(|f| f.seq)).collect::<Vec<_>>(),
+            check_stream::<obstacle::Reply, REPLY_MAX_PAYLOAD>(&wire, &[3])
                 .into_iter().map(|e| e.map(|f| f.seq)).collect(),
         ] {
             prop_assert_eq!(events.len(), 1);
@@ -132,9 +152,11 @@ proptest! {
         which in 0usize..1000,
         flips in proptest::collection::btree_set(any::<u16>(), 1..=5),
     ) {
-        let all: Vec<(Vec<u8>, bool)> = requests().iter().map(|r| (encoded(7, r), true))
-            .chain(replies().iter().map(|r| (encoded(7, r), false))).collect();
-        let (wire, is_request) = &all[which % all.len()];
+        let all: Vec<Vec<u8>> = requests().iter().map(|r| encoded(7, r))
+            .chain(replies().iter().map(|r| encoded(7, r)))
+            .chain(obstacle_requests().iter().map(|r| encoded(7, r)))
+            .chain(obstacle_replies().iter().map(|r| encoded(7, r))).collect();
+        let wire = &all[which % all.len()];
         let bits = wire.len() * 8;
         let positions: std::collections::BTreeSet<usize> =
             flips.iter().map(|&f| f as usize % bits).collect();
@@ -143,11 +165,7 @@ proptest! {
             bad[p / 8] ^= 1 << (p % 8);
         }
         bad.push(0);
-        let accepted = if *is_request {
-            check_stream::<Request, REQUEST_MAX_PAYLOAD>(&bad, &[5]).iter().any(Result::is_ok)
-        } else {
-            check_stream::<Reply, REPLY_MAX_PAYLOAD>(&bad, &[5]).iter().any(Result::is_ok)
-        };
+        let accepted = check_both(&bad, &[5]);
         prop_assert!(!accepted, "flips {:?} of {:02x?} accepted", positions, wire);
     }
 }
@@ -159,8 +177,8 @@ fn reply_strategy() -> impl Strategy<Value = Reply> {
         right_cm_s: f32::from_bits(r),
     });
     let report = prop_oneof![
-        (0u8..3, any::<u32>()).prop_map(|(c, steps)| TrialReport::Reached {
-            colour: [LightColour::Red, LightColour::Green, LightColour::Blue][usize::from(c)],
+        (0u8..3, any::<u32>()).prop_map(|(c, steps)| TrialReport::Ended {
+            event: Light([LightColour::Red, LightColour::Green, LightColour::Blue][usize::from(c)]),
             steps
         }),
         (
@@ -185,16 +203,6 @@ fn reply_strategy() -> impl Strategy<Value = Reply> {
             step,
             action: StepAction::Drive(s)
         }),
-        (
-            any::<u32>(),
-            any::<u32>(),
-            proptest::collection::vec(any::<u8>(), 0..=MAX_CHUNK)
-        )
-            .prop_map(|(offset, total, bytes)| Reply::Snapshot(SnapshotChunk {
-                offset,
-                total,
-                bytes: heapless::Vec::from_slice(&bytes).unwrap(),
-            })),
         (
             (any::<u32>(), any::<u32>(), any::<u32>()),
             any::<u64>(),
@@ -289,7 +297,7 @@ fn sound_random_bodies_reach_every_outcome() {
     for _ in 0..50_000 {
         let len = (next() % 24) as usize;
         let tag = (next() % (u64::from(Reply::VARIANTS) + 2)) as u8;
-        let mut payload = vec![PROTOCOL_VERSION, b'R', 1, 0, tag];
+        let mut payload = vec![PROTOCOL_VERSION, b'R', Paper::ID, 1, 0, tag];
         payload.extend((0..len).map(|_| match next() % 4 {
             0 => 0,
             1 => 1,
@@ -302,15 +310,87 @@ fn sound_random_bodies_reach_every_outcome() {
             [Err(FrameError::UnknownMessage { .. })] => "unknown",
             [Err(FrameError::Malformed { .. })] => "malformed",
             [Err(FrameError::NonCanonical { .. })] => "non-canonical",
-            [Err(FrameError::OverLimit { len, limit, .. })] => {
-                assert!(tag == 5 && len > limit, "{tag} {len} {limit}");
-                "over-limit"
-            }
             other => panic!("{other:?}"),
         };
         *counts.entry(kind).or_default() += 1;
     }
     for kind in ["accepted", "unknown", "malformed", "non-canonical"] {
         assert!(counts.get(kind).copied().unwrap_or(0) > 100, "{counts:?}");
+    }
+}
+
+/// Arbitrary obstacle-task observations: any bits in every reading.
+fn obstacle_request_strategy() -> impl Strategy<Value = obstacle::Request> {
+    let readings =
+        (proptest::array::uniform8(any::<u32>()), any::<bool>()).prop_map(|(bits, contact)| {
+            Readings {
+                readings: bits.map(f32::from_bits),
+                contact,
+            }
+        });
+    prop_oneof![
+        (any::<u32>(), readings)
+            .prop_map(|(step, observation)| obstacle::Request::Observe { step, observation }),
+        (any::<u32>(), any::<u32>(), any::<bool>()).prop_map(|(trial, steps, collided)| {
+            obstacle::Request::EndTrial {
+                trial,
+                steps,
+                result: if collided {
+                    obstacle::TrialResult::Ended {
+                        event: obstacle::Collided,
+                        value: (),
+                    }
+                } else {
+                    obstacle::TrialResult::TimedOut
+                },
+            }
+        }),
+    ]
+}
+
+proptest! {
+    #![proptest_config(config(2000, 0x0b57_ac1e))]
+
+    /// A stream of arbitrary obstacle requests, cut anywhere, decodes to the very
+    /// bits sent; the robot takes a reading exactly when it is in [0, 1], and then
+    /// as sent; the camera task's decoder refuses every frame as another task's.
+    #[test]
+    fn arbitrary_obstacle_requests_round_trip_bit_for_bit(
+        requests in proptest::collection::vec((any::<u16>(), obstacle_request_strategy()), 1..10),
+        pieces in proptest::collection::vec(1usize..60, 1..6),
+    ) {
+        let mut wire = Vec::new();
+        for (seq, request) in &requests {
+            wire.extend_from_slice(&encoded(*seq, request));
+        }
+        let events = check_stream::<obstacle::Request, REQUEST_MAX_PAYLOAD>(&wire, &pieces);
+        prop_assert_eq!(events.len(), requests.len());
+        for (event, (seq, request)) in events.iter().zip(&requests) {
+            let frame = event.as_ref().expect("a sound frame is accepted");
+            prop_assert_eq!(frame.seq, *seq);
+            prop_assert_eq!(encoded(0, &frame.message), encoded(0, request));
+            if let (obstacle::Request::Observe { observation: got, .. },
+                    obstacle::Request::Observe { observation: sent, .. }) = (&frame.message, request) {
+                prop_assert_eq!(got.readings.map(f32::to_bits), sent.readings.map(f32::to_bits));
+                let in_range = sent.readings.iter().all(|r| (0.0..=1.0).contains(r));
+                match Obstacle::sense(got) {
+                    Ok(p) => {
+                        prop_assert!(in_range);
+                        prop_assert_eq!(p.readings.map(f32::to_bits), sent.readings.map(f32::to_bits));
+                        prop_assert_eq!(p.contact, sent.contact);
+                    }
+                    Err(ssrl_nostd::Error::InputOutOfRange { index }) => {
+                        prop_assert!(!(0.0..=1.0).contains(&sent.readings[index]));
+                        prop_assert!(sent.readings[..index].iter().all(|r| (0.0..=1.0).contains(r)));
+                    }
+                    Err(other) => prop_assert!(false, "{other:?}"),
+                }
+            }
+        }
+        let paper = check_stream::<Request, REQUEST_MAX_PAYLOAD>(&wire, &pieces);
+        let wrong_task = |e: &Result<Frame<Request>, FrameError>| {
+            matches!(e, Err(FrameError::WrongTask { got: 2, .. }))
+        };
+        prop_assert!(paper.iter().all(wrong_task));
     }
 }

@@ -13,6 +13,7 @@ use rand_core::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use ssrl_link::fault::{FaultRates, FaultStats, Faulty};
 use ssrl_link::host::{Host, HostConfig, HostError, HostStats};
+use ssrl_link::paper::{Light, PackedLine, Paper, Reply, Request, StepAction, TrialResult};
 use ssrl_link::*;
 use ssrl_nostd::paper::vision::{CAMERA_PIXELS, LightColour, Pixel};
 
@@ -41,9 +42,9 @@ fn light_seen(line: &[Pixel; CAMERA_PIXELS]) -> Option<LightColour> {
 /// Eq. 8 with the scripted t_m.
 fn reward(steps: u32, result: TrialResult) -> f32 {
     match result {
-        TrialResult::Reached { raw_value, .. } => {
-            (MAX_STEPS - steps.min(MAX_STEPS)) as f32 / MAX_STEPS as f32 * raw_value
-        }
+        TrialResult::Ended {
+            value: raw_value, ..
+        } => (MAX_STEPS - steps.min(MAX_STEPS)) as f32 / MAX_STEPS as f32 * raw_value,
         TrialResult::TimedOut => PENALTY,
     }
 }
@@ -51,7 +52,7 @@ fn reward(steps: u32, result: TrialResult) -> f32 {
 /// A robot application behind a real `Link`: it checks the order of everything it
 /// is asked, and logs what it carried out.
 struct ScriptedRobot {
-    link: Link<MemIo>,
+    link: Link<Paper, MemIo>,
     in_trial: Option<u32>,
     next_trial: u32,
     next_step: u32,
@@ -61,14 +62,13 @@ struct ScriptedRobot {
     steps_total: u64,
     /// Every (trial, step) the application carried out, in order.
     camera_log: Vec<(u32, u32)>,
-    snapshot: Vec<u8>,
     sessions_seen: u32,
 }
 
 impl ScriptedRobot {
     fn new() -> Self {
         ScriptedRobot {
-            link: Link::new(MemIo::default()),
+            link: Link::<Paper, _>::new(MemIo::default()),
             in_trial: None,
             next_trial: 0,
             next_step: 0,
@@ -76,9 +76,6 @@ impl ScriptedRobot {
             rewards: Vec::new(),
             steps_total: 0,
             camera_log: Vec::new(),
-            snapshot: (0..1000u32)
-                .map(|i| (i.wrapping_mul(2_654_435_761) >> 24) as u8)
-                .collect(),
             sessions_seen: 0,
         }
     }
@@ -110,7 +107,10 @@ impl ScriptedRobot {
             }
             // This test robot's host is its body: nothing to poll.
             Request::Outcome { .. } => Reply::Refused(Refusal::Unsupported),
-            Request::Camera { step, line } => match self.in_trial {
+            Request::Observe {
+                step,
+                observation: line,
+            } => match self.in_trial {
                 None => Reply::Refused(Refusal::NotInTrial),
                 Some(_) if step != self.next_step || self.seen_end.is_some() => {
                     Reply::Refused(Refusal::OutOfOrder)
@@ -121,7 +121,7 @@ impl ScriptedRobot {
                     let line = line.unpack();
                     let action = if let Some(colour) = light_seen(&line) {
                         self.seen_end = Some((Some(colour), step));
-                        StepAction::Reached(colour)
+                        StepAction::Ended(Light(colour))
                     } else if step == MAX_STEPS {
                         self.seen_end = Some((None, step));
                         StepAction::OutOfSteps
@@ -138,9 +138,13 @@ impl ScriptedRobot {
                 result,
             } => {
                 let consistent = match (self.seen_end, result) {
-                    (Some((Some(c), s)), TrialResult::Reached { colour, .. }) => {
-                        c == colour && s == steps
-                    }
+                    (
+                        Some((Some(c), s)),
+                        TrialResult::Ended {
+                            event: Light(colour),
+                            ..
+                        },
+                    ) => c == colour && s == steps,
                     (Some((None, s)), TrialResult::TimedOut) => s == steps,
                     _ => false,
                 };
@@ -182,12 +186,6 @@ impl ScriptedRobot {
             Request::BeginLifetime { .. } | Request::AbandonTrial { .. } => {
                 Reply::Refused(Refusal::Unsupported)
             }
-            Request::Snapshot { offset, max_len } => {
-                match SnapshotChunk::of(&self.snapshot, offset, usize::from(max_len)) {
-                    Ok(chunk) => Reply::Snapshot(chunk),
-                    Err(code) => Reply::Refused(code),
-                }
-            }
             Request::Stop => Reply::Stopped,
         })
     }
@@ -213,14 +211,9 @@ impl Robot for ScriptedRobot {
     }
 }
 
-type TestHost = Host<Faulty<Wire<ScriptedRobot>>, SimClock>;
+type TestHost = Host<Paper, Faulty<Wire<ScriptedRobot>>, SimClock>;
 
-fn host(
-    seed: u64,
-    (to_robot, to_host): (FaultRates, FaultRates),
-    tries: u32,
-    snapshot_chunk: u16,
-) -> TestHost {
+fn host(seed: u64, (to_robot, to_host): (FaultRates, FaultRates), tries: u32) -> TestHost {
     let clock = SimClock::default();
     let wire = Wire::new(
         ScriptedRobot::new(),
@@ -231,9 +224,8 @@ fn host(
     let config = HostConfig {
         reply_timeout: Duration::from_millis(20),
         tries,
-        snapshot_chunk,
     };
-    Host::with_clock(faulty, config, clock)
+    Host::<Paper, _, _>::with_clock(faulty, config, clock)
 }
 
 /// The host's side of a scripted lifetime: `trials` trials over a seeded arena, every
@@ -245,7 +237,7 @@ fn run_lifetime(host: &mut TestHost, trials: u32, seed: u64) -> Result<u32, Host
         ack,
         HelloAck {
             version: PROTOCOL_VERSION,
-            max_chunk: MAX_CHUNK as u16
+            task: Paper::ID,
         }
     );
     let mut rewards: Vec<f32> = Vec::new();
@@ -278,13 +270,13 @@ fn run_lifetime(host: &mut TestHost, trials: u32, seed: u64) -> Result<u32, Host
                     assert_eq!(speeds, policy(step, &line), "trial {trial} step {step}");
                     steps_total += 1;
                 }
-                StepAction::Reached(c) => {
+                StepAction::Ended(Light(c)) => {
                     assert_eq!((c, step), (colour, reach_at));
                     break (
                         step,
-                        TrialResult::Reached {
-                            colour: c,
-                            raw_value: [0.9, 0.5, 0.1][c as usize],
+                        TrialResult::Ended {
+                            event: Light(c),
+                            value: [0.9, 0.5, 0.1][c as usize],
                         },
                     );
                 }
@@ -314,8 +306,6 @@ fn run_lifetime(host: &mut TestHost, trials: u32, seed: u64) -> Result<u32, Host
             assert_eq!((status.trials, status.steps), (trial + 1, steps_total));
         }
     }
-    let snapshot = host.snapshot()?;
-    assert_eq!(snapshot, ScriptedRobot::new().snapshot);
     host.stop()?;
     host.drain_input()?;
     Ok(camera_frames)
@@ -341,15 +331,7 @@ fn run_ways(
     trials: u32,
     tries: u32,
 ) -> Outcome {
-    let rates = to_robot;
-    // Short snapshot chunks on a noisy line: at 5 % a 145-byte frame gets through
-    // once in ~1700 tries.
-    let chunk = if rates == FaultRates::NONE && to_host == FaultRates::NONE {
-        MAX_CHUNK as u16
-    } else {
-        16
-    };
-    let mut host = host(seed, (to_robot, to_host), tries, chunk);
+    let mut host = host(seed, (to_robot, to_host), tries);
     let camera_frames = match run_lifetime(&mut host, trials, seed ^ 0xA5A5) {
         Ok(n) => n,
         Err(e) => panic!(

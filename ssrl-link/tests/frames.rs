@@ -2,11 +2,15 @@
 
 mod common;
 
-use common::{encoded, frame_around, replies, requests};
+use common::{
+    encoded, frame_around, largest_status, obstacle_replies, obstacle_requests, replies, requests,
+};
 use ssrl_link::frame::{
     self, Decoder, EncodeError, Frame, FrameError, MAX_DECODER_PAYLOAD, REPLY_MAX_FRAME,
     REQUEST_MAX_FRAME, ReplyDecoder, RequestDecoder,
 };
+use ssrl_link::obstacle::{self, Obstacle};
+use ssrl_link::paper::{PACKED_LINE_BYTES, PackedLine, Paper, Reply, Request, StepAction};
 use ssrl_link::*;
 
 /// Every event `bytes` produce in a fresh decoder.
@@ -65,6 +69,101 @@ fn every_reply_round_trips() {
             })]
         );
     }
+}
+
+#[test]
+fn every_obstacle_message_round_trips() {
+    for (i, request) in obstacle_requests().into_iter().enumerate() {
+        let seq = (i as u16).wrapping_mul(40_503);
+        let wire = encoded(seq, &request);
+        assert!(wire.len() <= REQUEST_MAX_FRAME, "{request:?}");
+        let got = events::<obstacle::Request, REQUEST_MAX_PAYLOAD>(&wire);
+        // NaN is not equal to itself: compare the bits the frame carried.
+        let Ok(frame) = &got[0] else {
+            panic!("{got:?}")
+        };
+        assert_eq!(frame.seq, seq);
+        assert_eq!(encoded(seq, &frame.message), wire, "{request:?}");
+    }
+    for (i, reply) in obstacle_replies().into_iter().enumerate() {
+        let seq = u16::MAX - i as u16;
+        let wire = encoded(seq, &reply);
+        assert!(wire.len() <= REPLY_MAX_FRAME, "{reply:?}");
+        assert_eq!(
+            events::<obstacle::Reply, REPLY_MAX_PAYLOAD>(&wire),
+            vec![Ok(Frame {
+                seq,
+                message: reply
+            })]
+        );
+    }
+}
+
+#[test]
+fn a_frame_of_one_task_is_never_taken_for_the_other() {
+    let paper = Paper::ID;
+    let other = Obstacle::ID;
+    for request in requests() {
+        assert_eq!(
+            events::<obstacle::Request, REQUEST_MAX_PAYLOAD>(&encoded(7, &request)),
+            vec![Err(FrameError::WrongTask { got: paper, seq: 7 })]
+        );
+    }
+    for reply in replies() {
+        assert_eq!(
+            events::<obstacle::Reply, REPLY_MAX_PAYLOAD>(&encoded(7, &reply)),
+            vec![Err(FrameError::WrongTask { got: paper, seq: 7 })]
+        );
+    }
+    for request in obstacle_requests() {
+        assert_eq!(
+            request_events(&encoded(8, &request)),
+            vec![Err(FrameError::WrongTask { got: other, seq: 8 })]
+        );
+    }
+    for reply in obstacle_replies() {
+        assert_eq!(
+            reply_events(&encoded(8, &reply)),
+            vec![Err(FrameError::WrongTask { got: other, seq: 8 })]
+        );
+    }
+    let mut counts = FrameErrorCounts::default();
+    counts.record(&FrameError::WrongTask { got: 2, seq: 0 });
+    assert_eq!((counts.wrong_task, counts.total()), (1, 1));
+}
+
+#[test]
+fn obstacle_readings_travel_bit_exactly() {
+    let odd = [
+        f32::from_bits(0x7FC0_1234),
+        -0.0,
+        f32::MIN_POSITIVE / 2.0,
+        1.0,
+        0.1,
+        f32::from_bits(1),
+        f32::NEG_INFINITY,
+        0.999_999_9,
+    ];
+    let request = obstacle::Request::Observe {
+        step: 3,
+        observation: obstacle::Readings {
+            readings: odd,
+            contact: true,
+        },
+    };
+    let got = events::<obstacle::Request, REQUEST_MAX_PAYLOAD>(&encoded(1, &request));
+    let Ok(Frame {
+        message: obstacle::Request::Observe { observation, .. },
+        ..
+    }) = &got[0]
+    else {
+        panic!("{got:?}")
+    };
+    assert_eq!(
+        observation.readings.map(f32::to_bits),
+        odd.map(f32::to_bits)
+    );
+    assert!(observation.contact);
 }
 
 #[test]
@@ -131,11 +230,33 @@ fn largest_messages_fit_their_decoders() {
         .max()
         .unwrap();
     let largest_reply = replies().iter().map(|r| encoded(0, r).len()).max().unwrap();
-    // Frame = payload + 1 COBS byte + delimiter.
-    assert_eq!(largest_request - 2, 29);
-    assert_eq!(largest_reply - 2, 149);
-    assert!(largest_request - 2 <= REQUEST_MAX_PAYLOAD);
-    assert!(largest_reply - 2 <= REPLY_MAX_PAYLOAD);
+    let largest_obstacle_request = obstacle_requests()
+        .iter()
+        .map(|r| encoded(0, r).len())
+        .max()
+        .unwrap();
+    let largest_obstacle_reply = obstacle_replies()
+        .iter()
+        .map(|r| encoded(0, r).len())
+        .max()
+        .unwrap();
+    // Frame = payload + 1 COBS byte + delimiter. Each task's bound is attained: the
+    // `Wire::MAX_BYTES` figures and the message bounds built on them are exact.
+    assert_eq!(largest_request - 2, 30);
+    assert_eq!(largest_request - 2, frame::request_payload::<Paper>());
+    assert_eq!(largest_obstacle_request - 2, 48);
+    assert_eq!(
+        largest_obstacle_request - 2,
+        frame::request_payload::<Obstacle>()
+    );
+    assert_eq!(largest_reply - 2, 73);
+    assert_eq!(largest_reply - 2, frame::reply_payload::<Paper>());
+    assert_eq!(
+        largest_obstacle_reply - 2,
+        frame::reply_payload::<Obstacle>()
+    );
+    assert_eq!(REQUEST_MAX_PAYLOAD, 48);
+    assert_eq!(REPLY_MAX_PAYLOAD, 73);
     const { assert!(REPLY_MAX_PAYLOAD <= MAX_DECODER_PAYLOAD) };
 }
 
@@ -144,8 +265,30 @@ fn frame_sizes_of_a_control_step() {
     // The figures the crate docs quote (also printed by `--example frame_sizes`).
     let line = PackedLine([0xA5; PACKED_LINE_BYTES]);
     assert_eq!(
-        encoded(0x1234, &Request::Camera { step: 999, line }).len(),
-        28
+        encoded(
+            0x1234,
+            &Request::Observe {
+                step: 999,
+                observation: line
+            }
+        )
+        .len(),
+        29
+    );
+    let readings = obstacle::Readings {
+        readings: [0.03; 8],
+        contact: false,
+    };
+    assert_eq!(
+        encoded(
+            0x1234,
+            &obstacle::Request::Observe {
+                step: 999,
+                observation: readings
+            }
+        )
+        .len(),
+        47
     );
     let drive = StepAction::Drive(WheelSpeeds {
         left_cm_s: 12.8,
@@ -160,7 +303,7 @@ fn frame_sizes_of_a_control_step() {
             }
         )
         .len(),
-        22
+        23
     );
 }
 
@@ -181,23 +324,38 @@ fn encoder_refuses_small_buffers_at_every_length() {
     }
 }
 
-/// Frames of every message kind, requests then replies, as (bytes, is_request).
+/// Frames of every message kind of both tasks, requests then replies, as (bytes,
+/// is_request).
 fn all_frames() -> Vec<(Vec<u8>, bool)> {
     let mut frames: Vec<(Vec<u8>, bool)> = requests()
         .iter()
         .map(|r| (encoded(0xBEEF, r), true))
         .collect();
+    frames.extend(
+        obstacle_requests()
+            .iter()
+            .map(|r| (encoded(0xBEEF, r), true)),
+    );
     frames.extend(replies().iter().map(|r| (encoded(0xBEEF, r), false)));
+    frames.extend(
+        obstacle_replies()
+            .iter()
+            .map(|r| (encoded(0xBEEF, r), false)),
+    );
     frames
 }
 
-/// Whether any event of `bytes` is an accepted frame.
-fn accepts_any(bytes: &[u8], is_request: bool) -> bool {
-    if is_request {
-        request_events(bytes).iter().any(Result::is_ok)
-    } else {
-        reply_events(bytes).iter().any(Result::is_ok)
-    }
+/// Whether any event of `bytes` is a frame accepted by any decoder, of either task
+/// and either direction.
+fn accepts_any(bytes: &[u8], _is_request: bool) -> bool {
+    request_events(bytes).iter().any(Result::is_ok)
+        || reply_events(bytes).iter().any(Result::is_ok)
+        || events::<obstacle::Request, REQUEST_MAX_PAYLOAD>(bytes)
+            .iter()
+            .any(Result::is_ok)
+        || events::<obstacle::Reply, REPLY_MAX_PAYLOAD>(bytes)
+            .iter()
+            .any(Result::is_ok)
 }
 
 #[test]
@@ -216,16 +374,16 @@ fn every_single_bit_flip_is_refused() {
             flips += 1;
         }
     }
-    assert!(flips > 7000, "{flips} flips");
+    assert!(flips > 16000, "{flips} flips");
 }
 
 #[test]
 fn every_double_bit_flip_of_a_camera_frame_is_refused() {
     let wire = encoded(
         0x0102,
-        &Request::Camera {
+        &Request::Observe {
             step: 999,
-            line: PackedLine([0x6C; 15]),
+            observation: PackedLine([0x6C; 15]),
         },
     );
     let bits = wire.len() * 8;
@@ -249,9 +407,15 @@ fn every_truncation_is_refused() {
             assert!(!accepts_any(&cut, is_request), "prefix of {keep} accepted");
             if keep > 0 {
                 let refused = if is_request {
-                    request_events(&cut).iter().filter(|e| e.is_err()).count()
+                    events::<obstacle::Request, REQUEST_MAX_PAYLOAD>(&cut)
+                        .iter()
+                        .filter(|e| e.is_err())
+                        .count()
                 } else {
-                    reply_events(&cut).iter().filter(|e| e.is_err()).count()
+                    events::<obstacle::Reply, REPLY_MAX_PAYLOAD>(&cut)
+                        .iter()
+                        .filter(|e| e.is_err())
+                        .count()
                 };
                 assert_eq!(refused, 1, "a cut frame is one refusal");
             }
@@ -318,13 +482,13 @@ fn bytes_fed_one_by_one_or_in_chunks_decode_alike() {
     assert_eq!(whole.len(), replies().len());
     assert!(whole.iter().all(Result::is_ok));
     for chunk in [1, 2, 3, 7, 64, 1000] {
-        let mut decoder = ReplyDecoder::new();
+        let mut decoder = ReplyDecoder::<Paper>::new();
         let mut got = Vec::new();
         for piece in stream.chunks(chunk) {
             got.extend(decoder.frames(piece));
         }
         assert_eq!(got, whole, "chunks of {chunk}");
-        let mut decoder = ReplyDecoder::new();
+        let mut decoder = ReplyDecoder::<Paper>::new();
         let one_by_one: Vec<_> = stream.iter().filter_map(|&b| decoder.feed(b)).collect();
         assert_eq!(one_by_one, whole);
     }
@@ -334,7 +498,7 @@ fn bytes_fed_one_by_one_or_in_chunks_decode_alike() {
 fn sound_frames_with_bad_headers_get_typed_errors() {
     let seq = 0x4321u16;
     let [lo, hi] = seq.to_le_bytes();
-    let h = |version: u8, direction: u8| vec![version, direction, lo, hi];
+    let h = |version: u8, direction: u8| vec![version, direction, Paper::ID, lo, hi];
     let with = |mut header: Vec<u8>, body: &[u8]| {
         header.extend_from_slice(body);
         frame_around(&header)
@@ -350,6 +514,17 @@ fn sound_frames_with_bad_headers_get_typed_errors() {
         (
             with(h(ours, to_host), &[5]),
             FrameError::WrongDirection { got: to_host, seq },
+        ),
+        (
+            frame_around(&[ours, to_robot, Obstacle::ID, lo, hi, 5]),
+            FrameError::WrongTask {
+                got: Obstacle::ID,
+                seq,
+            },
+        ),
+        (
+            frame_around(&[ours, to_robot, 0, lo, hi, 5]),
+            FrameError::WrongTask { got: 0, seq },
         ),
         (
             with(h(ours, to_robot), &[Request::VARIANTS]),
@@ -379,7 +554,10 @@ fn sound_frames_with_bad_headers_get_typed_errors() {
             with(h(ours, to_robot), &[3, 1, 1, 0, 3, 0, 0, 0, 0]),
             FrameError::Malformed { seq },
         ),
-        (frame_around(&[ours, to_robot, lo]), FrameError::TooShort),
+        (
+            frame_around(&[ours, to_robot, Paper::ID, lo]),
+            FrameError::TooShort,
+        ),
     ];
     for (wire, expected) in cases {
         let got = request_events(&wire);
@@ -405,72 +583,11 @@ fn sound_frames_with_bad_headers_get_typed_errors() {
 
 #[test]
 fn a_request_decoder_refuses_reply_sized_frames_as_too_long() {
-    let big = encoded(1, &replies()[13]); // a full snapshot chunk
+    let big = encoded(1, &Reply::Status(largest_status())); // the largest reply
     assert_eq!(
-        RequestDecoder::new().frames(&big).collect::<Vec<_>>(),
+        RequestDecoder::<Paper>::new()
+            .frames(&big)
+            .collect::<Vec<_>>(),
         vec![Err(FrameError::TooLong)]
     );
-}
-
-/// A snapshot reply whose body declares `len` bytes and carries them.
-fn snapshot_declaring(len: u32) -> Vec<u8> {
-    let mut payload = vec![PROTOCOL_VERSION, b'R', 9, 0];
-    // Tag 5 (Snapshot), offset 0, total 200, then the byte count as a varint.
-    payload.extend_from_slice(&[5, 0, 0xC8, 0x01]);
-    let mut n = len;
-    loop {
-        let byte = (n & 0x7F) as u8;
-        n >>= 7;
-        if n == 0 {
-            payload.push(byte);
-            break;
-        }
-        payload.push(byte | 0x80);
-    }
-    payload.extend(std::iter::repeat_n(0xAB, len as usize));
-    frame_around(&payload)
-}
-
-#[test]
-fn a_length_beyond_its_limit_is_a_typed_error() {
-    // The one length field on the wire besides the frame's own: a snapshot chunk's
-    // byte count. One past MAX_CHUNK is refused as such (it was `Malformed` before,
-    // indistinguishable from any bad field); MAX_CHUNK itself decodes.
-    let over = snapshot_declaring(MAX_CHUNK as u32 + 1);
-    assert_eq!(
-        events::<Reply, REPLY_MAX_PAYLOAD>(&over),
-        vec![Err(FrameError::OverLimit {
-            seq: 9,
-            len: MAX_CHUNK as u32 + 1,
-            limit: MAX_CHUNK as u32
-        })]
-    );
-    // A declared length far past anything the frame holds: the same, decoded nothing.
-    let mut huge = vec![PROTOCOL_VERSION, b'R', 9, 0, 5, 0, 0xC8, 0x01];
-    huge.extend_from_slice(&[0xFF, 0xFF, 0xFF, 0xFF, 0x0F]);
-    assert_eq!(
-        events::<Reply, REPLY_MAX_PAYLOAD>(&frame_around(&huge)),
-        vec![Err(FrameError::OverLimit {
-            seq: 9,
-            len: u32::MAX,
-            limit: MAX_CHUNK as u32
-        })]
-    );
-    let at = snapshot_declaring(MAX_CHUNK as u32);
-    match events::<Reply, REPLY_MAX_PAYLOAD>(&at).as_slice() {
-        [
-            Ok(Frame {
-                seq: 9,
-                message: Reply::Snapshot(chunk),
-            }),
-        ] => assert_eq!(chunk.bytes.len(), MAX_CHUNK),
-        other => panic!("{other:?}"),
-    }
-    let mut counts = FrameErrorCounts::default();
-    counts.record(&FrameError::OverLimit {
-        seq: 0,
-        len: 1,
-        limit: 0,
-    });
-    assert_eq!((counts.over_limit, counts.total()), (1, 1));
 }

@@ -9,12 +9,13 @@ use common::encoded;
 use common::sim::{Robot, SimClock, Wire};
 use ssrl_link::frame::{Frame, RequestDecoder};
 use ssrl_link::host::{Host, HostConfig, HostError};
+use ssrl_link::paper::{PackedLine, Paper, Reply, Request};
 use ssrl_link::*;
 
 /// A robot that answers each decoded request with what `answer` returns (raw
 /// frames, so it can say anything, with any sequence number).
 struct Raw<F> {
-    decoder: RequestDecoder,
+    decoder: RequestDecoder<Paper>,
     answer: F,
     requests: Vec<Frame<Request>>,
 }
@@ -41,13 +42,13 @@ impl<F: FnMut(&Frame<Request>, usize) -> Vec<(u16, Reply)>> Robot for Raw<F> {
 const TIMEOUT: Duration = Duration::from_millis(20);
 const READ_STEP: Duration = Duration::from_millis(5);
 
-fn new_host<F>(tries: u32, answer: F) -> (Host<Wire<Raw<F>>, SimClock>, SimClock)
+fn new_host<F>(tries: u32, answer: F) -> (Host<Paper, Wire<Raw<F>>, SimClock>, SimClock)
 where
     F: FnMut(&Frame<Request>, usize) -> Vec<(u16, Reply)>,
 {
     let clock = SimClock::default();
     let robot = Raw {
-        decoder: RequestDecoder::new(),
+        decoder: RequestDecoder::<Paper>::new(),
         answer,
         requests: Vec::new(),
     };
@@ -55,9 +56,11 @@ where
     let config = HostConfig {
         reply_timeout: TIMEOUT,
         tries,
-        ..HostConfig::default()
     };
-    (Host::with_clock(wire, config, clock.clone()), clock)
+    (
+        Host::<Paper, _, _>::with_clock(wire, config, clock.clone()),
+        clock,
+    )
 }
 
 #[test]
@@ -138,10 +141,10 @@ fn refusals_and_wrong_answers_are_typed() {
         let reply = match f.message {
             Request::Hello { .. } => Reply::HelloAck(HelloAck {
                 version: PROTOCOL_VERSION + 1,
-                max_chunk: 8,
+                task: Paper::ID,
             }),
             Request::BeginTrial { trial } => Reply::TrialBegun { trial: trial + 1 },
-            Request::Camera { .. } => Reply::Refused(Refusal::NotInTrial),
+            Request::Observe { .. } => Reply::Refused(Refusal::NotInTrial),
             Request::Status => Reply::Stopped,
             _ => Reply::Refused(Refusal::Unsupported),
         };
@@ -152,8 +155,8 @@ fn refusals_and_wrong_answers_are_typed() {
     );
     match host.begin_trial(3) {
         Err(HostError::Unexpected { request, reply }) => {
-            assert_eq!(*request, Request::BeginTrial { trial: 3 });
-            assert_eq!(*reply, Reply::TrialBegun { trial: 4 });
+            assert_eq!(request, "BeginTrial");
+            assert_eq!(reply, format!("{:?}", Reply::TrialBegun { trial: 4 }));
         }
         other => panic!("{other:?}"),
     }
@@ -163,7 +166,7 @@ fn refusals_and_wrong_answers_are_typed() {
     ));
     let err = host.status().unwrap_err();
     assert!(matches!(err, HostError::Unexpected { .. }), "{err:?}");
-    // Said by kind, not as the messages' Debug form.
+    // The request by kind, the reply in full.
     assert_eq!(
         err.to_string(),
         "the robot answered Stopped to Status, which does not answer it (a robot of another build, or out of step with this host)"
@@ -182,69 +185,6 @@ fn refusals_and_wrong_answers_are_typed() {
         err.to_string(),
         "the robot refused: the robot does not implement this request (Unsupported)"
     );
-}
-
-#[test]
-fn a_snapshot_is_fetched_in_the_chunks_asked_for() {
-    let snapshot: Vec<u8> = (0..1000).map(|i| (i % 251) as u8).collect();
-    let served = snapshot.clone();
-    let (mut host, _) = new_host(2, move |f, _| match f.message {
-        Request::Snapshot { offset, max_len } => {
-            vec![(
-                f.seq,
-                Reply::Snapshot(SnapshotChunk::of(&served, offset, usize::from(max_len)).unwrap()),
-            )]
-        }
-        _ => vec![],
-    });
-    assert_eq!(host.snapshot().unwrap(), snapshot);
-    assert_eq!(host.stats().requests, 8, "1000 bytes in chunks of 128");
-}
-
-#[test]
-fn torn_snapshots_are_refused() {
-    // The total changes between chunks (the learner moved on).
-    let (mut host, _) = new_host(2, |f, n| match f.message {
-        Request::Snapshot { offset, .. } => {
-            let state = [n as u8; 200];
-            vec![(
-                f.seq,
-                Reply::Snapshot(SnapshotChunk::of(&state[..200 - n], offset, 128).unwrap()),
-            )]
-        }
-        _ => vec![],
-    });
-    assert!(matches!(
-        host.snapshot(),
-        Err(HostError::Snapshot { offset: 128, .. })
-    ));
-    // An empty chunk before the end.
-    let (mut host, _) = new_host(2, |f, _| {
-        let Request::Snapshot { offset, .. } = f.message else {
-            return vec![];
-        };
-        let chunk = SnapshotChunk {
-            offset,
-            total: 10,
-            bytes: heapless::Vec::new(),
-        };
-        vec![(f.seq, Reply::Snapshot(chunk))]
-    });
-    assert!(matches!(
-        host.snapshot(),
-        Err(HostError::Snapshot { offset: 0, .. })
-    ));
-    // More bytes than asked for.
-    let (mut host, _) = new_host(2, |f, _| {
-        vec![(
-            f.seq,
-            Reply::Snapshot(SnapshotChunk::of(&[1; 40], 0, 40).unwrap()),
-        )]
-    });
-    assert!(matches!(
-        host.snapshot_chunk(0, 16),
-        Err(HostError::Unexpected { .. })
-    ));
 }
 
 #[test]
@@ -274,9 +214,8 @@ fn an_echoing_line_is_never_taken_for_the_robot() {
     let config = HostConfig {
         reply_timeout: Duration::ZERO,
         tries: 3,
-        ..HostConfig::default()
     };
-    let mut host = Host::new(Echo(Vec::new()), config);
+    let mut host = Host::<Paper, _>::new(Echo(Vec::new()), config);
     assert!(matches!(host.status(), Err(HostError::Timeout { .. })));
     assert_eq!(host.stats().frame_errors.wrong_direction, 3);
     assert_eq!(host.stats().frames_ok, 0);
@@ -298,7 +237,7 @@ fn a_closed_transport_ends_the_request() {
             Ok(())
         }
     }
-    let mut host = Host::new(Closed, HostConfig::default());
+    let mut host = Host::<Paper, _>::new(Closed, HostConfig::default());
     assert!(matches!(host.status(), Err(HostError::Closed)));
 }
 
@@ -306,7 +245,7 @@ fn a_closed_transport_ends_the_request() {
 fn a_robot_of_another_version_is_recognised_at_once() {
     // The robot answers every request in version + 1 framing (same header layout).
     let clock = SimClock::default();
-    struct NewerRobot(RequestDecoder);
+    struct NewerRobot(RequestDecoder<Paper>);
     impl Robot for NewerRobot {
         fn pump(&mut self, input: &[u8]) -> Vec<u8> {
             let mut out = Vec::new();
@@ -320,6 +259,7 @@ fn a_robot_of_another_version_is_recognised_at_once() {
                 out.extend(common::frame_around(&[
                     PROTOCOL_VERSION + 1,
                     b'R',
+                    Paper::ID,
                     lo,
                     hi,
                     6,
@@ -328,16 +268,53 @@ fn a_robot_of_another_version_is_recognised_at_once() {
             out
         }
     }
-    let wire = Wire::new(NewerRobot(RequestDecoder::new()), clock.clone(), READ_STEP);
+    let wire = Wire::new(
+        NewerRobot(RequestDecoder::<Paper>::new()),
+        clock.clone(),
+        READ_STEP,
+    );
     let config = HostConfig {
         reply_timeout: TIMEOUT,
         tries: 5,
-        ..HostConfig::default()
     };
-    let mut host = Host::with_clock(wire, config, clock);
+    let mut host = Host::<Paper, _, _>::with_clock(wire, config, clock);
     assert!(
         matches!(host.hello(), Err(HostError::Version { robot }) if robot == PROTOCOL_VERSION + 1)
     );
     assert_eq!(host.stats().frames_sent, 1, "no retries");
     assert_eq!(host.stats().frame_errors.wrong_version, 1);
+}
+
+#[test]
+fn a_robot_of_another_task_is_recognised_at_once() {
+    // An obstacle-task robot: the link refuses the camera task's frames, in frames of
+    // its own task, which the camera task's host recognises without retrying.
+    let clock = SimClock::default();
+    struct ObstacleRobot(ssrl_link::Link<ssrl_link::obstacle::Obstacle, common::MemIo>);
+    impl Robot for ObstacleRobot {
+        fn pump(&mut self, input: &[u8]) -> Vec<u8> {
+            self.0.transport_mut().rx.extend(input.iter().copied());
+            while !self.0.transport().rx.is_empty() {
+                let _ = self.0.recv();
+            }
+            std::mem::take(&mut self.0.transport_mut().tx)
+        }
+    }
+    let robot = ObstacleRobot(ssrl_link::Link::new(common::MemIo::default()));
+    let wire = Wire::new(robot, clock.clone(), READ_STEP);
+    let config = HostConfig {
+        reply_timeout: TIMEOUT,
+        tries: 5,
+    };
+    let mut host = Host::<Paper, _, _>::with_clock(wire, config, clock);
+    let err = host.hello().unwrap_err();
+    assert!(
+        matches!(err, HostError::Task { robot: 2, host: 1 }),
+        "{err:?}"
+    );
+    assert_eq!(host.stats().frames_sent, 1, "no retries");
+    assert_eq!(host.stats().frame_errors.wrong_task, 1);
+    let robot = &host.transport().robot.0;
+    assert_eq!(robot.stats().frame_errors.wrong_task, 1);
+    assert_eq!(robot.stats().refusals, 1, "refused as another task's");
 }

@@ -4,19 +4,20 @@ mod common;
 
 use common::{Drained, MemIo, decode_replies, encoded, frame_around};
 use ssrl_link::frame::Frame;
+use ssrl_link::paper::{Paper, Reply, Request, TrialResult};
 use ssrl_link::*;
 
-fn link() -> Link<MemIo> {
-    Link::new(MemIo::default())
+fn link() -> Link<Paper, MemIo> {
+    Link::<Paper, _>::new(MemIo::default())
 }
 
 /// Puts `request` with `seq` on the link's input.
-fn send(link: &mut Link<MemIo>, seq: u16, request: &Request) {
+fn send(link: &mut Link<Paper, MemIo>, seq: u16, request: &Request) {
     link.transport_mut().rx.extend(encoded(seq, request));
 }
 
 /// Takes the replies the link wrote so far.
-fn replies(link: &mut Link<MemIo>) -> Vec<Frame<Reply>> {
+fn replies(link: &mut Link<Paper, MemIo>) -> Vec<Frame<Reply>> {
     let tx = std::mem::take(&mut link.transport_mut().tx);
     decode_replies(&tx)
 }
@@ -30,7 +31,7 @@ fn hello() -> Request {
 fn ack() -> Reply {
     Reply::HelloAck(HelloAck {
         version: PROTOCOL_VERSION,
-        max_chunk: MAX_CHUNK as u16,
+        task: Paper::ID,
     })
 }
 
@@ -210,13 +211,16 @@ fn sound_but_unusable_frames_are_refused_with_their_seq() {
         Direction::HostToRobot as u8,
         Direction::RobotToHost as u8,
     );
+    let (p, o) = (Paper::ID, ssrl_link::obstacle::Obstacle::ID);
     for (payload, code) in [
-        (vec![v + 1, h, 2, 0, 5], Refusal::UnsupportedVersion),
-        (vec![v, h, 3, 0, 42], Refusal::UnknownRequest),
-        (vec![v, h, 4, 0, 1], Refusal::MalformedRequest),
-        (vec![v, h, 5, 0, 4, 0], Refusal::MalformedRequest),
+        (vec![v + 1, h, p, 2, 0, 5], Refusal::UnsupportedVersion),
+        (vec![v, h, p, 3, 0, 42], Refusal::UnknownRequest),
+        (vec![v, h, p, 4, 0, 1], Refusal::MalformedRequest),
+        (vec![v, h, p, 5, 0, 4, 0], Refusal::MalformedRequest),
+        // A sound obstacle-task Status: another task's, never taken for this one's.
+        (vec![v, h, o, 6, 0, 4], Refusal::WrongTask),
     ] {
-        let seq = u16::from_le_bytes([payload[2], payload[3]]);
+        let seq = u16::from_le_bytes([payload[3], payload[4]]);
         link.transport_mut().rx.extend(frame_around(&payload));
         assert_eq!(link.recv(), Err(LinkError::Io(Drained)));
         assert_eq!(
@@ -231,7 +235,7 @@ fn sound_but_unusable_frames_are_refused_with_their_seq() {
     // session's last sequence number), so the host resends at once.
     link.transport_mut()
         .rx
-        .extend(frame_around(&[v, r, 6, 0, 6]));
+        .extend(frame_around(&[v, r, p, 6, 0, 6]));
     link.transport_mut().rx.extend([9, 9, 9, 0]);
     assert_eq!(link.recv(), Err(LinkError::Io(Drained)));
     assert_eq!(
@@ -253,8 +257,13 @@ fn sound_but_unusable_frames_are_refused_with_their_seq() {
         (1, 1, 1, 1)
     );
     assert_eq!(
-        (errors.wrong_direction, errors.bad_cobs, errors.total()),
-        (1, 1, 6)
+        (
+            errors.wrong_direction,
+            errors.bad_cobs,
+            errors.wrong_task,
+            errors.total()
+        ),
+        (1, 1, 1, 7)
     );
     assert_eq!(
         link.stats().delivered,
@@ -283,7 +292,7 @@ fn a_new_hello_restarts_the_session() {
 fn a_closed_transport_and_a_zero_write_are_errors() {
     let wire = encoded(1, &hello());
     let mut out = [0u8; 64];
-    let mut link = Link::new(Duplex {
+    let mut link = Link::<Paper, _>::new(Duplex {
         rx: &wire[..],
         tx: &mut out[..],
     });
@@ -291,7 +300,7 @@ fn a_closed_transport_and_a_zero_write_are_errors() {
     assert_eq!(link.recv(), Err(LinkError::Closed));
     // A full slice reports an error; a writer that takes nothing is WriteZero.
     let mut small = [0u8; 4];
-    let mut link = Link::new(Duplex {
+    let mut link = Link::<Paper, _>::new(Duplex {
         rx: &wire[..],
         tx: &mut small[..],
     });
@@ -311,38 +320,11 @@ fn a_closed_transport_and_a_zero_write_are_errors() {
             Ok(())
         }
     }
-    let mut link = Link::new(Duplex {
+    let mut link = Link::<Paper, _>::new(Duplex {
         rx: &wire[..],
         tx: Stuck,
     });
     assert_eq!(link.recv(), Err(LinkError::WriteZero));
-}
-
-#[test]
-fn snapshot_chunks_are_served_from_a_byte_slice() {
-    let snapshot: Vec<u8> = (0..300u32).map(|i| (i * 7) as u8).collect();
-    let chunk = SnapshotChunk::of(&snapshot, 0, MAX_CHUNK).unwrap();
-    assert_eq!((chunk.total, chunk.bytes.len()), (300, MAX_CHUNK));
-    assert_eq!(&chunk.bytes[..], &snapshot[..MAX_CHUNK]);
-    assert_eq!(
-        SnapshotChunk::of(&snapshot, 300, MAX_CHUNK)
-            .unwrap()
-            .bytes
-            .len(),
-        0
-    );
-    assert_eq!(
-        SnapshotChunk::of(&snapshot, 10, 16).unwrap().bytes.len(),
-        16
-    );
-    assert_eq!(
-        SnapshotChunk::of(&snapshot, 301, MAX_CHUNK),
-        Err(Refusal::OffsetOutOfRange)
-    );
-    assert_eq!(
-        SnapshotChunk::of(&snapshot, u32::MAX, MAX_CHUNK),
-        Err(Refusal::OffsetOutOfRange)
-    );
 }
 
 #[test]
@@ -391,7 +373,7 @@ fn an_embedded_io_06_transport_works_through_the_adapter() {
             Ok(())
         }
     }
-    let mut link = Link::new(io06::Io06(Uart06 {
+    let mut link = Link::<Paper, _>::new(io06::Io06(Uart06 {
         rx: encoded(1, &hello()),
         tx: Vec::new(),
     }));
@@ -428,6 +410,7 @@ fn refusing_a_stray_frame_keeps_the_cached_reply() {
     link.transport_mut().rx.extend(frame_around(&[
         PROTOCOL_VERSION,
         Direction::HostToRobot as u8,
+        Paper::ID,
         3,
         0,
         99,
@@ -466,6 +449,6 @@ fn refusing_a_stray_frame_keeps_the_cached_reply() {
 fn the_link_fits_a_small_robot() {
     // The robot's whole link state besides its transport, on this 64-bit host (the
     // docs quote it; a 32-bit target's `usize` fields make it 16 bytes smaller).
-    let size = std::mem::size_of::<Link<()>>();
-    assert_eq!(size, 328);
+    let size = std::mem::size_of::<Link<Paper, ()>>();
+    assert_eq!(size, 264);
 }

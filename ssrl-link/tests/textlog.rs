@@ -11,6 +11,7 @@ use common::{encoded, replies};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use ssrl_link::frame::ReplyDecoder;
+use ssrl_link::paper::Paper;
 use ssrl_link::textlog::{LogLines, is_log_line};
 
 fn config(cases: u32, seed: u64) -> ProptestConfig {
@@ -92,12 +93,12 @@ proptest! {
                 wire.extend_from_slice(b"\r\n\0");
                 sent_lines.push(line.trim_end_matches(['\r', '\n']).to_string());
             }
-            let reply = all[pick % all.len()].clone();
+            let reply = all[pick % all.len()];
             wire.extend_from_slice(&encoded(k as u16, &reply));
             sent_frames.push((k as u16, reply));
         }
         let (frames, lines) = split(wire, sizes);
-        let got: Vec<_> = ReplyDecoder::new()
+        let got: Vec<_> = ReplyDecoder::<Paper>::new()
             .frames(&frames)
             .map(|f| f.map(|f| (f.seq, f.message)))
             .collect::<Result<_, _>>()

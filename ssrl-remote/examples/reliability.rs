@@ -22,6 +22,7 @@ use ssrl_link::Link;
 use ssrl_link::brain::Brain;
 use ssrl_link::fault::{FaultRates, FaultStats, Faulty};
 use ssrl_link::host::{Host, HostConfig};
+use ssrl_link::paper::Paper;
 use ssrl_link::stdio::FromStd;
 use ssrl_remote::fil::{self, FilOptions};
 
@@ -79,7 +80,7 @@ fn main() {
 
         let (host_end, robot_end) = UnixStream::pair().unwrap();
         let robot = std::thread::spawn(move || {
-            let mut link = Link::new(FromStd(robot_end));
+            let mut link = Link::<Paper, _>::new(FromStd(robot_end));
             let mut brain = Box::new(Brain::new());
             let _ = brain.serve(&mut link, &mut ());
         });
@@ -90,12 +91,11 @@ fn main() {
             host: HostConfig {
                 reply_timeout: Duration::from_millis(50),
                 tries: 8,
-                ..HostConfig::default()
             },
             ..FilOptions::default()
         };
         let relay = Faulty::new(host_end, seed, RATES, RATES);
-        let mut host = Host::new(relay, options.host);
+        let mut host = Host::<Paper, _>::new(relay, options.host);
         let result = fil::run_lifetimes(&experiment, &options, &mut host);
         let _ = host.stop();
         let (to, from) = (*host.transport().to_peer(), *host.transport().from_peer());

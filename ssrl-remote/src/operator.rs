@@ -33,8 +33,9 @@ use std::time::Duration;
 
 use ssrl_link::fault::{FaultRates, Faulty};
 use ssrl_link::host::{Host, HostConfig, HostError};
+use ssrl_link::paper::{Light, Paper, TrialReport, TrialResult};
 use ssrl_link::textlog::LogLines;
-use ssrl_link::{ControllerKind, TrialReport, TrialResult, Update};
+use ssrl_link::{ControllerKind, Update};
 use ssrl_nostd::paper::vision::LightColour;
 
 use crate::fil::{self, FilError};
@@ -336,7 +337,7 @@ fn rename(from: &Path, to: &Path) -> Result<(), SimError> {
 /// done; on an error the files hold every trial completed before it.
 pub fn run<T: Read + Write, O: Operator>(
     experiment: &Experiment,
-    host: &mut Host<T>,
+    host: &mut Host<Paper, T>,
     operator: &mut O,
     options: &OperatorOptions,
     out: &Path,
@@ -450,7 +451,10 @@ pub fn run<T: Read + Write, O: Operator>(
                     // is no report this loop can make (a robot built with another
                     // t_m, say). Refused before the operator is asked: the robot
                     // drops the trial unlearned, and the run stops, saying why.
-                    TrialReport::Reached { colour, steps } if steps > spec.limits.max_steps() => {
+                    TrialReport::Ended {
+                        event: Light(colour),
+                        steps,
+                    } if steps > spec.limits.max_steps() => {
                         host.abandon_trial(trial).map_err(link(trial))?;
                         return Err(robot(
                             trial,
@@ -461,7 +465,10 @@ pub fn run<T: Read + Write, O: Operator>(
                             ),
                         ));
                     }
-                    TrialReport::Reached { colour, steps } => {
+                    TrialReport::Ended {
+                        event: Light(colour),
+                        steps,
+                    } => {
                         let values = [LightColour::Red, LightColour::Green, LightColour::Blue]
                             .map(|c| layout.value(c, trial));
                         let touched = match operator.verdict(at, colour, steps, values)? {
@@ -478,9 +485,9 @@ pub fn run<T: Read + Write, O: Operator>(
                             .end_trial(
                                 trial,
                                 steps,
-                                TrialResult::Reached {
-                                    colour: touched,
-                                    raw_value,
+                                TrialResult::Ended {
+                                    event: Light(touched),
+                                    value: raw_value,
                                 },
                             )
                             .map_err(link(trial))?;
@@ -671,7 +678,7 @@ pub fn run_on_port(
             );
             run(
                 experiment,
-                &mut Host::new(port, options.host),
+                &mut Host::<Paper, _>::new(port, options.host),
                 &mut operator,
                 &options,
                 &args.out,
@@ -686,7 +693,7 @@ pub fn run_on_port(
             let port = LogLines::new(Faulty::new(Tcp(stream), seed, rates, rates), show);
             run(
                 experiment,
-                &mut Host::new(port, options.host),
+                &mut Host::<Paper, _>::new(port, options.host),
                 &mut operator,
                 &options,
                 &args.out,

@@ -34,6 +34,7 @@ use ssrl_link::Link;
 use ssrl_link::brain::Brain;
 use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig};
+use ssrl_link::paper::Paper;
 use ssrl_link::stdio::FromStd;
 use ssrl_remote::fil::{self, FilOptions};
 
@@ -71,7 +72,7 @@ type Robot = JoinHandle<ssrl_link::LinkStats>;
 fn robot() -> (UnixStream, Robot) {
     let (host_end, robot_end) = UnixStream::pair().unwrap();
     let robot = std::thread::spawn(move || {
-        let mut link = Link::new(FromStd(robot_end));
+        let mut link = Link::<Paper, _>::new(FromStd(robot_end));
         let mut brain = Box::new(Brain::new());
         brain.serve(&mut link, &mut ()).expect("served until Stop");
         *link.stats()
@@ -101,11 +102,10 @@ fn watched_session(
         host: HostConfig {
             reply_timeout: Duration::from_millis(20),
             tries: 3,
-            ..HostConfig::default()
         },
         ..FilOptions::default()
     };
-    let mut host = Host::new(relay, options.host);
+    let mut host = Host::<Paper, _>::new(relay, options.host);
     let (runs, lifetimes) = fil::run_lifetimes_observed(experiment, &options, &mut host, observer)
         .unwrap_or_else(|e| panic!("{e}"));
     host.stop().unwrap();

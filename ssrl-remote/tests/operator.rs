@@ -26,12 +26,10 @@ use ssrl_lab::reproduce::{Outputs, run_staged};
 use ssrl_link::brain::Brain;
 use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig};
+use ssrl_link::paper::{Light, Paper, Reply, Request, TrialReport};
 use ssrl_link::stdio::FromStd;
 use ssrl_link::textlog::LogLines;
-use ssrl_link::{
-    ControllerKind, LifetimeAck, Link, Refusal, Reply, Request, Status, TrialEndAck, TrialReport,
-    Update,
-};
+use ssrl_link::{ControllerKind, LifetimeAck, Link, Refusal, Status, TrialEndAck, Update};
 use ssrl_nostd::DefaultRng;
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
@@ -277,7 +275,7 @@ fn run_session(
     out: &Path,
 ) -> (
     Result<operator::OperatorReport, OperatorError>,
-    Brain,
+    Brain<Paper>,
     Vec<String>,
     u64,
 ) {
@@ -297,7 +295,7 @@ fn run_session_over(
     out: &Path,
 ) -> (
     Result<operator::OperatorReport, OperatorError>,
-    Brain,
+    Brain<Paper>,
     Vec<String>,
     u64,
     u64,
@@ -305,7 +303,7 @@ fn run_session_over(
     let (host_end, robot_end) = line(over);
     let mut body = Body(operator.world.clone());
     let robot = std::thread::spawn(move || {
-        let mut link = Link::new(FromStd(LoggingUart::new(robot_end)));
+        let mut link = Link::<Paper, _>::new(FromStd(LoggingUart::new(robot_end)));
         // Boxed: the learner is ~4 KiB.
         let mut brain = Box::new(Brain::new());
         let served = brain.serve_operated(&mut link, &mut body);
@@ -325,11 +323,10 @@ fn run_session_over(
         host: HostConfig {
             reply_timeout: Duration::from_millis(40),
             tries: 25,
-            ..HostConfig::default()
         },
         trial_patience: Duration::from_secs(60),
     };
-    let mut host = Host::new(transport, options.host);
+    let mut host = Host::<Paper, _>::new(transport, options.host);
     let result = operator::run(experiment, &mut host, operator, &options, out);
     let faulty = host.transport().get_ref();
     let damaged = faulty.to_peer().damaged + faulty.from_peer().damaged;
@@ -557,14 +554,14 @@ fn an_outcome_poll_out_of_place_is_refused() {
     let (host_end, robot_end) = UnixStream::pair().unwrap();
     let mut body = Body(new_world());
     let robot = std::thread::spawn(move || {
-        let mut link = Link::new(FromStd(robot_end));
+        let mut link = Link::<Paper, _>::new(FromStd(robot_end));
         let mut brain = Box::new(Brain::new());
         brain.serve_operated(&mut link, &mut body).is_ok()
     });
     host_end
         .set_read_timeout(Some(Duration::from_millis(5)))
         .unwrap();
-    let mut host = Host::new(host_end, HostConfig::default());
+    let mut host = Host::<Paper, _>::new(host_end, HostConfig::default());
     host.hello().unwrap();
     assert!(matches!(
         host.outcome(0, Duration::from_millis(50)),
@@ -583,14 +580,14 @@ fn misreporting_robot(
     steps: Vec<u32>,
 ) -> std::thread::JoinHandle<Vec<Request>> {
     std::thread::spawn(move || {
-        let mut link = Link::new(FromStd(robot_end));
+        let mut link = Link::<Paper, _>::new(FromStd(robot_end));
         let mut seen = Vec::new();
         let mut done = 0;
         loop {
             let Ok(request) = link.recv() else {
                 return seen;
             };
-            seen.push(request.clone());
+            seen.push(request);
             let reply = match request {
                 Request::Hello { .. } => continue,
                 Request::BeginLifetime {
@@ -606,8 +603,8 @@ fn misreporting_robot(
                 Request::BeginTrial { trial } => Reply::TrialBegun { trial },
                 Request::Outcome { trial } => Reply::Outcome {
                     trial,
-                    report: TrialReport::Reached {
-                        colour: LightColour::Red,
+                    report: TrialReport::Ended {
+                        event: Light(LightColour::Red),
                         steps: steps[trial as usize],
                     },
                 },
@@ -665,7 +662,7 @@ fn a_light_reported_after_the_trial_s_limit_is_refused_and_not_learned() {
         .unwrap();
     let robot = misreporting_robot(robot_end, vec![1000, 1001]);
     let mut operator = Scripted::new(&experiment, new_world());
-    let mut host = Host::new(host_end, HostConfig::default());
+    let mut host = Host::<Paper, _>::new(host_end, HostConfig::default());
     let options = OperatorOptions {
         host: HostConfig::default(),
         trial_patience: Duration::from_secs(10),

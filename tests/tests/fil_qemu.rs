@@ -237,7 +237,6 @@ fn the_firmware_in_the_loop_survives_a_noisy_line() {
         host: HostConfig {
             reply_timeout: Duration::from_millis(20),
             tries: 8,
-            ..HostConfig::default()
         },
         abandon: vec![abandon(3, 10), abandon(9, 0)],
         ..FilOptions::default()
@@ -344,7 +343,6 @@ fn the_firmware_in_the_loop_loses_replies_and_the_stop_acknowledgement() {
         host: HostConfig {
             reply_timeout: Duration::from_millis(250),
             tries: 3,
-            ..HostConfig::default()
         },
         aimed,
         ..FilOptions::default()

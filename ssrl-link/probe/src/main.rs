@@ -1,7 +1,9 @@
 //! The robot's end of the link as a firmware would use it, over a USART's data
 //! register, with a panic handler that cannot link. Building it proves that no
 //! panicking path (and so no panic formatting) is reachable from `Link::recv`,
-//! `Link::reply`, the frame decoder and encoder, and `PackedLine::unpack`.
+//! `Link::reply`, the frame decoder and encoder, and either task's observation
+//! check (`LinkTask::sense`: the paper's `PackedLine::unpack`, the obstacle task's
+//! range check), for both tasks' links.
 #![no_std]
 #![no_main]
 
@@ -9,8 +11,10 @@ use core::convert::Infallible;
 use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
+use ssrl_link::obstacle::Obstacle;
+use ssrl_link::paper::Paper;
 use ssrl_link::{
-    LifetimeAck, Link, Refusal, Reply, Request, SnapshotChunk, Status, StepAction, TrialEndAck,
+    LifetimeAck, Link, LinkTask, Refusal, Reply, Request, Status, StepAction, TrialEndAck,
     TrialReport, Update, WheelSpeeds,
 };
 
@@ -58,89 +62,94 @@ impl embedded_io::Write for Usart {
     }
 }
 
-/// A snapshot in RAM, as the firmware would serve it.
-static mut SNAPSHOT: [u8; 4096] = [0; 4096];
+/// What the probe counts across requests.
+struct Counts {
+    trials: u32,
+    steps: u64,
+}
 
-#[entry]
-fn main() -> ! {
-    let mut link = Link::new(Usart);
-    let mut trials = 0u32;
-    let mut steps = 0u64;
-    loop {
-        let Ok(request) = link.recv() else { continue };
-        let reply = match request {
-            Request::Hello { .. } => continue,
-            Request::BeginTrial { trial } => Reply::TrialBegun { trial },
-            Request::Camera { step, line } => {
-                steps += 1;
-                let line = line.unpack();
-                let lit = line.iter().filter(|p| **p != Default::default()).count() as f32;
+/// Answers one request of task `K`'s link.
+fn serve<K: LinkTask<Command = WheelSpeeds>>(link: &mut Link<K, Usart>, counts: &mut Counts) {
+    let Ok(request) = link.recv() else { return };
+    let reply = match request {
+        Request::Hello { .. } => return,
+        Request::BeginTrial { trial } => Reply::TrialBegun { trial },
+        Request::Observe { step, observation } => match K::sense(&observation) {
+            Ok(_) => {
+                counts.steps += 1;
+                let speed = step as f32 * 0.2;
                 Reply::Step {
                     step,
                     action: StepAction::Drive(WheelSpeeds {
-                        left_cm_s: lit * 0.2,
-                        right_cm_s: -lit * 0.2,
+                        left_cm_s: speed,
+                        right_cm_s: -speed,
                     }),
                 }
             }
-            Request::EndTrial { trial, .. } => {
-                trials += 1;
-                Reply::TrialEnded(TrialEndAck {
-                    trial,
-                    reward: 0.5,
-                    expected_reward: Some(0.25),
-                    update: Update::Applied,
-                })
-            }
-            Request::Status => Reply::Status(Status {
-                version: ssrl_link::PROTOCOL_VERSION,
-                controller: None,
-                in_trial: None,
-                trials,
-                refused: 0,
-                abandoned: 0,
-                steps,
-                digest: steps,
-                healthy: true,
-                link: link.stats().counters(),
-            }),
-            Request::BeginLifetime {
-                controller,
-                seed,
-                window,
-            } => Reply::LifetimeBegun(LifetimeAck {
-                controller,
-                seed,
-                window,
-                digest: seed,
-            }),
-            Request::AbandonTrial { trial } => Reply::TrialAbandoned { trial },
-            Request::Snapshot { offset, max_len } => {
-                // SAFETY: single-threaded firmware without interrupts touching it:
-                // this is the only access to SNAPSHOT.
-                let snapshot = unsafe { &*core::ptr::addr_of!(SNAPSHOT) };
-                match SnapshotChunk::of(snapshot, offset, usize::from(max_len)) {
-                    Ok(chunk) => Reply::Snapshot(chunk),
-                    Err(code) => Reply::Refused(code),
-                }
-            }
-            Request::Stop => Reply::Stopped,
-            Request::Outcome { trial } => Reply::Outcome {
+            Err(err) => Reply::Refused(err.into()),
+        },
+        Request::EndTrial { trial, .. } => {
+            counts.trials += 1;
+            Reply::TrialEnded(TrialEndAck {
                 trial,
-                report: TrialReport::TimedOut {
-                    steps: 1000,
-                    ack: TrialEndAck {
-                        trial,
-                        reward: -0.25,
-                        expected_reward: None,
-                        update: Update::Applied,
-                    },
+                reward: 0.5,
+                expected_reward: Some(0.25),
+                update: Update::Applied,
+            })
+        }
+        Request::Status => Reply::Status(Status {
+            version: ssrl_link::PROTOCOL_VERSION,
+            controller: None,
+            in_trial: None,
+            trials: counts.trials,
+            refused: 0,
+            abandoned: 0,
+            steps: counts.steps,
+            digest: counts.steps,
+            healthy: true,
+            link: link.stats().counters(),
+        }),
+        Request::BeginLifetime {
+            controller,
+            seed,
+            window,
+        } => Reply::LifetimeBegun(LifetimeAck {
+            controller,
+            seed,
+            window,
+            digest: seed,
+        }),
+        Request::AbandonTrial { trial } => Reply::TrialAbandoned { trial },
+        Request::Stop => Reply::Stopped,
+        Request::Outcome { trial } => Reply::Outcome {
+            trial,
+            report: TrialReport::TimedOut {
+                steps: 1000,
+                ack: TrialEndAck {
+                    trial,
+                    reward: -0.25,
+                    expected_reward: None,
+                    update: Update::Applied,
                 },
             },
-        };
-        if link.reply(&reply).is_err() {
-            let _ = link.reply(&Reply::Refused(Refusal::Hardware));
-        }
+        },
+    };
+    if link.reply(&reply).is_err() {
+        let _ = link.reply(&Reply::Refused(Refusal::Hardware));
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    let mut paper = Link::<Paper, _>::new(Usart);
+    let mut obstacle = Link::<Obstacle, _>::new(Usart);
+    let mut counts = Counts {
+        trials: 0,
+        steps: 0,
+    };
+    loop {
+        serve(&mut paper, &mut counts);
+        serve(&mut obstacle, &mut counts);
     }
 }
 

@@ -1,58 +1,28 @@
-//! Shared test material: one of every message, and helpers.
+//! Shared test material: one of every message of both tasks, and helpers.
 #![allow(dead_code)]
 
 use ssrl_link::frame::{self, REPLY_MAX_FRAME};
+use ssrl_link::obstacle::{Collided, Obstacle, Readings};
+use ssrl_link::paper::{Light, PACKED_LINE_BYTES, PackedLine, Paper, Reply, Request};
 use ssrl_link::*;
 use ssrl_nostd::paper::vision::LightColour;
 
-/// Every request variant, with field values from small to extreme.
-pub fn requests() -> Vec<Request> {
-    let line = PackedLine([0x1B; PACKED_LINE_BYTES]);
+/// Every request variant that is the same for every task, with field values from
+/// small to extreme.
+pub fn shared_requests<K: LinkTask>() -> Vec<ssrl_link::Request<K>> {
+    use ssrl_link::Request;
     vec![
         Request::Hello {
             version: PROTOCOL_VERSION,
         },
         Request::BeginTrial { trial: 0 },
         Request::BeginTrial { trial: u32::MAX },
-        Request::Camera {
-            step: 0,
-            line: PackedLine::default(),
-        },
-        Request::Camera { step: 999, line },
-        Request::Camera {
-            step: u32::MAX,
-            line: PackedLine([0xFF; PACKED_LINE_BYTES]),
-        },
-        Request::EndTrial {
-            trial: 17,
-            steps: 512,
-            result: TrialResult::Reached {
-                colour: LightColour::Blue,
-                raw_value: 0.1,
-            },
-        },
-        Request::EndTrial {
-            trial: u32::MAX,
-            steps: u32::MAX,
-            result: TrialResult::Reached {
-                colour: LightColour::Red,
-                raw_value: f32::MIN,
-            },
-        },
         Request::EndTrial {
             trial: 3,
             steps: 1000,
-            result: TrialResult::TimedOut,
+            result: ssrl_link::TrialResult::TimedOut,
         },
         Request::Status,
-        Request::Snapshot {
-            offset: 0,
-            max_len: 1,
-        },
-        Request::Snapshot {
-            offset: u32::MAX,
-            max_len: u16::MAX,
-        },
         Request::Stop,
         Request::BeginLifetime {
             controller: ControllerKind::Learner,
@@ -71,40 +41,119 @@ pub fn requests() -> Vec<Request> {
     ]
 }
 
-/// Every reply variant (every refusal code among them), small to extreme.
-pub fn replies() -> Vec<Reply> {
+/// Every camera-task request variant, with field values from small to extreme.
+pub fn requests() -> Vec<Request> {
+    let line = PackedLine([0x1B; PACKED_LINE_BYTES]);
+    let mut out = shared_requests::<Paper>();
+    out.extend([
+        Request::Observe {
+            step: 0,
+            observation: PackedLine::default(),
+        },
+        Request::Observe {
+            step: 999,
+            observation: line,
+        },
+        Request::Observe {
+            step: u32::MAX,
+            observation: PackedLine([0xFF; PACKED_LINE_BYTES]),
+        },
+        Request::EndTrial {
+            trial: 17,
+            steps: 512,
+            result: paper::TrialResult::Ended {
+                event: Light(LightColour::Blue),
+                value: 0.1,
+            },
+        },
+        Request::EndTrial {
+            trial: u32::MAX,
+            steps: u32::MAX,
+            result: paper::TrialResult::Ended {
+                event: Light(LightColour::Red),
+                value: f32::MIN,
+            },
+        },
+    ]);
+    out
+}
+
+/// Every obstacle-task request variant, with field values from small to extreme
+/// (readings the robot refuses among them: the wire carries any bits).
+pub fn obstacle_requests() -> Vec<obstacle::Request> {
+    let mut out = shared_requests::<Obstacle>();
+    out.extend([
+        obstacle::Request::Observe {
+            step: 0,
+            observation: Readings::default(),
+        },
+        obstacle::Request::Observe {
+            step: 999,
+            observation: Readings {
+                readings: [0.0, 0.125, 0.5, 1.0, 1e-30, 0.999, 0.25, 0.75],
+                contact: true,
+            },
+        },
+        obstacle::Request::Observe {
+            step: u32::MAX,
+            observation: Readings {
+                readings: [
+                    f32::NAN,
+                    f32::INFINITY,
+                    -0.0,
+                    f32::MIN,
+                    f32::MAX,
+                    2.0,
+                    -1.0,
+                    0.5,
+                ],
+                contact: false,
+            },
+        },
+        obstacle::Request::EndTrial {
+            trial: u32::MAX,
+            steps: u32::MAX,
+            result: obstacle::TrialResult::Ended {
+                event: Collided,
+                value: (),
+            },
+        },
+    ]);
+    out
+}
+
+/// Every reply variant that is the same for every task (every refusal code among
+/// them), small to extreme.
+pub fn shared_replies<K: LinkTask<Command = WheelSpeeds>>() -> Vec<ssrl_link::Reply<K>> {
+    use ssrl_link::Reply;
     let mut out = vec![
         Reply::HelloAck(HelloAck {
             version: PROTOCOL_VERSION,
-            max_chunk: MAX_CHUNK as u16,
+            task: K::ID,
         }),
         Reply::HelloAck(HelloAck {
             version: u8::MAX,
-            max_chunk: u16::MAX,
+            task: u8::MAX,
         }),
         Reply::TrialBegun { trial: 0 },
         Reply::TrialBegun { trial: u32::MAX },
         Reply::Step {
             step: 999,
-            action: StepAction::Drive(WheelSpeeds {
+            action: ssrl_link::StepAction::Drive(WheelSpeeds {
                 left_cm_s: 12.8,
                 right_cm_s: -12.8,
             }),
         },
         Reply::Step {
             step: u32::MAX,
-            action: StepAction::Drive(WheelSpeeds {
+            action: ssrl_link::StepAction::Drive(WheelSpeeds {
                 left_cm_s: f32::MAX,
                 right_cm_s: f32::MIN,
             }),
         },
         Reply::Step {
-            step: 3,
-            action: StepAction::Reached(LightColour::Green),
-        },
-        Reply::Step {
             step: 1000,
-            action: StepAction::OutOfSteps,
+            action: ssrl_link::StepAction::OutOfSteps,
         },
         Reply::TrialEnded(TrialEndAck {
             trial: 5,
@@ -130,32 +179,7 @@ pub fn replies() -> Vec<Reply> {
             healthy: true,
             link: LinkCounters::default(),
         }),
-        Reply::Status(Status {
-            version: u8::MAX,
-            controller: Some(ControllerKind::RandomControl),
-            in_trial: Some(u32::MAX),
-            trials: u32::MAX,
-            refused: u32::MAX,
-            abandoned: u32::MAX,
-            steps: u64::MAX,
-            digest: u64::MAX,
-            healthy: false,
-            link: LinkCounters {
-                frames_ok: u32::MAX,
-                frames_refused: u32::MAX,
-                duplicates: u32::MAX,
-                garbled_sent: u32::MAX,
-            },
-        }),
-        Reply::Snapshot(SnapshotChunk::of(&[], 0, MAX_CHUNK).unwrap()),
-        Reply::Snapshot(SnapshotChunk {
-            offset: u32::MAX,
-            total: u32::MAX,
-            bytes: ssrl_link::heapless::Vec::from_slice(&[0xFF; MAX_CHUNK]).unwrap(),
-        }),
-        Reply::Snapshot(
-            SnapshotChunk::of(&(0..=255).collect::<Vec<u8>>(), 200, MAX_CHUNK).unwrap(),
-        ),
+        Reply::Status(largest_status()),
         Reply::Stopped,
         Reply::LifetimeBegun(LifetimeAck {
             controller: ControllerKind::Learner,
@@ -173,26 +197,78 @@ pub fn replies() -> Vec<Reply> {
         Reply::TrialAbandoned { trial: u32::MAX },
         Reply::Garbled,
         Reply::Outcome {
-            trial: 4,
-            report: TrialReport::Reached {
-                colour: LightColour::Red,
-                steps: 87,
-            },
-        },
-        Reply::Outcome {
             trial: u32::MAX,
-            report: TrialReport::TimedOut {
+            report: ssrl_link::TrialReport::TimedOut {
                 steps: u32::MAX,
                 ack: TrialEndAck {
                     trial: u32::MAX,
                     reward: f32::MIN,
                     expected_reward: Some(f32::MAX),
-                    update: Update::Refused(Refusal::NoLifetime),
+                    update: Update::Refused(Refusal::ObservationOutOfRange),
                 },
             },
         },
     ];
     out.extend(all_refusals().into_iter().map(Reply::Refused));
+    out
+}
+
+/// The widest status: every counter at its largest.
+pub fn largest_status() -> Status {
+    Status {
+        version: u8::MAX,
+        controller: Some(ControllerKind::RandomControl),
+        in_trial: Some(u32::MAX),
+        trials: u32::MAX,
+        refused: u32::MAX,
+        abandoned: u32::MAX,
+        steps: u64::MAX,
+        digest: u64::MAX,
+        healthy: false,
+        link: LinkCounters {
+            frames_ok: u32::MAX,
+            frames_refused: u32::MAX,
+            duplicates: u32::MAX,
+            garbled_sent: u32::MAX,
+        },
+    }
+}
+
+/// Every camera-task reply variant, small to extreme.
+pub fn replies() -> Vec<Reply> {
+    let mut out = shared_replies::<Paper>();
+    out.extend([
+        Reply::Step {
+            step: 3,
+            action: paper::StepAction::Ended(Light(LightColour::Green)),
+        },
+        Reply::Outcome {
+            trial: u32::MAX,
+            report: paper::TrialReport::Ended {
+                event: Light(LightColour::Red),
+                steps: u32::MAX,
+            },
+        },
+    ]);
+    out
+}
+
+/// Every obstacle-task reply variant, small to extreme.
+pub fn obstacle_replies() -> Vec<obstacle::Reply> {
+    let mut out = shared_replies::<Obstacle>();
+    out.extend([
+        obstacle::Reply::Step {
+            step: u32::MAX,
+            action: obstacle::StepAction::Ended(Collided),
+        },
+        obstacle::Reply::Outcome {
+            trial: u32::MAX,
+            report: obstacle::TrialReport::Ended {
+                event: Collided,
+                steps: u32::MAX,
+            },
+        },
+    ]);
     out
 }
 
@@ -213,11 +289,11 @@ pub fn all_refusals() -> Vec<Refusal> {
         RewardOutOfRange,
         NonFiniteUpdate,
         InvalidConfig,
-        NoSnapshot,
-        OffsetOutOfRange,
         Unsupported,
         Hardware,
         NoLifetime,
+        WrongTask,
+        ObservationOutOfRange,
     ]
 }
 
@@ -293,9 +369,14 @@ impl embedded_io::Write for MemIo {
     }
 }
 
-/// The replies in `bytes`, in order (refused frames dropped).
+/// The camera task's replies in `bytes`, in order (refused frames dropped).
 pub fn decode_replies(bytes: &[u8]) -> Vec<frame::Frame<Reply>> {
-    frame::ReplyDecoder::new()
+    decode_replies_of::<Paper>(bytes)
+}
+
+/// Task `K`'s replies in `bytes`, in order (refused frames dropped).
+pub fn decode_replies_of<K: LinkTask>(bytes: &[u8]) -> Vec<frame::Frame<ssrl_link::Reply<K>>> {
+    frame::ReplyDecoder::<K>::new()
         .frames(bytes)
         .filter_map(Result::ok)
         .collect()

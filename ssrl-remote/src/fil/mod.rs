@@ -51,6 +51,7 @@ use ssrl_link::ControllerKind;
 use ssrl_link::brain::digest;
 use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig, HostError};
+use ssrl_link::paper::Paper;
 use ssrl_link::remote::{self, Recovery, RemoteError};
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
@@ -244,7 +245,6 @@ impl Default for FilOptions {
             host: HostConfig {
                 reply_timeout: Duration::from_millis(250),
                 tries: 40,
-                ..HostConfig::default()
             },
             recovery: Recovery::default(),
             abandon: Vec::new(),
@@ -504,7 +504,7 @@ pub fn run_observed(
         relay.aim(way, index, fault);
     }
     let transport = Transport { inner: relay };
-    let mut host = Host::new(transport, options.host);
+    let mut host = Host::<Paper, _>::new(transport, options.host);
     let started = Instant::now();
     let (runs, lifetimes) = session(
         spec,
@@ -593,7 +593,7 @@ pub fn run_observed(
 pub fn run_lifetimes<T: Read + Write, C: ssrl_link::host::Clock>(
     experiment: &Experiment,
     options: &FilOptions,
-    host: &mut Host<T, C>,
+    host: &mut Host<Paper, T, C>,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
     run_lifetimes_observed(experiment, options, host, &Unwatched)
 }
@@ -602,7 +602,7 @@ pub fn run_lifetimes<T: Read + Write, C: ssrl_link::host::Clock>(
 pub fn run_lifetimes_observed<T: Read + Write, C: ssrl_link::host::Clock>(
     experiment: &Experiment,
     options: &FilOptions,
-    host: &mut Host<T, C>,
+    host: &mut Host<Paper, T, C>,
     observer: &dyn Observer,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
@@ -632,7 +632,7 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
     conditions: &[&dyn Condition],
     kinds: &[ControllerKind],
     options: &FilOptions,
-    host: &mut Host<T, C>,
+    host: &mut Host<Paper, T, C>,
     observer: &dyn Observer,
     log: &mut dyn FnMut() -> String,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {

@@ -37,7 +37,8 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::hprintln;
 // The panic handler (prints where, exits 1) and `finish`: the library's, as every binary's.
 use firmware_example::finish;
-use ssrl_link::brain::{Brain, Meter, Span};
+use ssrl_link::brain::{Meter, Span};
+use ssrl_link::paper::{Brain, Paper};
 use ssrl_link::{Link, PROTOCOL_VERSION};
 
 use usart::Usart1;
@@ -131,7 +132,7 @@ fn main() -> ! {
     probe.begin(&usart);
     probe.end(&usart, Span::Command);
     hprintln!("fil meter overhead_ticks={}", probe.command.sum);
-    let mut link = Link::new(usart);
+    let mut link = Link::<Paper, _>::new(usart);
     let mut meter = LinkMeter::default();
     let served = brain.serve(&mut link, &mut meter);
     let total = clock::now();
