@@ -2,11 +2,13 @@
 //! a socket pair) runs whole lifetimes of the learner and of the random control that
 //! a host drives through a closed-loop toy world, and every trial's reward, expected
 //! reward and the final μ/σ digest are bit for bit those of `run_trial` on the same
-//! world without the link; a reading the task cannot take is refused before the
+//! world without the link, and so are those of a robot with its own body serving an
+//! operator (`serve_operated`); a reading the task cannot take is refused before the
 //! learner sees it, and the trial is abandoned without learning.
 
 use std::convert::Infallible;
 use std::os::unix::net::UnixStream;
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -282,6 +284,95 @@ fn an_unusable_reading_never_reaches_the_learner() {
     };
     assert!(matches!(host.step(0, edges).unwrap(), StepAction::Drive(_)));
     host.abandon_trial(0).unwrap();
+    host.stop().unwrap();
+    assert_eq!(robot.join().unwrap(), Ok(()));
+}
+
+/// The corridor as a robot's own body (`Brain::serve_operated`): shared with the test,
+/// which puts the robot back at its start, as an operator would, before each trial.
+#[derive(Clone)]
+struct Body(Arc<Mutex<Corridor>>);
+
+impl Sensor for Body {
+    type Observation = Proximity;
+    type Error = Infallible;
+    fn sense(&mut self) -> Result<Proximity, Infallible> {
+        self.0.lock().unwrap().sense()
+    }
+}
+
+impl Actuator for Body {
+    type Command = Speeds;
+    type Error = Infallible;
+    fn actuate(&mut self, speeds: Speeds) -> Result<(), Infallible> {
+        self.0.lock().unwrap().actuate(speeds)
+    }
+    fn stop(&mut self) -> Result<(), Infallible> {
+        Ok(())
+    }
+}
+
+impl ControlClock for Body {
+    type Error = Infallible;
+    fn wait_for_tick(&mut self) -> Result<(), Infallible> {
+        Ok(())
+    }
+}
+
+#[test]
+fn an_operated_obstacle_lifetime_is_the_lifetime_without_the_link() {
+    // The operator's state machine is the same for both tasks: the robot runs each
+    // trial on its own body, reports the collision to the operator's poll, and takes
+    // the operator's `EndTrial` (worth `()`) before it learns.
+    let (kind, seed, window, trials) = (ControllerKind::Learner, 0x0b59, 5, 10);
+    let (expected, expected_digest) = host_only(kind, seed, window, trials);
+    let world = Arc::new(Mutex::new(Corridor::new()));
+    let (host_end, robot_end) = UnixStream::pair().expect("a socket pair");
+    let mut body = Body(Arc::clone(&world));
+    let robot = std::thread::spawn(move || {
+        let mut link = Link::<Obstacle, _>::new(FromStd(robot_end));
+        Brain::<Obstacle>::new()
+            .serve_operated(&mut link, &mut body)
+            .map_err(|e| format!("{e:?}"))
+    });
+    host_end
+        .set_read_timeout(Some(Duration::from_millis(1)))
+        .expect("a read timeout");
+    let config = HostConfig {
+        reply_timeout: Duration::from_secs(5),
+        tries: 2,
+    };
+    let mut host = TestHost::new(host_end, config);
+    host.hello().unwrap();
+    host.begin_lifetime(kind, seed, window as u32).unwrap();
+    let mut got = Vec::new();
+    for trial in 0..trials {
+        *world.lock().unwrap() = Corridor::new();
+        host.begin_trial(trial).unwrap();
+        let ack = match host.outcome(trial, Duration::from_secs(10)).unwrap() {
+            ssrl_link::obstacle::TrialReport::Ended {
+                event: Collided,
+                steps,
+            } => {
+                assert!(world.lock().unwrap().sense().unwrap().contact);
+                let result = TrialResult::Ended {
+                    event: Collided,
+                    value: (),
+                };
+                (host.end_trial(trial, steps, result).unwrap(), steps)
+            }
+            ssrl_link::obstacle::TrialReport::TimedOut { steps, ack } => (ack, steps),
+        };
+        assert_eq!(ack.0.update, Update::Applied);
+        got.push((
+            ack.0.reward.to_bits(),
+            ack.1,
+            ack.0.expected_reward.map(f32::to_bits),
+        ));
+    }
+    assert_eq!(got, expected);
+    let status = host.status().unwrap();
+    assert_eq!((status.trials, status.digest), (trials, expected_digest));
     host.stop().unwrap();
     assert_eq!(robot.join().unwrap(), Ok(()));
 }
