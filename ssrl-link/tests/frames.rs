@@ -591,3 +591,69 @@ fn a_request_decoder_refuses_reply_sized_frames_as_too_long() {
         vec![Err(FrameError::TooLong)]
     );
 }
+
+/// A task whose observation is one byte too many for the fixed request buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum TooBig {}
+
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Wide([u8; 32], [u8; 2]);
+
+impl Wire for Wide {
+    const MAX_BYTES: usize = 34;
+}
+
+impl LinkTask for TooBig {
+    const ID: u8 = 99;
+    const NAME: &'static str = "too big";
+    type Observation = Wide;
+    type Command = WheelSpeeds;
+    type Event = obstacle::Collided;
+    type Value = ();
+    type Sensed = Wide;
+    type Actuated = WheelSpeeds;
+    type Ending = obstacle::Collided;
+    type Worth = ();
+    fn observation(sensed: &Wide) -> Wide {
+        *sensed
+    }
+    fn sense(observation: &Wide) -> Result<Wide, ssrl_nostd::Error> {
+        Ok(*observation)
+    }
+    fn command(actuated: &WheelSpeeds) -> WheelSpeeds {
+        *actuated
+    }
+    fn actuated(command: &WheelSpeeds) -> WheelSpeeds {
+        *command
+    }
+    fn event(ending: obstacle::Collided) -> obstacle::Collided {
+        ending
+    }
+    fn ending(event: obstacle::Collided) -> obstacle::Collided {
+        event
+    }
+    fn value(_: ()) {}
+    fn worth(_: ()) {}
+}
+
+#[test]
+fn the_buffer_bound_is_exact_one_byte_past_it() {
+    // The obstacle task's 33-byte observation fills the request buffer exactly; one
+    // byte more is past it, so `Link::<TooBig, _>::new` would not compile (the
+    // compile-time check every end evaluates compares these same figures).
+    assert_eq!(frame::request_payload::<Obstacle>(), REQUEST_MAX_PAYLOAD);
+    assert_eq!(frame::request_payload::<TooBig>(), REQUEST_MAX_PAYLOAD + 1);
+    // And its largest request really takes that many bytes: the encoder writes it,
+    // the fixed-size decoder refuses it as too long.
+    let request = ssrl_link::Request::<TooBig>::Observe {
+        step: u32::MAX,
+        observation: Wide([0xA5; 32], [0x5A; 2]),
+    };
+    let mut out = [0u8; 2 * REQUEST_MAX_FRAME];
+    let n = frame::encode(1, &request, &mut out).unwrap();
+    assert_eq!(n, REQUEST_MAX_PAYLOAD + 1 + 2);
+    assert_eq!(
+        events::<ssrl_link::Request<TooBig>, REQUEST_MAX_PAYLOAD>(&out[..n]),
+        vec![Err(FrameError::TooLong)]
+    );
+}
