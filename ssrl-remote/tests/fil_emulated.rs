@@ -258,3 +258,27 @@ fn a_watched_session_tells_every_trial_and_its_poses_even_a_trial_run_again() {
         );
     }
 }
+
+#[test]
+fn an_obstacle_experiment_is_refused_before_any_request() {
+    // The FIL host side runs the camera task only (the link's obstacle messages exist;
+    // the host's obstacle world over the link does not yet): refused, not run as lights.
+    let experiment = ssrl_lab::experiment_file::Loaded::from_str(
+        "obstacle.toml",
+        include_str!("../../experiments/obstacle.toml"),
+    )
+    .and_then(|l| l.resolve())
+    .unwrap();
+    let (host_end, robot) = robot();
+    let options = FilOptions::default();
+    let mut host = Host::<Paper, _>::new(host_end, options.host);
+    let error = fil::run_lifetimes(&experiment, &options, &mut host).unwrap_err();
+    assert!(
+        matches!(error, fil::FilError::NotThePaper { what } if what.contains("obstacle")),
+        "{error}"
+    );
+    assert_eq!(host.stats().requests, 0, "a request went out");
+    // No session was opened: closing the socket ends the robot's serve with an error.
+    drop(host);
+    assert!(robot.join().is_err(), "the robot served a session");
+}
