@@ -409,10 +409,15 @@ fn a_noisy_line_still_updates_every_trial_exactly_once() {
     const TRIALS: u32 = 10;
     let (reference, _) = host_only(ControllerKind::Learner, 9, 100, TRIALS);
     let rates = FaultRates::byte_error_rate(0.01);
-    // The brain answers within microseconds; a reply 5 ms late was lost (and a
-    // spurious resend is harmless: the brain answers a repeat from its cache).
+    // The brain answers within microseconds, but on a loaded machine its thread may
+    // not run for milliseconds: a reply later than the timeout counts as lost, and the
+    // resend it causes shifts the seeded faults onto other bytes, so the run is no
+    // longer the one the seed gives (with 5 ms, CI once saw 8 losses in a row and a
+    // trial given up). 50 ms is far beyond any scheduling delay, so every timeout is a
+    // frame the faults destroyed and the run is the same on every machine (about 400
+    // of them: 20 s of this test).
     let config = HostConfig {
-        reply_timeout: Duration::from_millis(5),
+        reply_timeout: Duration::from_millis(50),
         tries: 8,
     };
     let (mut host, robot) = start(0x0FA1, rates, config);
