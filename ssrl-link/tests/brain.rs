@@ -408,14 +408,15 @@ fn requests_out_of_place_are_refused() {
 fn a_noisy_line_still_updates_every_trial_exactly_once() {
     const TRIALS: u32 = 10;
     let (reference, _) = host_only(ControllerKind::Learner, 9, 100, TRIALS);
-    let rates = FaultRates::byte_error_rate(0.01);
+    // 0.3 % of the bytes damaged: about one frame in six, so thousands of resends, but
+    // eight losses of one request in a row (a give-up) about once in 400 runs, and in
+    // the forced abandon's few requests, where a give-up is not recovered, about once
+    // in 20,000. At 1 % (one frame in three lost) give-ups came ten a run, and CI once
+    // saw one inside the forced abandon.
+    let rates = FaultRates::byte_error_rate(0.003);
     // The brain answers within microseconds, but on a loaded machine its thread may
-    // not run for milliseconds: a reply later than the timeout counts as lost, and the
-    // resend it causes shifts the seeded faults onto other bytes, so the run is no
-    // longer the one the seed gives (with 5 ms, CI once saw 8 losses in a row and a
-    // trial given up). 50 ms is far beyond any scheduling delay, so every timeout is a
-    // frame the faults destroyed and the run is the same on every machine (about 400
-    // of them: 20 s of this test).
+    // not run for milliseconds: a reply later than the timeout counts as lost and adds
+    // a resend. 50 ms is far beyond any scheduling delay.
     let config = HostConfig {
         reply_timeout: Duration::from_millis(50),
         tries: 8,
