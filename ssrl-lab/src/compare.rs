@@ -107,6 +107,18 @@ impl ConditionResult {
     fn means(&self) -> Vec<f64> {
         self.seeds.iter().map(|s| s.mean).collect()
     }
+    /// The lifetimes won against the random control on each seed, space-separated.
+    pub fn wins_per_seed(&self) -> String {
+        let wins: Vec<String> = self.seeds.iter().map(|x| x.wins.to_string()).collect();
+        wins.join(" ")
+    }
+    /// The largest Welch p over the seeds (a seed without one is passed over).
+    pub fn max_p(&self) -> f64 {
+        self.seeds
+            .iter()
+            .map(|x| x.p.unwrap_or(f64::NAN))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
     /// Whether each criterion of the goal holds: mean, wins with p < [`GOAL_P`] on
     /// every seed, halves rising on every seed, recovered on every seed, no stuck
     /// lifetime.
@@ -296,12 +308,6 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for r in results {
-        let wins: Vec<String> = r.seeds.iter().map(|x| x.wins.to_string()).collect();
-        let max_p = r
-            .seeds
-            .iter()
-            .map(|x| x.p.unwrap_or(f64::NAN))
-            .fold(f64::NEG_INFINITY, f64::max);
         let rising = r
             .seeds
             .iter()
@@ -317,8 +323,8 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
             r.name,
             r.mean(),
             r.sd(),
-            wins.join(" "),
-            max_p,
+            r.wins_per_seed(),
+            r.max_p(),
             rising,
             r.seeds.len(),
             recovered,
@@ -356,10 +362,15 @@ pub fn markdown(results: &[ConditionResult], missing: &[String]) -> String {
             );
         }
     }
+    not_finished(&mut s, missing);
+    s
+}
+
+/// The cells a comparison left out, after its tables.
+fn not_finished(s: &mut String, missing: &[String]) {
     if !missing.is_empty() {
         let _ = writeln!(s, "\nNot finished (left out): {}", missing.join(", "));
     }
-    s
 }
 
 /// The obstacle task's comparison: per seed, each condition's mean, its wins and
@@ -382,12 +393,6 @@ pub fn obstacle_markdown(results: &[ConditionResult], missing: &[String]) -> Str
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for r in results {
-        let wins: Vec<String> = r.seeds.iter().map(|x| x.wins.to_string()).collect();
-        let max_p = r
-            .seeds
-            .iter()
-            .map(|x| x.p.unwrap_or(f64::NAN))
-            .fold(f64::NEG_INFINITY, f64::max);
         let beats = r
             .seeds
             .iter()
@@ -402,8 +407,8 @@ pub fn obstacle_markdown(results: &[ConditionResult], missing: &[String]) -> Str
             r.name,
             r.mean(),
             r.sd(),
-            wins.join(" "),
-            max_p,
+            r.wins_per_seed(),
+            r.max_p(),
             stats::mean(&late),
             share,
             mark(beats),
@@ -435,9 +440,7 @@ pub fn obstacle_markdown(results: &[ConditionResult], missing: &[String]) -> Str
             );
         }
     }
-    if !missing.is_empty() {
-        let _ = writeln!(s, "\nNot finished (left out): {}", missing.join(", "));
-    }
+    not_finished(&mut s, missing);
     s
 }
 
