@@ -92,17 +92,17 @@ where
         record: &[u32],
         observer: &dyn Observer,
     ) -> Result<LifetimeRun, SimError> {
-        let missing = |task| SimError::WrongTask {
+        let missing = || SimError::WrongTask {
             condition: self.name,
-            task,
+            task: spec.kind.name(),
         };
         match spec.kind {
             TaskKind::Lights => {
-                let build = self.lights.ok_or(missing("lights"))?;
+                let build = self.lights.ok_or_else(missing)?;
                 run_controller_lifetime(spec, self, build, lifetime, record, observer)
             }
             TaskKind::Obstacles(_) => {
-                let build = self.obstacles.ok_or(missing("obstacles"))?;
+                let build = self.obstacles.ok_or_else(missing)?;
                 run_obstacle_lifetime(spec, self, build, lifetime, record, observer)
             }
         }

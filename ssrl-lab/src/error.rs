@@ -103,7 +103,7 @@ pub enum SimError {
     WrongTask {
         /// The condition.
         condition: &'static str,
-        /// The experiment's task: "lights" or "obstacles".
+        /// The experiment's task: "lights" or "obstacle" (the task kind's name).
         task: &'static str,
     },
     /// Trajectories asked of the obstacle task, which records none.

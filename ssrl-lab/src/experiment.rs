@@ -16,7 +16,7 @@ use ssrl_nostd::paper::vision::{LightColour, PAPER_INPUTS, PAPER_OUTPUTS};
 use ssrl_nostd::{Controller, DefaultRng, LoopError, TrialOutcome, TrialRng, run_trial};
 
 use crate::condition::Condition;
-use crate::controller::Build;
+use crate::controller::{Build, Builder};
 use crate::error::SimError;
 use crate::observe::{LifetimeWatch, Observer, WatchedTrial};
 use ssrl_arena::world::SimWorld;
@@ -52,7 +52,7 @@ pub fn run_lifetime(
 pub fn run_controller_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     spec: &ExperimentSpec,
     condition: &dyn Condition,
-    build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
+    build: Builder<C>,
     lifetime: u32,
     record: &[u32],
     observer: &dyn Observer,
@@ -65,7 +65,7 @@ pub fn run_controller_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
 pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     spec: &ExperimentSpec,
     condition: &dyn Condition,
-    build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
+    build: Builder<C>,
     lifetime: u32,
     record: &[u32],
     observer: &dyn Observer,
@@ -78,14 +78,7 @@ pub fn run_built_lifetime<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
     let seeds = spec.seeds(lifetime).condition(condition.seed_stream());
     let layout = spec.layout(lifetime);
     let mut world = SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world));
-    let parameters = crate::condition::parameters_of(spec, condition);
-    let context = Build {
-        config: parameters.config,
-        window: parameters.window,
-        start: spec.learner_start,
-    };
-    let mut start = DefaultRng::lifetime_start(seeds.controller);
-    let mut controller = build(&context, &mut start).map_err(SimError::Controller)?;
+    let mut controller = lifetime_controller(spec, condition, build, seeds.controller)?;
     let watch = LifetimeWatch {
         observer,
         condition: condition.name(),
@@ -150,12 +143,7 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
         world.set_recording(recording);
         let mut rng = DefaultRng::for_trial(seed, trial);
         let outcome: TrialOutcome<LightColour, f32> =
-            run_trial(&mut task, &spec.limits, controller, world, &mut rng).map_err(
-                |e| match e {
-                    LoopError::Controller(e) => SimError::Controller(e),
-                    other => SimError::Loop(other.to_string()),
-                },
-            )?;
+            run_trial(&mut task, &spec.limits, controller, world, &mut rng).map_err(loop_error)?;
         let record = TrialRecord {
             reward: outcome.reward,
             reached: outcome.reached,
@@ -197,7 +185,7 @@ pub(crate) fn run_trials_until<C: Controller<PAPER_INPUTS, PAPER_OUTPUTS>>(
 pub fn run_obstacle_lifetime<C: Controller<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>>(
     spec: &ExperimentSpec,
     condition: &dyn Condition,
-    build: fn(&Build, &mut DefaultRng) -> Result<C, ssrl_nostd::Error>,
+    build: Builder<C>,
     lifetime: u32,
     record: &[u32],
     observer: &dyn Observer,
@@ -205,7 +193,7 @@ pub fn run_obstacle_lifetime<C: Controller<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>>(
     let TaskKind::Obstacles(setting) = spec.kind else {
         return Err(SimError::WrongTask {
             condition: condition.name(),
-            task: "lights",
+            task: spec.kind.name(),
         });
     };
     if !record.is_empty() {
@@ -218,14 +206,7 @@ pub fn run_obstacle_lifetime<C: Controller<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>>(
         DefaultRng::seed_from_u64(seeds.world),
         DefaultRng::seed_from_u64(lifetime_seeds.layout),
     )?;
-    let parameters = crate::condition::parameters_of(spec, condition);
-    let context = Build {
-        config: parameters.config,
-        window: parameters.window,
-        start: spec.learner_start,
-    };
-    let mut start = DefaultRng::lifetime_start(seeds.controller);
-    let mut controller = build(&context, &mut start).map_err(SimError::Controller)?;
+    let mut controller = lifetime_controller(spec, condition, build, seeds.controller)?;
     let mut task = setting.task;
     let mut trials = Vec::with_capacity(spec.trials as usize);
     let mut progress = Progress::new(observer);
@@ -239,10 +220,7 @@ pub fn run_obstacle_lifetime<C: Controller<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>>(
             &mut world,
             &mut rng,
         )
-        .map_err(|e| match e {
-            LoopError::Controller(e) => SimError::Controller(e),
-            other => SimError::Loop(format!("{other:?}")),
-        })?;
+        .map_err(loop_error)?;
         trials.push(TrialRecord {
             reward: outcome.reward,
             reached: None,
@@ -263,6 +241,41 @@ pub fn run_obstacle_lifetime<C: Controller<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS>>(
     };
     observer.lifetime_done(&run);
     Ok(run)
+}
+
+/// The controller `build` makes for a lifetime of `condition` in `spec`: at the
+/// condition's parameters (`crate::condition::parameters_of`), its initial state drawn
+/// from the lifetime's start stream of `controller_seed`. Every lifetime runner and the
+/// snapshot export build theirs here.
+pub(crate) fn lifetime_controller<C>(
+    spec: &ExperimentSpec,
+    condition: &dyn Condition,
+    build: Builder<C>,
+    controller_seed: u64,
+) -> Result<C, SimError> {
+    let parameters = crate::condition::parameters_of(spec, condition);
+    let context = Build {
+        config: parameters.config,
+        window: parameters.window,
+        start: spec.learner_start,
+    };
+    let mut start = DefaultRng::lifetime_start(controller_seed);
+    build(&context, &mut start).map_err(SimError::Controller)
+}
+
+/// A control loop's failure: the controller's refusal as itself, any other part's as
+/// the loop's message.
+fn loop_error<S, A, C, E>(e: LoopError<S, A, C, E>) -> SimError
+where
+    S: core::fmt::Debug,
+    A: core::fmt::Debug,
+    C: core::fmt::Debug,
+    E: core::fmt::Debug,
+{
+    match e {
+        LoopError::Controller(e) => SimError::Controller(e),
+        other => SimError::Loop(other.to_string()),
+    }
 }
 
 /// Tells an observer of trials done, every [`PROGRESS_EVERY`] trials and at the end.

@@ -4,14 +4,14 @@
 //! `ssrl_nostd::snapshot`'s, the one the firmware stores in flash and can be built
 //! with, so a policy trained here continues on the robot.
 
+use ssrl_nostd::DefaultRng;
 use ssrl_nostd::rand_core::SeedableRng;
 use ssrl_nostd::snapshot;
-use ssrl_nostd::{DefaultRng, TrialRng};
 
 use crate::conditions::LEARNER;
-use crate::controller::{Build, HOST_WINDOW_CAPACITY};
+use crate::controller::HOST_WINDOW_CAPACITY;
 use crate::error::SimError;
-use crate::experiment::run_trials_until;
+use crate::experiment::{lifetime_controller, run_trials_until};
 use crate::observe::{LifetimeWatch, Unwatched};
 use crate::spec::ExperimentSpec;
 use ssrl_arena::world::SimWorld;
@@ -43,15 +43,12 @@ pub fn export(spec: &ExperimentSpec, lifetime: u32, trial: u32) -> Result<Vec<u8
         .condition(crate::condition::Condition::seed_stream(&LEARNER));
     let layout = spec.layout(lifetime);
     let mut world = SimWorld::new(spec.world, layout, DefaultRng::seed_from_u64(seeds.world));
-    let parameters = crate::condition::parameters_of(spec, &LEARNER);
-    let build = Build {
-        config: parameters.config,
-        window: parameters.window,
-        start: spec.learner_start,
-    };
-    let mut start = DefaultRng::lifetime_start(seeds.controller);
-    let mut learner =
-        crate::conditions::build_learner(&build, &mut start).map_err(SimError::Controller)?;
+    let mut learner = lifetime_controller(
+        spec,
+        &LEARNER,
+        crate::conditions::build_learner,
+        seeds.controller,
+    )?;
     run_trials_until(
         &mut learner,
         &mut world,

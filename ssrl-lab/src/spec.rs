@@ -117,6 +117,16 @@ pub enum TaskKind {
     Obstacles(&'static ObstacleSetting),
 }
 
+impl TaskKind {
+    /// The task's name in messages: "lights" or "obstacle".
+    pub fn name(&self) -> &'static str {
+        match self {
+            TaskKind::Lights => "lights",
+            TaskKind::Obstacles(_) => "obstacle",
+        }
+    }
+}
+
 /// The obstacle task's world and task (the experiment file's `[obstacles]` section).
 /// Every lifetime of every condition meets the same layouts, the same change trial and
 /// the same start poses (drawn from the lifetime's layout stream), so lifetime `i` of
