@@ -103,7 +103,7 @@ pub enum Span {
     /// Receiving the step's observation: `Sensor::sense`, from its call to its return
     /// (decoding, checking, converting, and the wait for the bytes, which a meter
     /// subtracts if it can).
-    Camera,
+    Observation,
     /// Answering it with the command: `Actuator::actuate` (encoding, sending).
     Command,
 }
@@ -590,7 +590,7 @@ impl<K: LinkTask, T: Read + Write, M: Meter<T>> Sensor for Seams<'_, K, T, M> {
                         Err(err) => return self.abort(err.into()),
                     };
                     self.pending = Some(step);
-                    self.meter.end(self.link.transport(), Span::Camera);
+                    self.meter.end(self.link.transport(), Span::Observation);
                     return Ok(sensed);
                 }
                 Request::Observe { .. } => return self.abort(Refusal::OutOfOrder),

@@ -78,10 +78,10 @@ impl FilReport {
         let per_tick =
             num("ready", "calibration_instructions")? / num("ready", "calibration_ticks")?;
         let overhead = num("meter", "overhead_ticks")?;
-        let count = num("cost", "camera_count")?;
+        let count = num("cost", "observation_count")?;
         let spans = count + num("cost", "command_count")?;
-        let sum = num("cost", "camera_ticks_sum")? + num("cost", "command_ticks_sum")?;
-        let worst = num("cost", "camera_ticks_max")? + num("cost", "command_ticks_max")?;
+        let sum = num("cost", "observation_ticks_sum")? + num("cost", "command_ticks_sum")?;
+        let worst = num("cost", "observation_ticks_max")? + num("cost", "command_ticks_max")?;
         (count > 0.0).then(|| {
             (
                 (sum - spans * overhead) * per_tick / count,

@@ -64,7 +64,7 @@ impl Stats {
 struct LinkMeter {
     begin: u64,
     waited_at_begin: u64,
-    camera: Stats,
+    observation: Stats,
     command: Stats,
 }
 
@@ -79,7 +79,7 @@ impl Meter<Usart1> for LinkMeter {
         let waited = io.waited().saturating_sub(self.waited_at_begin);
         let ticks = elapsed.saturating_sub(waited);
         match span {
-            Span::Camera => self.camera.add(ticks),
+            Span::Observation => self.observation.add(ticks),
             Span::Command => self.command.add(ticks),
         }
     }
@@ -151,10 +151,10 @@ fn main() -> ! {
         stats.frames_sent
     );
     hprintln!(
-        "fil cost camera_count={} camera_ticks_sum={} camera_ticks_max={} command_count={} command_ticks_sum={} command_ticks_max={} waited_ticks={} total_ticks={} stack_bytes={}",
-        meter.camera.count,
-        meter.camera.sum,
-        meter.camera.max,
+        "fil cost observation_count={} observation_ticks_sum={} observation_ticks_max={} command_count={} command_ticks_sum={} command_ticks_max={} waited_ticks={} total_ticks={} stack_bytes={}",
+        meter.observation.count,
+        meter.observation.sum,
+        meter.observation.max,
         meter.command.count,
         meter.command.sum,
         meter.command.max,
