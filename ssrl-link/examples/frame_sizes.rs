@@ -119,11 +119,12 @@ fn main() {
     row("Stop", "", &Request::Stop);
     row(
         "BeginLifetime",
-        "learner, window 800",
+        "learner, window 800, t_m 1000",
         &Request::BeginLifetime {
             controller: ControllerKind::Learner,
             seed: 0x0123_4567_89AB_CDEF,
             window: 800,
+            max_steps: 1000,
         },
     );
     row(
@@ -202,6 +203,12 @@ fn main() {
             steps: u64::MAX,
             digest: u64::MAX,
             healthy: false,
+            last_end: Some(TrialEndAck {
+                trial: u32::MAX,
+                reward: f32::MIN,
+                expected_reward: Some(f32::MAX),
+                update: Update::Refused(Refusal::ObservationOutOfRange),
+            }),
             link: LinkCounters {
                 frames_ok: u32::MAX,
                 frames_refused: u32::MAX,
@@ -223,6 +230,7 @@ fn main() {
             steps: 2_400_000,
             digest: 0xDEAD_BEEF_0123_4567,
             healthy: true,
+            last_end: Some(ack),
             link: LinkCounters {
                 frames_ok: 2_500_000,
                 frames_refused: 30_000,
@@ -238,6 +246,7 @@ fn main() {
             controller: ControllerKind::Learner,
             seed: 0x0123_4567_89AB_CDEF,
             window: 800,
+            max_steps: 1000,
             digest: 0xDEAD_BEEF_0123_4567,
         }),
     );

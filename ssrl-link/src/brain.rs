@@ -31,17 +31,17 @@
 //! returns an error, and the control loop guarantees that a trial ending in an error
 //! leaves the controller's learned state (μ, σ, the reward window, its trial count)
 //! as it was. The robot counts the trial as *abandoned* ([`Status::abandoned`]) and
-//! accepts the same trial index again. The controller's generator has moved on, so a
-//! retried trial draws other weights than the first attempt did.
+//! accepts the same trial index again; a trial asked for again draws the same numbers
+//! (its generator is `DefaultRng::for_trial(seed, trial)`).
 //!
 //! # Lifetimes
 //!
 //! [`BeginLifetime`](Request::BeginLifetime) builds the controller the host names
 //! from a generator seeded with the host's seed, exactly as the host-only runner
 //! does (the learner draws its μ first, then every weight sample), with the paper's
-//! parameters ([`Config::PAPER`], [`TrialLimits::PAPER`], and the task's
-//! [`RobotTask::CORE`]: `PaperTask::PAPER`, `ObstacleTask::EPUCK`): a host whose
-//! experiment differs must not use this robot. Trials are numbered from 0
+//! parameters ([`Config::PAPER`], and the task's [`RobotTask::CORE`]:
+//! `PaperTask::PAPER`, `ObstacleTask::EPUCK`; a host whose experiment differs must
+//! not use this robot) and the host's reward window and trial limit t_m. Trials are numbered from 0
 //! in each lifetime and must come in order: the robot accepts
 //! `BeginTrial { trial: trials + refused }` only.
 //!
@@ -55,7 +55,7 @@
 //! let mut wire = Vec::new();
 //! for (seq, request) in [
 //!     Request::Hello { version: PROTOCOL_VERSION },
-//!     Request::BeginLifetime { controller: ControllerKind::Learner, seed: 7, window: 800 },
+//!     Request::BeginLifetime { controller: ControllerKind::Learner, seed: 7, window: 800, max_steps: 1000 },
 //!     Request::Status,
 //!     Request::Stop,
 //! ]
@@ -121,7 +121,7 @@ pub trait Meter<T> {
 impl<T> Meter<T> for () {}
 
 /// What the robot counted in the lifetime under way.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Record {
     pub(crate) trials: u32,
     pub(crate) refused: u32,
@@ -129,6 +129,8 @@ pub(crate) struct Record {
     pub(crate) steps: u64,
     pub(crate) digest: u64,
     pub(crate) healthy: bool,
+    /// The last trial end's acknowledgement ([`Status::last_end`]).
+    pub(crate) last_end: Option<TrialEndAck>,
 }
 
 /// A lifetime under way: which controller, the seed of its random streams (trial t
@@ -138,6 +140,8 @@ pub(crate) struct Record {
 pub(crate) struct Lifetime {
     pub(crate) kind: ControllerKind,
     pub(crate) seed: u64,
+    /// t_m, as the lifetime's `BeginLifetime` said.
+    pub(crate) limits: TrialLimits,
     pub(crate) record: Record,
 }
 
@@ -239,8 +243,9 @@ impl<K: RobotTask> Brain<K> {
                     controller,
                     seed,
                     window,
+                    max_steps,
                 } => {
-                    let reply = self.begin_lifetime(controller, seed, window);
+                    let reply = self.begin_lifetime(controller, seed, window, max_steps);
                     link.reply(&reply)?;
                 }
                 Request::BeginTrial { trial } => self.trial(link, trial, meter)?,
@@ -268,7 +273,12 @@ impl<K: RobotTask> Brain<K> {
         kind: ControllerKind,
         seed: u64,
         window: u32,
+        max_steps: u32,
     ) -> Reply<K> {
+        // Checked first: a refused request leaves the lifetime under way as it was.
+        let Ok(limits) = TrialLimits::new(max_steps) else {
+            return Reply::Refused(Refusal::InvalidConfig);
+        };
         if let Err(err) = self.controllers.build(kind, seed, window) {
             return Reply::Refused(err.into());
         }
@@ -276,6 +286,7 @@ impl<K: RobotTask> Brain<K> {
         self.lifetime = Some(Lifetime {
             kind,
             seed,
+            limits,
             record: Record {
                 trials: 0,
                 refused: 0,
@@ -283,12 +294,14 @@ impl<K: RobotTask> Brain<K> {
                 steps: 0,
                 digest,
                 healthy,
+                last_end: None,
             },
         });
         Reply::LifetimeBegun(LifetimeAck {
             controller: kind,
             seed,
             window,
+            max_steps,
             digest,
         })
     }
@@ -306,6 +319,7 @@ impl<K: RobotTask> Brain<K> {
                 steps: 0,
                 digest: 0,
                 healthy: true,
+                last_end: None,
                 link: link.counters(),
             };
         };
@@ -347,14 +361,14 @@ impl<K: RobotTask> Brain<K> {
             + ControlClock
             + Arena<Event = K::Ending, Value = K::Worth>,
     {
-        let limits = TrialLimits::PAPER;
+        let limits = lifetime.limits;
         let mut task = K::CORE;
         let rng = &mut DefaultRng::for_trial(lifetime.seed, trial);
         let kind = lifetime.kind;
         let result = controllers.run(kind, &mut task, &limits, world, rng);
         let end = end(world);
         let record = &mut lifetime.record;
-        match result {
+        let ran = match result {
             Some(Ok(outcome)) => {
                 record.trials = record.trials.saturating_add(1);
                 (record.digest, record.healthy) = controllers.state(kind).unwrap_or((0, false));
@@ -390,7 +404,11 @@ impl<K: RobotTask> Brain<K> {
                     update: Update::Refused(Refusal::NoLifetime),
                 })
             }
+        };
+        if let Ran::Acked(ack) = &ran {
+            record.last_end = Some(*ack);
         }
+        ran
     }
 
     /// Runs the trial `trial` asked for (its `BeginTrial` is pending) to its end.
@@ -417,7 +435,7 @@ impl<K: RobotTask> Brain<K> {
             carried: &mut self.carried,
             record: lifetime.record,
             kind,
-            max_steps: TrialLimits::PAPER.max_steps(),
+            max_steps: lifetime.limits.max_steps(),
         };
         let ran = Self::run(&mut self.controllers, lifetime, trial, &mut seams, |s| {
             s.end
@@ -471,6 +489,7 @@ pub(crate) fn status_of(
         steps: record.steps,
         digest: record.digest,
         healthy: record.healthy,
+        last_end: record.last_end,
         link: link.counters(),
     }
 }

@@ -59,8 +59,9 @@ pub const MIN_PAYLOAD: usize = HEADER_BYTES + 1 + CRC_BYTES;
 pub const REQUEST_MAX_PAYLOAD: usize = 48;
 /// The largest payload of a [`Reply`] of any task; the host's decoder buffer and the
 /// robot's reply cache. The largest reply, a [`Status`](crate::Status) with every
-/// counter at its widest, takes 73.
-pub const REPLY_MAX_PAYLOAD: usize = 73;
+/// counter at its widest and its last trial end's acknowledgement, takes 90 (73
+/// before protocol 5 added that acknowledgement).
+pub const REPLY_MAX_PAYLOAD: usize = 90;
 /// Room one encoded request needs: COBS adds one byte per 254, plus the delimiter.
 pub const REQUEST_MAX_FRAME: usize = max_frame(REQUEST_MAX_PAYLOAD);
 /// Room one encoded reply needs.

@@ -50,6 +50,7 @@ use crate::message::{
     Status, StepAction, TrialEndAck, TrialReport, TrialResult,
 };
 use crate::stats::FrameErrorCounts;
+use ssrl_nostd::TrialLimits;
 
 /// A monotonic clock for the host's deadlines.
 pub trait Clock {
@@ -520,20 +521,27 @@ impl<K: LinkTask, T: Read + Write, C: Clock> Host<K, T, C> {
     }
 
     /// Begins a lifetime of `controller`, its generator seeded with `seed`, with a
-    /// reward window of `window` trials; checks the robot built what was asked.
+    /// reward window of `window` trials and trials of at most `limits`' t_m steps;
+    /// checks the robot built what was asked.
     pub fn begin_lifetime(
         &mut self,
         controller: ControllerKind,
         seed: u64,
         window: u32,
+        limits: &TrialLimits,
     ) -> Result<LifetimeAck, HostError> {
+        let max_steps = limits.max_steps();
         match self.call(Request::BeginLifetime {
             controller,
             seed,
             window,
+            max_steps,
         })? {
             (_, Reply::LifetimeBegun(ack))
-                if ack.controller == controller && ack.seed == seed && ack.window == window =>
+                if ack.controller == controller
+                    && ack.seed == seed
+                    && ack.window == window
+                    && ack.max_steps == max_steps =>
             {
                 Ok(ack)
             }

@@ -57,12 +57,12 @@
 //! | request (host → robot) | fields | when | reply (robot → host) |
 //! |---|---|---|---|
 //! | [`Hello`](Request::Hello) | `version` | first, and after either side restarts; opens a session | [`HelloAck`](Reply::HelloAck) `{ version, task }` |
-//! | [`BeginLifetime`](Request::BeginLifetime) | `controller` ([`ControllerKind`]), `seed`, `window` | a lifetime begins: the robot builds a fresh controller from a generator seeded with `seed` | [`LifetimeBegun`](Reply::LifetimeBegun) ([`LifetimeAck`]: what was built, the digest of its μ and σ) |
+//! | [`BeginLifetime`](Request::BeginLifetime) | `controller` ([`ControllerKind`]), `seed`, `window`, `max_steps` | a lifetime begins: the robot builds a fresh controller from a generator seeded with `seed`, its trials at most `max_steps` steps | [`LifetimeBegun`](Reply::LifetimeBegun) ([`LifetimeAck`]: what was built, the digest of its μ and σ) |
 //! | [`BeginTrial`](Request::BeginTrial) | `trial` | the robot is at its start pose | [`TrialBegun`](Reply::TrialBegun) `{ trial }` |
 //! | [`Observe`](Request::Observe) | `step`, `observation` (the task's: the paper's [`PackedLine`](paper::PackedLine)) | each control step t = 0, 1, … | [`Step`](Reply::Step) `{ step, action }`: [`Drive`](StepAction::Drive) with the task's command ([`WheelSpeeds`], cm/s), or [`Ended`](StepAction::Ended) with the task's event (a light; a collision), or [`OutOfSteps`](StepAction::OutOfSteps) at t_m |
 //! | [`EndTrial`](Request::EndTrial) | `trial`, `steps`, `result`: [`Ended`](TrialResult::Ended) `{ event, value }` (the paper: the light and its r_v; the obstacle task: the collision and `()`) or [`TimedOut`](TrialResult::TimedOut) | after the robot reported `Ended` or `OutOfSteps` | [`TrialEnded`](Reply::TrialEnded) ([`TrialEndAck`]: `trial`, `reward`, `expected_reward`, [`Update`] applied or refused with a [`Refusal`]) |
 //! | [`AbandonTrial`](Request::AbandonTrial) | `trial` | the host cannot complete the trial | [`TrialAbandoned`](Reply::TrialAbandoned) `{ trial }`: ended, nothing learned |
-//! | [`Status`](Request::Status) | — | any time, in a trial too | [`Status`](Reply::Status) ([`Status`]: the lifetime's trials updated / refused / abandoned, steps, μ/σ digest, health, the link's counters) |
+//! | [`Status`](Request::Status) | — | any time, in a trial too | [`Status`](Reply::Status) ([`Status`]: the lifetime's trials updated / refused / abandoned, steps, μ/σ digest, health, the last trial end's acknowledgement, the link's counters) |
 //! | [`Stop`](Request::Stop) | — | the session ends | [`Stopped`](Reply::Stopped) |
 //! | [`Outcome`](Request::Outcome) | `trial` | a robot with its own body ([`operator`]) runs the trial; the host polls (resending one sequence number) until the robot, stopped at its event or out of steps, reads it | [`Outcome`](Reply::Outcome) `{ trial, report }` ([`TrialReport`]: `Ended { event, steps }`, then an `EndTrial` says its worth; or `TimedOut { steps, ack }`, already learned) |
 //! | any | | the robot will not carry it out (state unchanged) | [`Refused`](Reply::Refused) ([`Refusal`]) |
@@ -120,8 +120,8 @@
 //! | `Step` with `Drive` | 23 |
 //! | `EndTrial`, paper reached / obstacle collision, trial 3999 | 22 / 17 (+1) |
 //! | `TrialEnded`, applied | 24 |
-//! | `BeginLifetime` / `LifetimeBegun` | 23 (+1) / 31 |
-//! | `Status` reply (4000 trials; every counter at its largest) | 47; 75 |
+//! | `BeginLifetime` / `LifetimeBegun` | 25 (+1) / 33 |
+//! | `Status` reply (4000 trials, with its last trial end; every counter at its largest) | 60; 92 |
 //! | `Hello`, `Status`, `Stop`, `Stopped`, `Garbled` | 12–13 |
 //! | `Outcome` request / reply (ended; timed out with the update) | 14 (+1) / 18; 29 |
 //!

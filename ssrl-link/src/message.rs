@@ -30,7 +30,12 @@ use ssrl_nostd::TrialEnd;
 /// Version 4 made the messages task-generic ([`LinkTask`]: the task's id is the third
 /// byte of every frame; `Camera` became [`Request::Observe`], `Reached`
 /// [`StepAction::Ended`]) and removed the snapshot request, which no robot served.
-pub const PROTOCOL_VERSION: u8 = 4;
+/// Version 5 added the last trial end's acknowledgement to [`Status`]
+/// ([`Status::last_end`]), so a host whose copy of it was lost still learns the reward
+/// the robot computed (the obstacle task's robot computes its reward itself), and the
+/// trial limit t_m to [`Request::BeginLifetime`] and its [`LifetimeAck`] (the
+/// experiment's, not the paper's fixed 1000).
+pub const PROTOCOL_VERSION: u8 = 5;
 
 /// A value with a fixed-bound postcard encoding: at most [`MAX_BYTES`](Self::MAX_BYTES)
 /// bytes, so the robot's frame buffers can be sized at compile time for every task.
@@ -230,6 +235,10 @@ pub enum Request<K: LinkTask> {
         /// The learner's reward-window length in trials (1 ..= the robot's capacity;
         /// the paper: 20 % of the lifetime). The random control ignores it.
         window: u32,
+        /// The lifetime's trial limit t_m, in control steps (≥ 1; the paper's 1000):
+        /// the host's experiment decides it, and a reward such as the obstacle task's
+        /// (its fitness summed over the trial, over t_m) depends on it.
+        max_steps: u32,
     },
     /// The host gives the trial under way up (it could not complete it: a request
     /// went unanswered): the robot ends the trial without touching its controller's
@@ -329,6 +338,8 @@ pub struct LifetimeAck {
     pub seed: u64,
     /// The reward-window length in force (the random control: as requested, unused).
     pub window: u32,
+    /// The trial limit t_m in force.
+    pub max_steps: u32,
     /// [`digest`](crate::brain::digest) of the controller's μ and σ as built, so the
     /// host can check the robot drew the same initial state it would have.
     #[serde(with = "postcard::fixint::le")]
@@ -355,7 +366,7 @@ pub struct TrialEndAck {
 /// (the controller refused its reward: state unchanged) or *abandoned* (the link
 /// could not complete it: state unchanged). The next trial index the robot accepts
 /// is `trials + refused`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Status {
     /// The robot's [`PROTOCOL_VERSION`].
     pub version: u8,
@@ -379,6 +390,10 @@ pub struct Status {
     pub digest: u64,
     /// Every μ finite and every σ within its bounds (as of `digest`).
     pub healthy: bool,
+    /// The acknowledgement of this lifetime's last [`Request::EndTrial`] (updated or
+    /// refused), as the robot sent it: a host that gave up waiting for it learns
+    /// from here what the robot computed. `None` before the lifetime's first end.
+    pub last_end: Option<TrialEndAck>,
     /// The robot's link counters since it started.
     pub link: LinkCounters,
 }
@@ -626,18 +641,29 @@ impl<K: LinkTask> Message for Request<K> {
     const TASK: u8 = K::ID;
     const VARIANTS: u8 = 9;
     /// The tag, then the largest variant: `BeginLifetime` (kind, an 8-byte seed, a
-    /// window: 14 bytes), `Observe` (a step and the observation) or `EndTrial` (trial,
-    /// steps, the result's tag, event and value).
+    /// window, t_m: 19 bytes), `Observe` (a step and the observation) or `EndTrial`
+    /// (trial, steps, the result's tag, event and value).
     const MAX_BODY: usize = 1 + max(
-        max(1 + 8 + VARINT_U32, VARINT_U32 + K::Observation::MAX_BYTES),
+        max(
+            1 + 8 + 2 * VARINT_U32,
+            VARINT_U32 + K::Observation::MAX_BYTES,
+        ),
         2 * VARINT_U32 + 1 + K::Event::MAX_BYTES + K::Value::MAX_BYTES,
     );
 }
 
 /// The largest [`Status`]: version, controller (2), trial under way (6), three trial
-/// counts, steps (a 10-byte varint `u64`), the 8-byte digest, health, four counters.
-const STATUS_MAX_BYTES: usize =
-    1 + 2 + (1 + VARINT_U32) + 3 * VARINT_U32 + 10 + 8 + 1 + 4 * VARINT_U32;
+/// counts, steps (a 10-byte varint `u64`), the 8-byte digest, health, the last trial
+/// end (its tag and acknowledgement), four counters.
+const STATUS_MAX_BYTES: usize = 1
+    + 2
+    + (1 + VARINT_U32)
+    + 3 * VARINT_U32
+    + 10
+    + 8
+    + 1
+    + (1 + TRIAL_END_ACK_MAX_BYTES)
+    + 4 * VARINT_U32;
 
 impl<K: LinkTask> Message for Reply<K> {
     const DIRECTION: Direction = Direction::RobotToHost;

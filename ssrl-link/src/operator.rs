@@ -215,9 +215,10 @@ impl<K: RobotTask> Brain<K> {
                     controller,
                     seed,
                     window,
+                    max_steps,
                 } => {
                     finished = None;
-                    let reply = self.begin_lifetime(controller, seed, window);
+                    let reply = self.begin_lifetime(controller, seed, window, max_steps);
                     link.reply(&reply)?;
                 }
                 Request::BeginTrial { trial } => {

@@ -1,9 +1,8 @@
 //! The host's side of *firmware in the loop* (feature `std`): a world — the robot's
 //! body and arena, behind the same four HAL traits the robot's control loop runs on
 //! — driven through a remote [`Brain`](crate::brain::Brain)'s answers, one trial at
-//! a time, every answer checked. For the camera task ([`Paper`]); the obstacle
-//! task's host side (its world, and the host's checks of a reward only the robot
-//! computes) is still to come: its messages and the robot's end are ready.
+//! a time, every answer checked, for any task with a [`Referee`]: the camera task's
+//! is `PaperTask` itself, the obstacle task's [`ObstacleReferee`].
 //!
 //! [`drive_trial`] calls the world's seams in exactly the order
 //! [`run_trial`](ssrl_nostd::run_trial) does (`begin_trial`; then per step `sense`,
@@ -13,67 +12,181 @@
 //! order. That is what makes a firmware-in-the-loop run comparable bit for bit with
 //! a host-only one.
 //!
-//! The host trusts nothing the robot says that it can check: it encodes every camera
-//! line itself, so a robot that reports a light the line does not show, drives on
-//! past a light it shows, or runs out of steps early is a [`Disagreement`]; speeds
-//! must be finite; the robot's reward must equal the host's bit for bit.
+//! The host trusts nothing the robot says that it can check. Its referee reads every
+//! observation itself, so a robot that reports an end the observation does not show
+//! (a light not in view, a collision without contact), drives on past one, or runs
+//! out of steps early is a [`Disagreement`]; speeds must be finite; and the robot's
+//! reward must be the referee's: bit for bit where the host can compute it exactly
+//! (the camera task's reward depends only on the trial's end), within a stated bound
+//! where it cannot (the obstacle task's fitness is summed over the robot's wheel
+//! activations, which the host sees only scaled to speeds). The reward recorded is
+//! always the robot's: what its learner learned from.
 //!
 //! [`drive_trial_recovering`] adds the recovery: when a request is given up
 //! ([`HostError::Timeout`]) or refused, the host asks the robot's [`Status`], has the
 //! trial abandoned if it is still under way (the robot then leaves its learner
 //! untouched), and runs the trial again, at most [`Recovery::max_attempts`] times. A
 //! trial whose update happened but whose acknowledgement was lost is recognised from
-//! the status and counted once.
+//! the status, whose [`last_end`](Status::last_end) is that acknowledgement, and
+//! counted once.
 
 use std::format;
 use std::io::{Read, Write};
-use std::string::{String, ToString};
+use std::string::String;
 
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
+use ssrl_nostd::obstacle::{Collision, ObstacleTask, PROXIMITY_SENSORS, Proximity};
 use ssrl_nostd::paper::PaperTask;
-use ssrl_nostd::paper::vision::{self, CameraLine, LightColour};
-use ssrl_nostd::{Task, TrialLimits, TrialOutcome, drive};
+use ssrl_nostd::paper::vision::{CameraLine, LightColour};
+use ssrl_nostd::{Task, TrialEnd, TrialLimits, TrialOutcome};
 
-use crate::host::{Clock, HostError};
-use crate::message::{ControllerKind, Refusal, Status, Update};
-use crate::paper::{Light, PackedLine, Paper, StepAction, TrialResult};
+use crate::host::{Clock, Host, HostError};
+use crate::message::{
+    ControllerKind, LinkTask, Refusal, Status, StepAction, TrialEndAck, TrialResult, Update,
+    WheelSpeeds,
+};
+use crate::obstacle::Obstacle;
+use crate::paper::Paper;
 
-/// The camera task's host.
-type Host<T, C> = crate::host::Host<Paper, T, C>;
-
-/// A world the host can drive: the paper's camera line in, wheel speeds in cm/s out,
-/// lights as the trial's events. Anything implementing the four HAL traits so is one.
-pub trait World:
-    Sensor<Observation = CameraLine>
-    + Actuator<Command = drive::WheelSpeeds>
+/// A world the host can drive for task `K`: `K`'s observations in, its commands out,
+/// its events. Anything implementing the four HAL traits so is one.
+pub trait World<K: LinkTask>:
+    Sensor<Observation = K::Sensed>
+    + Actuator<Command = K::Actuated>
     + ControlClock
-    + Arena<Event = LightColour, Value = f32>
+    + Arena<Event = K::Ending, Value = K::Worth>
 {
 }
 
-impl<W> World for W where
-    W: Sensor<Observation = CameraLine>
-        + Actuator<Command = drive::WheelSpeeds>
+impl<K: LinkTask, W> World<K> for W where
+    W: Sensor<Observation = K::Sensed>
+        + Actuator<Command = K::Actuated>
         + ControlClock
-        + Arena<Event = LightColour, Value = f32>
+        + Arena<Event = K::Ending, Value = K::Worth>
 {
+}
+
+/// The host's copy of task `K`, which checks what the robot answers: it reads each
+/// observation itself, follows the commands driven, and computes the trial's reward.
+pub trait Referee<K: LinkTask> {
+    /// A trial begins: resets what the referee keeps of one.
+    fn begin_trial(&mut self);
+    /// The event this observation ends the trial with, as the host reads it; or why
+    /// the world's reading cannot be an input (the world is broken: a robot would
+    /// refuse it).
+    fn expected_end(&mut self, sensed: &K::Sensed) -> Result<Option<K::Ending>, String>;
+    /// Whether the robot's command can be driven (finite).
+    fn drivable(&self, command: &K::Command) -> bool;
+    /// The robot drove `command` this step.
+    fn drove(&mut self, command: &K::Actuated);
+    /// The host's reward for the finished trial.
+    fn reward(&mut self, end: &TrialEnd<K::Ending, K::Worth>) -> f32;
+    /// Whether the robot's reward `robot` is the host's `host`.
+    fn agrees(&self, robot: f32, host: f32) -> bool;
+}
+
+/// The camera task's referee is its core task: the reward depends on the trial's end
+/// only (the light reached, its value, the steps), so the host's is the robot's bit
+/// for bit.
+impl Referee<Paper> for PaperTask {
+    fn begin_trial(&mut self) {
+        Task::begin_trial(self);
+    }
+    fn expected_end(&mut self, line: &CameraLine) -> Result<Option<LightColour>, String> {
+        let inputs = self.encode(line).map_err(|e| format!("{e:?}"))?;
+        Ok(self.terminal(line, &inputs))
+    }
+    fn drivable(&self, command: &WheelSpeeds) -> bool {
+        command.is_finite()
+    }
+    fn drove(&mut self, _: &ssrl_nostd::drive::WheelSpeeds) {}
+    fn reward(&mut self, end: &TrialEnd<LightColour, f32>) -> f32 {
+        Task::reward(self, end)
+    }
+    fn agrees(&self, robot: f32, host: f32) -> bool {
+        robot.to_bits() == host.to_bits()
+    }
+}
+
+/// How far the robot's obstacle-task reward may be from the host's: the robot sums
+/// the fitness Φ = V · (1 − √Δv) · (1 − i) of its activations a, the host of its
+/// speeds' a·s/s (s the wheel scale), which may differ from a by an ulp (2⁻²³ near
+/// 1). Through the square root of a wheel difference near 0 such an ulp becomes up to
+/// √(2⁻²³) ≈ 3.5·10⁻⁴ of a step's Φ, so of the mean over the trial; the bound is
+/// about three times that. A wrong reward (another fitness, another t_m, another
+/// step count) is off by far more.
+pub const OBSTACLE_REWARD_TOLERANCE: f32 = 1e-3;
+
+/// The obstacle task's referee: reads contact from the host's own sensing, and sums
+/// the fitness of the speeds the robot drove (see [`OBSTACLE_REWARD_TOLERANCE`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleReferee {
+    task: ObstacleTask,
+    fitness: f32,
+    nearest: f32,
+}
+
+impl ObstacleReferee {
+    /// The referee of `task` (its wheel scale turns speeds back into activations).
+    pub fn new(task: ObstacleTask) -> ObstacleReferee {
+        ObstacleReferee {
+            task,
+            fitness: 0.0,
+            nearest: 0.0,
+        }
+    }
+}
+
+impl Referee<Obstacle> for ObstacleReferee {
+    fn begin_trial(&mut self) {
+        self.fitness = 0.0;
+        self.nearest = 0.0;
+    }
+    fn expected_end(&mut self, sensed: &Proximity) -> Result<Option<Collision>, String> {
+        if let Some(index) = sensed
+            .readings
+            .iter()
+            .position(|r| !(0.0..=1.0).contains(r))
+        {
+            return Err(format!(
+                "proximity reading {index} of {PROXIMITY_SENSORS} is {}, not in [0, 1]",
+                sensed.readings[index]
+            ));
+        }
+        self.nearest = sensed.readings.iter().copied().fold(0.0, f32::max);
+        Ok(sensed.contact.then_some(Collision))
+    }
+    fn drivable(&self, command: &WheelSpeeds) -> bool {
+        command.is_finite()
+    }
+    fn drove(&mut self, speeds: &ssrl_nostd::drive::WheelSpeeds) {
+        let scale = self.task.wheel_scale();
+        self.fitness +=
+            ssrl_nostd::obstacle::fitness(speeds.left / scale, speeds.right / scale, self.nearest);
+    }
+    fn reward(&mut self, end: &TrialEnd<Collision, ()>) -> f32 {
+        (self.fitness / end.max_steps.max(1) as f32).clamp(0.0, 1.0)
+    }
+    fn agrees(&self, robot: f32, host: f32) -> bool {
+        (0.0..=1.0).contains(&robot) && (robot - host).abs() <= OBSTACLE_REWARD_TOLERANCE
+    }
 }
 
 /// What the robot said that cannot be right; the session should end (a robot bug, or
 /// a corrupted frame that passed the CRC, about 2⁻³² of corrupted frames).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Disagreement {
-    /// An answer that does not fit the camera line or the step: `action` is what the
-    /// robot did; `light` what the host's own encoding of the line shows reached.
+    /// An answer that does not fit the observation or the step.
     Step {
         /// The trial.
         trial: u32,
         /// The step.
         step: u32,
-        /// What the robot answered.
-        action: StepAction,
-        /// The light the line shows in all six regions, if any.
-        light: Option<LightColour>,
+        /// What the robot answered (formatted).
+        action: String,
+        /// The end the host's own reading of the observation shows, if any
+        /// (formatted).
+        expected: Option<String>,
     },
     /// The robot's reward differs from the host's.
     Reward {
@@ -113,13 +226,13 @@ impl core::fmt::Display for Disagreement {
                 trial,
                 step,
                 action,
-                light,
+                expected,
             } => write!(
                 f,
-                "trial {trial} step {step}: the robot answered {action:?}, but the camera line shows {}",
-                match light {
-                    Some(c) => format!("the {c:?} light reached"),
-                    None => "no light reached".to_string(),
+                "trial {trial} step {step}: the robot answered {action}, but the host's reading of the observation shows {}",
+                match expected {
+                    Some(end) => format!("the trial ended by {end}"),
+                    None => "no end".into(),
                 }
             ),
             Disagreement::Reward { trial, robot, host } => write!(
@@ -206,38 +319,41 @@ fn world<E: core::fmt::Debug>(e: E) -> RemoteError {
 
 /// How a driven trial ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Driven {
-    /// Completed and learned from: the outcome, `expected_reward` as the robot said
-    /// (`None` from the random control, or when its acknowledgement was lost and
-    /// the update was recognised from the status).
-    Completed(TrialOutcome<LightColour, f32>),
+pub enum Driven<K: LinkTask> {
+    /// Completed and learned from: the outcome, its reward the robot's (checked
+    /// against the host's), `expected_reward` as the robot said (`None` from the
+    /// random control).
+    Completed(TrialOutcome<K::Ending, K::Worth>),
     /// Abandoned on purpose (`abandon_at`).
     Abandoned,
 }
 
-/// Drives one trial: begins it in the world and on the robot, sends every camera
-/// frame, applies every command, ends it with the arena's verdict and checks the
-/// robot's acknowledgement. With `abandon_at: Some(step)`, the trial is abandoned
-/// at that step instead of sending its frame (a test of the robot's guarantee that
-/// an abandoned trial is not learned from).
-pub fn drive_trial<T: Read + Write, C: Clock, W: World>(
-    host: &mut Host<T, C>,
+/// Drives one trial: begins it in the world and on the robot, sends every
+/// observation, applies every command, ends it with the arena's verdict and checks
+/// the robot's acknowledgement against `referee`. With `abandon_at: Some(step)`, the
+/// trial is abandoned at that step instead of sending its observation (a test of the
+/// robot's guarantee that an abandoned trial is not learned from).
+pub fn drive_trial<K: LinkTask, T: Read + Write, C: Clock, W: World<K>, R: Referee<K>>(
+    host: &mut Host<K, T, C>,
     world: &mut W,
     trial: u32,
     limits: &TrialLimits,
-    task: &PaperTask,
+    referee: &mut R,
     abandon_at: Option<u32>,
-) -> Result<Driven, RemoteError> {
-    drive(host, world, trial, limits, task, abandon_at).map_err(|failed| failed.error)
+) -> Result<Driven<K>, RemoteError> {
+    drive(host, world, trial, limits, referee, abandon_at).map_err(|failed| failed.error)
 }
+
+/// A trial's end as the host sent it: t_c, the result, and the host's reward of it.
+type Ending<K> = (u32, TrialResult<K>, f32);
 
 /// A failed [`drive`], with the trial's ending if the host had sent it.
-struct Failed {
+struct Failed<K: LinkTask> {
     error: RemoteError,
-    ending: Option<(u32, TrialResult)>,
+    ending: Option<Ending<K>>,
 }
 
-impl From<RemoteError> for Failed {
+impl<K: LinkTask> From<RemoteError> for Failed<K> {
     fn from(error: RemoteError) -> Self {
         Failed {
             error,
@@ -246,16 +362,17 @@ impl From<RemoteError> for Failed {
     }
 }
 
-fn drive<T: Read + Write, C: Clock, W: World>(
-    host: &mut Host<T, C>,
+fn drive<K: LinkTask, T: Read + Write, C: Clock, W: World<K>, R: Referee<K>>(
+    host: &mut Host<K, T, C>,
     world: &mut W,
     trial: u32,
     limits: &TrialLimits,
-    task: &PaperTask,
+    referee: &mut R,
     abandon_at: Option<u32>,
-) -> Result<Driven, Failed> {
+) -> Result<Driven<K>, Failed<K>> {
     Arena::begin_trial(world).map_err(self::world)?;
-    let ended = drive_steps(host, world, trial, limits, abandon_at);
+    referee.begin_trial();
+    let ended = drive_steps(host, world, trial, limits, referee, abandon_at);
     // Stop on every path, as the control loop does.
     let stopped = world.stop().map_err(self::world);
     let ended = ended?;
@@ -263,49 +380,56 @@ fn drive<T: Read + Write, C: Clock, W: World>(
     let Some((steps, result)) = ended else {
         return Ok(Driven::Abandoned);
     };
+    let host_reward = referee.reward(&result.end(steps, limits.max_steps()));
+    let ending = (steps, result, host_reward);
     let ack = host.end_trial(trial, steps, result).map_err(|e| Failed {
         error: e.into(),
-        ending: Some((steps, result)),
+        ending: Some(ending),
     })?;
-    let (reached, reward) = outcome_of(task, limits, steps, result);
+    Ok(Driven::Completed(checked(
+        referee, trial, &ending, &ack, limits,
+    )?))
+}
+
+/// The outcome of trial `trial`, ended as `ending` said, if the robot's
+/// acknowledgement `ack` of it is right: applied, its reward the referee's.
+fn checked<K: LinkTask, R: Referee<K>>(
+    referee: &R,
+    trial: u32,
+    &(steps, result, host_reward): &Ending<K>,
+    ack: &TrialEndAck,
+    limits: &TrialLimits,
+) -> Result<TrialOutcome<K::Ending, K::Worth>, RemoteError> {
     if let Update::Refused(code) = ack.update {
-        return Err(RemoteError::Robot(Disagreement::UpdateRefused { trial, code }).into());
+        return Err(RemoteError::Robot(Disagreement::UpdateRefused {
+            trial,
+            code,
+        }));
     }
-    if ack.reward.to_bits() != reward.to_bits() {
+    if !referee.agrees(ack.reward, host_reward) {
         return Err(RemoteError::Robot(Disagreement::Reward {
             trial,
             robot: ack.reward,
-            host: reward,
-        })
-        .into());
+            host: host_reward,
+        }));
     }
-    Ok(Driven::Completed(TrialOutcome {
-        reached,
-        reward,
+    Ok(TrialOutcome {
+        reached: result.end(steps, limits.max_steps()).reached,
+        reward: ack.reward,
         steps,
         expected_reward: ack.expected_reward,
-    }))
-}
-
-/// The reached light and the reward of a trial that ended at `steps` with `result`.
-fn outcome_of(
-    task: &PaperTask,
-    limits: &TrialLimits,
-    steps: u32,
-    result: TrialResult,
-) -> (Option<(LightColour, f32)>, f32) {
-    let end = result.end(steps, limits.max_steps());
-    (end.reached, { *task }.reward(&end))
+    })
 }
 
 /// The steps of a trial up to its end: t_c and the result, or `None` when abandoned.
-fn drive_steps<T: Read + Write, C: Clock, W: World>(
-    host: &mut Host<T, C>,
+fn drive_steps<K: LinkTask, T: Read + Write, C: Clock, W: World<K>, R: Referee<K>>(
+    host: &mut Host<K, T, C>,
     world: &mut W,
     trial: u32,
     limits: &TrialLimits,
+    referee: &mut R,
     abandon_at: Option<u32>,
-) -> Result<Option<(u32, TrialResult)>, RemoteError> {
+) -> Result<Option<(u32, TrialResult<K>)>, RemoteError> {
     host.begin_trial(trial)?;
     let mut step = 0u32;
     loop {
@@ -313,39 +437,38 @@ fn drive_steps<T: Read + Write, C: Clock, W: World>(
             host.abandon_trial(trial)?;
             return Ok(None);
         }
-        let line = world.sense().map_err(self::world)?;
-        let inputs = vision::encode(&line);
-        let light = vision::reached_light(&inputs);
-        let action = host.step(step, PackedLine::pack(&line))?;
-        match (action, light) {
-            (StepAction::Ended(Light(colour)), Some(seen)) if colour == seen => {
-                let raw_value = world.raw_value(colour).map_err(self::world)?;
+        let sensed = world.sense().map_err(self::world)?;
+        let expected = referee.expected_end(&sensed).map_err(RemoteError::World)?;
+        let action = host.step(step, K::observation(&sensed))?;
+        match (action, expected) {
+            (StepAction::Ended(event), Some(seen)) if K::ending(event) == seen => {
+                let value = world.raw_value(seen).map_err(self::world)?;
                 return Ok(Some((
                     step,
                     TrialResult::Ended {
-                        event: Light(colour),
-                        value: raw_value,
+                        event,
+                        value: K::value(value),
                     },
                 )));
             }
             (StepAction::OutOfSteps, None) if step == limits.max_steps() => {
                 return Ok(Some((step, TrialResult::TimedOut)));
             }
-            (StepAction::Drive(speeds), None)
-                if step < limits.max_steps() && speeds.is_finite() =>
+            (StepAction::Drive(command), None)
+                if step < limits.max_steps() && referee.drivable(&command) =>
             {
-                world
-                    .actuate(drive::WheelSpeeds::from(speeds))
-                    .map_err(self::world)?;
+                let actuated = K::actuated(&command);
+                referee.drove(&actuated);
+                world.actuate(actuated).map_err(self::world)?;
                 world.wait_for_tick().map_err(self::world)?;
                 step += 1;
             }
-            (action, light) => {
+            (action, expected) => {
                 return Err(RemoteError::Robot(Disagreement::Step {
                     trial,
                     step,
-                    action,
-                    light,
+                    action: format!("{action:?}"),
+                    expected: expected.map(|end| format!("{:?}", K::event(end))),
                 }));
             }
         }
@@ -368,7 +491,7 @@ impl Default for Recovery {
 }
 
 /// A trial abandoned on purpose, with the robot's status around it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ForcedAbandon {
     /// The trial.
     pub trial: u32,
@@ -382,9 +505,9 @@ pub struct ForcedAbandon {
 
 /// A trial completed, and what it took.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Completed {
+pub struct Completed<K: LinkTask> {
     /// Its outcome.
-    pub outcome: TrialOutcome<LightColour, f32>,
+    pub outcome: TrialOutcome<K::Ending, K::Worth>,
     /// Attempts that failed before it completed (the link gave up; each was
     /// abandoned, or never began on the robot).
     pub failed_attempts: u32,
@@ -428,19 +551,25 @@ fn recoverable(e: &HostError) -> bool {
 /// first attempt at `step` and checks, from the robot's status before and after, that
 /// nothing was learned from it (for `controller` = the learner: μ and σ unchanged).
 #[allow(clippy::too_many_arguments)] // each is one independent choice of the caller
-pub fn drive_trial_recovering<T: Read + Write, C: Clock, W: World>(
-    host: &mut Host<T, C>,
+pub fn drive_trial_recovering<
+    K: LinkTask,
+    T: Read + Write,
+    C: Clock,
+    W: World<K>,
+    R: Referee<K>,
+>(
+    host: &mut Host<K, T, C>,
     world: &mut W,
     trial: u32,
     limits: &TrialLimits,
-    task: &PaperTask,
+    referee: &mut R,
     recovery: &Recovery,
     abandon_at: Option<u32>,
     controller: ControllerKind,
-) -> Result<Completed, RemoteError> {
+) -> Result<Completed<K>, RemoteError> {
     let forced = match abandon_at {
         Some(step) => Some(forced_abandon(
-            host, world, trial, step, limits, task, controller,
+            host, world, trial, step, limits, referee, controller,
         )?),
         None => None,
     };
@@ -448,7 +577,7 @@ pub fn drive_trial_recovering<T: Read + Write, C: Clock, W: World>(
     let attempts = recovery.max_attempts.max(1);
     let mut last = HostError::Closed;
     while failed_attempts < attempts {
-        let failed = match drive(host, world, trial, limits, task, None) {
+        let failed = match drive(host, world, trial, limits, referee, None) {
             Ok(Driven::Completed(outcome)) => {
                 return Ok(Completed {
                     outcome,
@@ -478,26 +607,20 @@ pub fn drive_trial_recovering<T: Read + Write, C: Clock, W: World>(
             }
             status = host.status()?;
         }
-        match (locate(&status, trial)?, failed.ending) {
-            // The update happened; only its acknowledgement was lost. The outcome is
-            // the ending the host sent (the robot's expected reward is unknown).
-            (After::Completed, Some((steps, result))) => {
-                let (reached, reward) = outcome_of(task, limits, steps, result);
+        match (locate(&status, trial)?, &failed.ending, &status.last_end) {
+            // The update happened; only its acknowledgement was lost. The status
+            // carries it: checked as if it had arrived.
+            (After::Completed, Some(ending), Some(ack)) if ack.trial == trial => {
                 return Ok(Completed {
-                    outcome: TrialOutcome {
-                        reached,
-                        reward,
-                        steps,
-                        expected_reward: None,
-                    },
+                    outcome: checked(referee, trial, ending, ack, limits)?,
                     failed_attempts: failed_attempts - 1,
                     forced,
                 });
             }
-            (After::Ready, _) => {}
-            // Completed without the host's ending, or still under way after the
-            // abandon: the robot is not where the host is.
-            (After::Completed | After::UnderWay, _) => {
+            (After::Ready, _, _) => {}
+            // Completed without the host's ending (or without its acknowledgement),
+            // or still under way after the abandon: the robot is not where the host is.
+            (After::Completed | After::UnderWay, _, _) => {
                 return Err(RemoteError::Robot(Disagreement::TrialCount {
                     host: trial,
                     robot: status.trials.saturating_add(status.refused),
@@ -515,17 +638,17 @@ pub fn drive_trial_recovering<T: Read + Write, C: Clock, W: World>(
 
 /// Begins trial `trial`, abandons it at `step`, and checks from the robot's status
 /// before and after that nothing was learned from it.
-fn forced_abandon<T: Read + Write, C: Clock, W: World>(
-    host: &mut Host<T, C>,
+fn forced_abandon<K: LinkTask, T: Read + Write, C: Clock, W: World<K>, R: Referee<K>>(
+    host: &mut Host<K, T, C>,
     world: &mut W,
     trial: u32,
     step: u32,
     limits: &TrialLimits,
-    task: &PaperTask,
+    referee: &mut R,
     controller: ControllerKind,
 ) -> Result<ForcedAbandon, RemoteError> {
     let before = host.status()?;
-    match drive_trial(host, world, trial, limits, task, Some(step))? {
+    match drive_trial(host, world, trial, limits, referee, Some(step))? {
         Driven::Abandoned => {}
         // The trial ended before the step: nothing to abandon.
         Driven::Completed(_) => {
@@ -540,6 +663,7 @@ fn forced_abandon<T: Read + Write, C: Clock, W: World>(
         && after.refused == before.refused
         && after.abandoned == before.abandoned.saturating_add(1)
         && after.in_trial.is_none()
+        && after.last_end == before.last_end
         && (controller != ControllerKind::Learner || after.digest == before.digest);
     if !untouched {
         return Err(RemoteError::Robot(Disagreement::AbandonLearned { trial }));

@@ -16,6 +16,7 @@ use ssrl_link::paper::{Light, PackedLine, Paper, Reply, Request, StepAction, Tri
 use ssrl_link::remote::{Recovery, drive_trial_recovering};
 use ssrl_link::stdio::FromStd;
 use ssrl_link::*;
+use ssrl_nostd::Task;
 use ssrl_nostd::paper::vision::{CAMERA_PIXELS, LightColour, Pixel};
 use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
 use ssrl_nostd::self_test::ScriptedWorld;
@@ -111,7 +112,7 @@ fn drive(
             world,
             trial,
             &TrialLimits::PAPER,
-            &PaperTask::PAPER,
+            &mut { PaperTask::PAPER },
             &Recovery::default(),
             abandon_at,
             kind,
@@ -143,7 +144,9 @@ fn over_the_link_the_brain_learns_exactly_what_the_loop_learns_alone() {
 
         let (mut host, robot) = start(1, FaultRates::NONE, HostConfig::default());
         host.hello().unwrap();
-        let ack = host.begin_lifetime(kind, SEED, 300).unwrap();
+        let ack = host
+            .begin_lifetime(kind, SEED, 300, &TrialLimits::PAPER)
+            .unwrap();
         if kind == ControllerKind::Learner {
             let built = PaperLearner::new(
                 LearnerOptions {
@@ -210,11 +213,41 @@ fn one_more_abandoned(before: &Status, after: &Status) {
 }
 
 #[test]
+fn a_lifetime_runs_its_trials_to_the_trial_limit_it_began_with() {
+    // t_m = 3: the robot drives steps 0, 1 and 2 and is out of steps at 3; its
+    // acknowledgement is the status's last end, as sent.
+    let (mut host, robot) = start(2, FaultRates::NONE, HostConfig::default());
+    host.hello().unwrap();
+    let limits = TrialLimits::new(3).unwrap();
+    let ack = host
+        .begin_lifetime(ControllerKind::Learner, 7, 10, &limits)
+        .unwrap();
+    assert_eq!(ack.max_steps, 3);
+    assert_eq!(status(&mut host).last_end, None);
+    let dark = PackedLine::pack(&[Pixel::Background; CAMERA_PIXELS]);
+    host.begin_trial(0).unwrap();
+    for step in 0..3 {
+        assert!(matches!(host.step(step, dark), Ok(StepAction::Drive(_))));
+    }
+    assert_eq!(host.step(3, dark).unwrap(), StepAction::OutOfSteps);
+    let ended = host.end_trial(0, 3, TrialResult::TimedOut).unwrap();
+    let timed_out = TrialResult::TimedOut.end(3, 3);
+    assert_eq!(ended.reward, { PaperTask::PAPER }.reward(&timed_out));
+    assert_eq!(status(&mut host).last_end, Some(ended));
+    stop(host, robot);
+}
+
+#[test]
 fn a_trial_abandoned_in_any_way_leaves_the_learner_untouched() {
     let (mut host, robot) = start(2, FaultRates::NONE, HostConfig::default());
     host.hello().unwrap();
-    host.begin_lifetime(ControllerKind::Learner, 7, PAPER_WINDOW as u32)
-        .unwrap();
+    host.begin_lifetime(
+        ControllerKind::Learner,
+        7,
+        PAPER_WINDOW as u32,
+        &TrialLimits::PAPER,
+    )
+    .unwrap();
     let mut world = ScriptedWorld::new();
     // Learn a little first, with two abandons on the way (the driver checks each).
     let (_, failed) = drive(
@@ -384,12 +417,20 @@ fn requests_out_of_place_are_refused() {
     }
     for window in [0, PAPER_WINDOW as u32 + 1, u32::MAX] {
         assert!(matches!(
-            host.begin_lifetime(ControllerKind::Learner, 1, window),
+            host.begin_lifetime(ControllerKind::Learner, 1, window, &TrialLimits::PAPER),
             Err(HostError::Refused(Refusal::InvalidConfig))
         ));
     }
+    // A trial limit of 0 steps (which `TrialLimits` cannot hold, but the wire can).
+    let no_steps = Request::BeginLifetime {
+        controller: ControllerKind::Learner,
+        seed: 1,
+        window: 1,
+        max_steps: 0,
+    };
+    assert_eq!(refused(host.request(&no_steps)), Refusal::InvalidConfig);
     assert_eq!(host.status().unwrap().controller, None, "nothing was built");
-    host.begin_lifetime(ControllerKind::RandomControl, 1, 1)
+    host.begin_lifetime(ControllerKind::RandomControl, 1, 1, &TrialLimits::PAPER)
         .unwrap();
     assert_eq!(
         refused(host.request(&Request::BeginTrial { trial: 1 })),
@@ -423,7 +464,7 @@ fn a_noisy_line_still_updates_every_trial_exactly_once() {
     };
     let (mut host, robot) = start(0x0FA1, rates, config);
     host.hello().unwrap();
-    host.begin_lifetime(ControllerKind::Learner, 9, 100)
+    host.begin_lifetime(ControllerKind::Learner, 9, 100, &TrialLimits::PAPER)
         .unwrap();
     let mut world = ScriptedWorld::new();
     let (outcomes, failed) = drive(
@@ -487,7 +528,7 @@ fn cut_status(
     };
     let (mut host, robot) = start(5, FaultRates::NONE, config);
     host.hello().unwrap();
-    host.begin_lifetime(ControllerKind::Learner, 43, 300)
+    host.begin_lifetime(ControllerKind::Learner, 43, 300, &TrialLimits::PAPER)
         .unwrap();
     let relay = host.transport_mut();
     let next = relay.frames(way);

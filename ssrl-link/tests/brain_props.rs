@@ -50,11 +50,17 @@ fn request() -> impl Strategy<Value = Request> {
     ];
     prop_oneof![
         1 => Just(Request::Hello { version: PROTOCOL_VERSION }),
-        2 => (any::<bool>(), any::<u64>(), prop_oneof![Just(0u32), 1u32..=900, Just(u32::MAX)])
-            .prop_map(|(learner, seed, window)| Request::BeginLifetime {
+        2 => (
+            any::<bool>(),
+            any::<u64>(),
+            prop_oneof![Just(0u32), 1u32..=900, Just(u32::MAX)],
+            prop_oneof![1 => Just(0u32), 1 => 1u32..=3, 14 => Just(1000)],
+        )
+            .prop_map(|(learner, seed, window, max_steps)| Request::BeginLifetime {
                 controller: if learner { ControllerKind::Learner } else { ControllerKind::RandomControl },
                 seed,
                 window,
+                max_steps,
             }),
         4 => (0u32..4).prop_map(|trial| Request::BeginTrial { trial }),
         12 => (0u32..3, line())
@@ -145,11 +151,17 @@ fn obstacle_request() -> impl Strategy<Value = obstacle::Request> {
     ];
     prop_oneof![
         1 => Just(obstacle::Request::Hello { version: PROTOCOL_VERSION }),
-        2 => (any::<bool>(), any::<u64>(), prop_oneof![Just(0u32), 1u32..=900, Just(u32::MAX)])
-            .prop_map(|(learner, seed, window)| obstacle::Request::BeginLifetime {
+        2 => (
+            any::<bool>(),
+            any::<u64>(),
+            prop_oneof![Just(0u32), 1u32..=900, Just(u32::MAX)],
+            prop_oneof![1 => Just(0u32), 1 => 1u32..=3, 14 => Just(1000)],
+        )
+            .prop_map(|(learner, seed, window, max_steps)| obstacle::Request::BeginLifetime {
                 controller: if learner { ControllerKind::Learner } else { ControllerKind::RandomControl },
                 seed,
                 window,
+                max_steps,
             }),
         4 => (0u32..4).prop_map(|trial| obstacle::Request::BeginTrial { trial }),
         12 => (0u32..3, readings())
@@ -357,7 +369,9 @@ fn sampled_obstacle_sessions_reach_every_outcome() {
     );
     let sessions = proptest::collection::vec(obstacle_item(), 1..120);
     let mut counts = std::collections::BTreeMap::<&str, u32>::new();
-    for _ in 0..200 {
+    // 1000 sessions: a reading refused as out of range takes a sampled Observe of the
+    // right step inside a trial, a few in every hundred sessions.
+    for _ in 0..1000 {
         let items = sessions.new_tree(&mut runner).unwrap().current();
         let (_, _, replies, _) = session(&items);
         for reply in &replies {

@@ -209,11 +209,22 @@ fn reply_strategy() -> impl Strategy<Value = Reply> {
             any::<u8>(),
             any::<u64>(),
             proptest::option::of(any::<u32>()),
-            any::<bool>(),
+            (
+                any::<bool>(),
+                proptest::option::of((any::<u32>(), any::<u32>()))
+            ),
             [any::<u32>(), any::<u32>(), any::<u32>(), any::<u32>()],
         )
             .prop_map(
-                |((trials, refused, abandoned), steps, version, digest, in_trial, healthy, l)| {
+                |(
+                    (trials, refused, abandoned),
+                    steps,
+                    version,
+                    digest,
+                    in_trial,
+                    (healthy, last),
+                    l,
+                )| {
                     Reply::Status(Status {
                         version,
                         controller: Some(ControllerKind::Learner),
@@ -224,6 +235,12 @@ fn reply_strategy() -> impl Strategy<Value = Reply> {
                         steps,
                         digest,
                         healthy,
+                        last_end: last.map(|(trial, bits)| TrialEndAck {
+                            trial,
+                            reward: f32::from_bits(bits),
+                            expected_reward: None,
+                            update: Update::Applied,
+                        }),
                         link: LinkCounters {
                             frames_ok: l[0],
                             frames_refused: l[1],
@@ -233,14 +250,17 @@ fn reply_strategy() -> impl Strategy<Value = Reply> {
                     })
                 }
             ),
-        (any::<u64>(), any::<u32>(), any::<u64>()).prop_map(|(seed, window, digest)| {
-            Reply::LifetimeBegun(LifetimeAck {
-                controller: ControllerKind::RandomControl,
-                seed,
-                window,
-                digest,
-            })
-        }),
+        (any::<u64>(), any::<u32>(), any::<u64>(), any::<u32>()).prop_map(
+            |(seed, window, digest, max_steps)| {
+                Reply::LifetimeBegun(LifetimeAck {
+                    controller: ControllerKind::RandomControl,
+                    seed,
+                    window,
+                    max_steps,
+                    digest,
+                })
+            }
+        ),
         (
             any::<u32>(),
             any::<u32>(),

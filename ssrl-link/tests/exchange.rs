@@ -180,6 +180,7 @@ impl ScriptedRobot {
                 steps: self.steps_total,
                 digest: self.digest(),
                 healthy: true,
+                last_end: None,
                 link: self.link.stats().counters(),
             }),
             // This scripted robot has no lifetimes (the brain's tests cover them).

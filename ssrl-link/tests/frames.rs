@@ -249,14 +249,14 @@ fn largest_messages_fit_their_decoders() {
         largest_obstacle_request - 2,
         frame::request_payload::<Obstacle>()
     );
-    assert_eq!(largest_reply - 2, 73);
+    assert_eq!(largest_reply - 2, 90);
     assert_eq!(largest_reply - 2, frame::reply_payload::<Paper>());
     assert_eq!(
         largest_obstacle_reply - 2,
         frame::reply_payload::<Obstacle>()
     );
     assert_eq!(REQUEST_MAX_PAYLOAD, 48);
-    assert_eq!(REPLY_MAX_PAYLOAD, 73);
+    assert_eq!(REPLY_MAX_PAYLOAD, 90);
     const { assert!(REPLY_MAX_PAYLOAD <= MAX_DECODER_PAYLOAD) };
 }
 

@@ -218,7 +218,8 @@ fn an_obstacle_lifetime_over_the_link_is_the_lifetime_without_it() {
         let (mut host, robot) = start();
         let ack = host.hello().unwrap();
         assert_eq!(ack.task, Obstacle::ID);
-        host.begin_lifetime(kind, seed, window as u32).unwrap();
+        host.begin_lifetime(kind, seed, window as u32, &TrialLimits::PAPER)
+            .unwrap();
         let mut world = Corridor::new();
         let got: Vec<Record> = (0..trials)
             .map(|t| drive(&mut host, &mut world, t).unwrap())
@@ -242,7 +243,9 @@ fn an_obstacle_lifetime_over_the_link_is_the_lifetime_without_it() {
 fn an_unusable_reading_never_reaches_the_learner() {
     let (mut host, robot) = start();
     host.hello().unwrap();
-    let lifetime = host.begin_lifetime(ControllerKind::Learner, 5, 8).unwrap();
+    let lifetime = host
+        .begin_lifetime(ControllerKind::Learner, 5, 8, &TrialLimits::PAPER)
+        .unwrap();
     let free = Readings::default();
     for (index, bad) in [
         (0, f32::NAN),
@@ -344,7 +347,8 @@ fn an_operated_obstacle_lifetime_is_the_lifetime_without_the_link() {
     };
     let mut host = TestHost::new(host_end, config);
     host.hello().unwrap();
-    host.begin_lifetime(kind, seed, window as u32).unwrap();
+    host.begin_lifetime(kind, seed, window as u32, &TrialLimits::PAPER)
+        .unwrap();
     let mut got = Vec::new();
     for trial in 0..trials {
         *world.lock().unwrap() = Corridor::new();

@@ -387,7 +387,7 @@ pub fn run<T: Read + Write, O: Operator>(
                 what,
             };
             let begun = host
-                .begin_lifetime(kind, seeds.controller, window)
+                .begin_lifetime(kind, seeds.controller, window, &spec.limits)
                 .map_err(link(0))?;
             if Some(begun.digest) != fil::expected_initial_digest(kind, seeds.controller, window) {
                 return Err(robot(

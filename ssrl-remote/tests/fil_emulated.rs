@@ -32,11 +32,13 @@ use ssrl_lab::reproduce::{Outputs, run_staged};
 use ssrl_lab::summary;
 use ssrl_link::Link;
 use ssrl_link::brain::Brain;
+use ssrl_link::controllers::RobotTask;
 use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig};
+use ssrl_link::obstacle::Obstacle;
 use ssrl_link::paper::Paper;
 use ssrl_link::stdio::FromStd;
-use ssrl_remote::fil::{self, FilOptions};
+use ssrl_remote::fil::{self, FilOptions, FilTask};
 
 fn experiment(trials: u32) -> Experiment {
     ExperimentFile {
@@ -69,11 +71,12 @@ struct Session {
 
 type Robot = JoinHandle<ssrl_link::LinkStats>;
 
-fn robot() -> (UnixStream, Robot) {
+/// The robot of task `K` in a thread, and the host's end of its socket pair.
+fn robot<K: RobotTask>() -> (UnixStream, Robot) {
     let (host_end, robot_end) = UnixStream::pair().unwrap();
     let robot = std::thread::spawn(move || {
-        let mut link = Link::<Paper, _>::new(FromStd(robot_end));
-        let mut brain = Box::new(Brain::new());
+        let mut link = Link::<K, _>::new(FromStd(robot_end));
+        let mut brain = Box::new(Brain::<K>::new());
         brain.serve(&mut link, &mut ()).expect("served until Stop");
         *link.stats()
     });
@@ -84,16 +87,16 @@ fn robot() -> (UnixStream, Robot) {
 }
 
 fn session(experiment: &Experiment, aimed: &[(Way, u64, Aimed)], out: &Path) -> Session {
-    watched_session(experiment, aimed, out, &Unwatched)
+    watched_session::<Paper>(experiment, aimed, out, &Unwatched)
 }
 
-fn watched_session(
+fn watched_session<K: FilTask + RobotTask>(
     experiment: &Experiment,
     aimed: &[(Way, u64, Aimed)],
     out: &Path,
     observer: &dyn Observer,
 ) -> Session {
-    let (host_end, robot) = robot();
+    let (host_end, robot) = robot::<K>();
     let mut relay = Faulty::new(host_end, 0, FaultRates::NONE, FaultRates::NONE);
     for &(way, index, fault) in aimed {
         relay.aim(way, index, fault);
@@ -105,7 +108,7 @@ fn watched_session(
         },
         ..FilOptions::default()
     };
-    let mut host = Host::<Paper, _>::new(relay, options.host);
+    let mut host = Host::<K, _>::new(relay, options.host);
     let (runs, lifetimes) = fil::run_lifetimes_observed(experiment, &options, &mut host, observer)
         .unwrap_or_else(|e| panic!("{e}"));
     host.stop().unwrap();
@@ -236,7 +239,7 @@ fn a_watched_session_tells_every_trial_and_its_poses_even_a_trial_run_again() {
     let host_only = run_lifetime(&experiment.spec, &LEARNER, 0, &[0, 1, 2], &|_| {}).unwrap();
     // Replies 40.. cut three times: a trial given up and run again.
     let observer = Everything::default();
-    let s = watched_session(
+    let s = watched_session::<Paper>(
         &experiment,
         &[(Way::FromPeer, 40, Aimed::Cut { frames: 3 })],
         &dir.path().join("watched"),
@@ -259,26 +262,125 @@ fn a_watched_session_tells_every_trial_and_its_poses_even_a_trial_run_again() {
     }
 }
 
-#[test]
-fn an_obstacle_experiment_is_refused_before_any_request() {
-    // The FIL host side runs the camera task only (the link's obstacle messages exist;
-    // the host's obstacle world over the link does not yet): refused, not run as lights.
-    let experiment = ssrl_lab::experiment_file::Loaded::from_str(
+/// The obstacle experiment (`experiments/obstacle.toml`: its arena, layouts, change
+/// at the midpoint, 200-step trials), cut to one lifetime of `trials` trials of the
+/// learner and the random control, the conditions the firmware runs.
+fn obstacle_experiment(trials: u32) -> Experiment {
+    let mut loaded = ssrl_lab::experiment_file::Loaded::from_str(
         "obstacle.toml",
         include_str!("../../experiments/obstacle.toml"),
     )
-    .and_then(|l| l.resolve())
     .unwrap();
-    let (host_end, robot) = robot();
+    loaded.file.conditions = vec!["learner".to_string(), "random".to_string()];
+    loaded.file.lifetimes = 1;
+    loaded.file.trials = trials;
+    loaded.resolve().unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_obstacle_task_over_the_link_gives_reproduces_trials_csv_whichever_reply_is_lost() {
+    // 8 trials: the layout changes at trial 4, and both layouts' trials collide and
+    // time out (the learner's first trials in this arena do both).
+    let experiment = obstacle_experiment(8);
+    let dir = tempfile::tempdir().unwrap();
+    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
+    let text = String::from_utf8(reference.clone()).unwrap();
+    assert!(text.starts_with("condition,lifetime,trial,reward,collision,steps\n"));
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(rows.len(), 16);
+    assert!(
+        rows.iter().any(|r| r.contains(",true,")),
+        "no trial collided"
+    );
+    assert!(
+        rows.iter().any(|r| r.contains(",false,200")),
+        "no trial timed out"
+    );
+    let out = |name: &str| dir.path().join(name);
+    let clean = watched_session::<Obstacle>(&experiment, &[], &out("clean"), &Unwatched);
+    assert!(
+        clean.csv == reference,
+        "the clean obstacle session is reproduce's"
+    );
+    assert_eq!((clean.lost, clean.failed_attempts), (0, 0));
+    // Every 11th reply lost once (answered from the cache), and every 13th cut three
+    // times (the request given up: the trial abandoned and run again, or, for an
+    // end-of-trial acknowledgement, its update recognised from the status).
+    let (mut sessions, mut reruns) = (0u32, 0u32);
+    for at in (2..clean.replies.saturating_sub(8)).step_by(11) {
+        let s = watched_session::<Obstacle>(
+            &experiment,
+            &[(Way::FromPeer, at, Aimed::Drop)],
+            &out("x"),
+            &Unwatched,
+        );
+        assert!(s.csv == reference, "reply {at} lost: trials.csv differs");
+        assert_eq!(
+            s.delivered, clean.delivered,
+            "reply {at}: nothing run twice"
+        );
+        sessions += 1;
+    }
+    for at in (2..clean.replies.saturating_sub(8)).step_by(13) {
+        let s = watched_session::<Obstacle>(
+            &experiment,
+            &[(Way::FromPeer, at, Aimed::Cut { frames: 3 })],
+            &out("x"),
+            &Unwatched,
+        );
+        assert!(s.csv == reference, "replies {at}.. cut: trials.csv differs");
+        assert_eq!(s.lost, 3);
+        reruns += s.failed_attempts;
+        sessions += 1;
+    }
+    assert!(reruns > 0, "some trials were run again");
+    println!(
+        "{sessions} obstacle sessions with replies lost, {reruns} trials run again: trials.csv identical"
+    );
+}
+
+#[test]
+fn an_end_of_trial_acknowledgement_lost_is_learned_from_the_status() {
+    // The obstacle task's reward is the robot's own (the host checks it within a
+    // bound): when its acknowledgement is lost for good, the status's copy of it
+    // gives the robot's reward, and trials.csv stays reproduce's.
+    let experiment = obstacle_experiment(2);
+    let dir = tempfile::tempdir().unwrap();
+    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
+    let clean =
+        watched_session::<Obstacle>(&experiment, &[], &dir.path().join("clean"), &Unwatched);
+    // The session's last replies: the last trial's acknowledgement, the lifetime's
+    // status, the Stop's.
+    let ack = clean.replies - 3;
+    let s = watched_session::<Obstacle>(
+        &experiment,
+        &[(Way::FromPeer, ack, Aimed::Cut { frames: 3 })],
+        &dir.path().join("cut"),
+        &Unwatched,
+    );
+    assert!(
+        s.csv == reference,
+        "the lost acknowledgement changed trials.csv"
+    );
+    assert_eq!(s.lost, 3);
+    assert_eq!(
+        s.failed_attempts, 0,
+        "the trial was not run again: its update happened"
+    );
+}
+
+#[test]
+fn a_camera_experiment_is_refused_by_an_obstacle_host_before_any_request() {
+    let experiment = experiment(2);
+    let (host_end, robot) = robot::<Obstacle>();
     let options = FilOptions::default();
-    let mut host = Host::<Paper, _>::new(host_end, options.host);
+    let mut host = Host::<Obstacle, _>::new(host_end, options.host);
     let error = fil::run_lifetimes(&experiment, &options, &mut host).unwrap_err();
     assert!(
-        matches!(error, fil::FilError::NotThePaper { what } if what.contains("obstacle")),
+        matches!(error, fil::FilError::NotTheFirmwares { what } if what.contains("camera")),
         "{error}"
     );
     assert_eq!(host.stats().requests, 0, "a request went out");
-    // No session was opened: closing the socket ends the robot's serve with an error.
     drop(host);
     assert!(robot.join().is_err(), "the robot served a session");
 }

@@ -594,10 +594,12 @@ fn misreporting_robot(
                     controller,
                     seed,
                     window,
+                    max_steps,
                 } => Reply::LifetimeBegun(LifetimeAck {
                     controller,
                     seed,
                     window,
+                    max_steps,
                     digest: fil::expected_initial_digest(controller, seed, window).unwrap(),
                 }),
                 Request::BeginTrial { trial } => Reply::TrialBegun { trial },
@@ -633,6 +635,7 @@ fn misreporting_robot(
                     steps: 0,
                     digest: 0,
                     healthy: true,
+                    last_end: None,
                     link: Default::default(),
                 }),
                 Request::Stop => {

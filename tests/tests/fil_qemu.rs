@@ -404,3 +404,117 @@ fn the_firmware_in_the_loop_loses_replies_and_the_stop_acknowledgement() {
         assert!(stop_out.join(file).is_file(), "{file} written");
     }
 }
+
+/// The obstacle experiment (`experiments/obstacle.toml`: its arena, both layouts, the
+/// change at the midpoint, 200-step trials) with one lifetime of `trials` trials of
+/// the learner and the random control, the conditions the firmware runs.
+fn obstacle_experiment(trials: u32) -> Experiment {
+    let mut loaded = ssrl_lab::experiment_file::Loaded::from_str(
+        "obstacle.toml",
+        include_str!("../../experiments/obstacle.toml"),
+    )
+    .unwrap();
+    loaded.file.conditions = vec!["learner".to_string(), "random".to_string()];
+    loaded.file.lifetimes = 1;
+    loaded.file.trials = trials;
+    loaded.file.seed = SEED;
+    loaded.resolve().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The obstacle firmware, built beside the camera task's by [`firmware`].
+fn obstacle_firmware(test: &str) -> Option<PathBuf> {
+    firmware(test)?;
+    Some(fil::firmware_elf(
+        Path::new(fil::FIRMWARE_TARGET_DIR),
+        <ssrl_link::obstacle::Obstacle as fil::FilTask>::BINARY,
+    ))
+}
+
+#[test]
+fn the_obstacle_task_in_the_loop_gives_the_host_only_trials() {
+    let Some(elf) = obstacle_firmware("the_obstacle_task_in_the_loop_gives_the_host_only_trials")
+    else {
+        return;
+    };
+    // 40 trials: the layout changes at trial 20; the learner's and the random
+    // control's trials both collide and time out.
+    const TRIALS: u32 = 40;
+    let experiment = obstacle_experiment(TRIALS);
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let options = FilOptions {
+        elf: Some(elf),
+        ..FilOptions::default()
+    };
+    let report = run_fil(&experiment, &options, &dir.path().join("fil"));
+    print_figures("obstacle task", &report);
+    let host = dir.path().join("host");
+    let staging = Staging::new(&host).unwrap();
+    let (_, files) =
+        run_staged(&experiment, 1, Outputs::Tables, &staging, &|_| {}, &|_| {}).unwrap();
+    staging.commit(&files).unwrap();
+    for file in ["experiment.toml", "trials.csv", "summary.json"] {
+        let fil_bytes = std::fs::read(dir.path().join("fil").join(file)).unwrap();
+        let host_bytes = std::fs::read(host.join(file)).unwrap();
+        assert!(fil_bytes == host_bytes, "{file} differs from reproduce's");
+    }
+    let csv = std::fs::read_to_string(host.join("trials.csv")).unwrap();
+    assert!(csv.starts_with("condition,lifetime,trial,reward,collision,steps\n"));
+    assert_eq!(csv.lines().count(), 2 * TRIALS as usize + 1);
+    assert!(csv.contains(",true,"), "no trial collided");
+    assert!(csv.contains(",false,200\n"), "no trial timed out");
+    for life in &report.lifetimes {
+        assert_eq!(
+            (
+                life.status.trials,
+                life.status.refused,
+                life.status.abandoned
+            ),
+            (TRIALS, 0, 0),
+            "{}",
+            life.condition
+        );
+        assert_eq!(life.begun.max_steps, 200, "the experiment's t_m went over");
+        assert!(life.status.healthy);
+    }
+    assert_eq!(report.host.give_ups, 0);
+    assert_eq!(report.final_status.link.frames_refused, 0);
+    let ready = report.firmware.get("ready").expect("the ready line");
+    assert_eq!(
+        ready.get("task").and_then(|t| t.as_str()),
+        Some("obstacle"),
+        "{}",
+        report.qemu_log
+    );
+    assert_eq!(
+        report
+            .firmware
+            .get("end")
+            .and_then(|e| e.get("result"))
+            .and_then(|r| r.as_str()),
+        Some("stopped"),
+        "the firmware ended cleanly:\n{}",
+        report.qemu_log
+    );
+}
+
+#[test]
+fn a_firmware_of_the_other_task_is_refused_at_hello() {
+    let Some(camera) = firmware("a_firmware_of_the_other_task_is_refused_at_hello") else {
+        return;
+    };
+    // The camera task's firmware given the obstacle experiment: its first frame is
+    // of another task, refused; nothing is written.
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let options = FilOptions {
+        elf: Some(camera),
+        ..FilOptions::default()
+    };
+    let _one = QEMU.lock().unwrap_or_else(|p| p.into_inner());
+    let error = fil::run(&obstacle_experiment(2), &options, &dir.path().join("fil"))
+        .expect_err("the camera firmware ran the obstacle task");
+    assert!(
+        error.to_string().contains("task"),
+        "not a refusal of the task: {error}"
+    );
+    assert!(!dir.path().join("fil").join("trials.csv").exists());
+}

@@ -2,30 +2,34 @@
 //! this simulator is its body and arena, and they talk over the emulated UART — the
 //! link a robot uses over its USB/UART passthrough or radio.
 //!
-//! [`run`] builds (or takes) `firmware-example`'s `fil` binary, starts
-//! `qemu-system-arm` (`-machine netduinoplus2 -icount shift=0`, semihosting for the
-//! firmware's log and exit status), with USART1 on a TCP chardev that QEMU connects
-//! to a port this process listens on, and runs whole lifetimes through it:
+//! [`run`] builds (or takes) `firmware-example`'s firmware for the experiment's task
+//! (`fil` for the camera task, `fil-obstacle` for the obstacle task: [`FilTask`]),
+//! starts `qemu-system-arm` (`-machine netduinoplus2 -icount shift=0`, semihosting for
+//! the firmware's log and exit status), with USART1 on a TCP chardev that QEMU
+//! connects to a port this process listens on, and runs whole lifetimes through it:
 //!
-//! - each lifetime begins with [`Host::begin_lifetime`] and the controller seed the
-//!   host-only run uses ([`LifetimeSeeds::derive`]`(master, lifetime).condition(stream)`);
-//!   the firmware builds the controller itself and the host checks the digest of its
-//!   initial μ and σ against its own build of it;
-//! - the world (light layout, motor noise) stays here: [`SimWorld`], driven through
-//!   the robot's answers by [`ssrl_link::remote`] in the order the host-only control
-//!   loop drives it, so a firmware that computes the same bits gives the same
-//!   trials;
+//! - each lifetime begins with [`Host::begin_lifetime`], the controller seed the
+//!   host-only run uses ([`LifetimeSeeds::derive`]`(master, lifetime).condition(stream)`)
+//!   and the experiment's trial limit t_m; the firmware builds the controller itself
+//!   and the host checks the digest of its initial μ and σ against its own build of it;
+//! - the world stays here (the camera task's [`SimWorld`](ssrl_arena::SimWorld) of
+//!   lights, the obstacle task's [`ObstacleWorld`](ssrl_arena::ObstacleWorld)), driven
+//!   through the robot's answers by [`ssrl_link::remote`] in the order the host-only
+//!   control loop drives it, every answer checked by the task's referee, so a
+//!   firmware that computes the same bits gives the same trials;
 //! - the outputs are `reproduce`'s `experiment.toml`, `trials.csv` and
 //!   `summary.json` (byte-identical to `reproduce`'s for the same experiment), plus
 //!   `fil.json`: the link's counters, the fault injector's, the firmware's measured
 //!   link cost, and the speed of the run.
 //!
-//! The experiment is any experiment file's (the world — arena, lights, rewards, robot
-//! — stays on the host), but the firmware runs the paper's learner parameters,
-//! limits and wheel scale (`Config::PAPER`, `TrialLimits::PAPER`, `PaperTask::PAPER`)
-//! with a reward window of at most 800 trials, and starts every lifetime fresh: an
-//! experiment that asks for other values, or for `learner.start`, is refused before
-//! QEMU starts. The firmware's conditions are the learner and the random control.
+//! The experiment is any experiment file's of either task (the world — arena,
+//! lights or obstacles, rewards, robot, t_m — stays on the host), but the firmware
+//! runs the paper's learner parameters (`Config::PAPER`) and its task's wheel scale
+//! (`PaperTask::PAPER`, `ObstacleTask::EPUCK`) with a reward window of at most 800
+//! trials, and starts every lifetime fresh: an experiment that asks for other values,
+//! or for `learner.start`, is refused before QEMU starts. The firmware's conditions
+//! are the learner and the random control (an obstacle experiment's `braitenberg`,
+//! `reinforce` or `srv` is refused: run it with `--conditions learner,random`).
 //!
 //! QEMU is stopped on every path: a [`Qemu`] kills and reaps its child when dropped
 //! (success, error, panic), and the run checks [`interrupt`] on every read timeout,
@@ -38,33 +42,26 @@
 //! time: QEMU polls the UART at a few million instructions a second).
 //!
 //! Its pieces: `qemu` (the firmware's build, QEMU's process and the transport to it),
-//! `report` (what a run measured, and `fil.json`); this module checks the experiment,
-//! runs the lifetimes and writes the files.
+//! `report` (what a run measured, and `fil.json`), `task` (what the host keeps of
+//! each task: world, referee, rows); this module checks the experiment, runs the
+//! lifetimes and writes the files.
 
 use std::io::{Read, Write};
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use rand_core::SeedableRng;
 use ssrl_link::ControllerKind;
-use ssrl_link::brain::digest;
 use ssrl_link::fault::{Aimed, FaultRates, Faulty, Way};
 use ssrl_link::host::{Host, HostConfig, HostError};
+use ssrl_link::obstacle::Obstacle;
 use ssrl_link::paper::Paper;
 use ssrl_link::remote::{self, Recovery, RemoteError};
-use ssrl_nostd::drive::WheelSpeeds;
-use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
-use ssrl_nostd::paper::vision::{CameraLine, LightColour};
-use ssrl_nostd::paper::{PAPER_WINDOW, PaperLearner, PaperRandomControl, PaperTask};
-use ssrl_nostd::{Config, DefaultRng, LearnerOptions, TrialLimits, TrialRng};
+use ssrl_nostd::Config;
 
-use ssrl_arena::SimWorld;
 use ssrl_lab::conditions::{self, Condition};
 use ssrl_lab::error::SimError;
-use ssrl_lab::experiment::{
-    ExperimentSpec, LifetimeArena, LifetimeRun, LifetimeSeeds, TaskKind, TrialRecord,
-};
+use ssrl_lab::experiment::{ExperimentSpec, LifetimeRun, LifetimeSeeds, TaskKind};
 use ssrl_lab::experiment_file::Experiment;
 use ssrl_lab::observe::{Observer, Unwatched, WatchedTrial};
 use ssrl_lab::output::Staging;
@@ -73,12 +70,17 @@ use ssrl_lab::{interrupt, summary};
 
 mod qemu;
 mod report;
+mod task;
 
-pub use qemu::{FIRMWARE_TARGET_DIR, Qemu, Transport, build_firmware, clean_command, firmware_dir};
+pub use qemu::{
+    FIRMWARE_TARGET_DIR, Qemu, Transport, build_firmware, clean_command, firmware_dir, firmware_elf,
+};
 pub use report::{FilLifetime, FilReport};
+pub use task::FilTask;
 
 use qemu::{connect, find_program};
 use report::{parse_firmware_log, write_report};
+use task::TrialWorld;
 
 /// The files a run writes into its output folder: `reproduce`'s tables, and the
 /// link's report.
@@ -101,11 +103,11 @@ pub enum FilError {
     /// The simulator refused the experiment, could not write, or was interrupted.
     #[error(transparent)]
     Sim(#[from] SimError),
-    /// The experiment is not the one the firmware runs.
+    /// The experiment is not one the firmware runs.
     #[error(
-        "the firmware runs the paper's {what} (Config::PAPER, TrialLimits::PAPER, PaperTask::PAPER); this experiment's differs, so its trials could not match: run it with `reproduce` instead"
+        "the firmware runs another {what}; this experiment's differs, so its trials could not match: run it with `reproduce` instead"
     )]
-    NotThePaper {
+    NotTheFirmwares {
         /// Which part differs.
         what: &'static str,
     },
@@ -156,7 +158,7 @@ impl FilError {
     pub fn exit_code(&self) -> u8 {
         match self {
             FilError::Sim(e) => e.exit_code(),
-            FilError::NotThePaper { .. } | FilError::Condition(_) | FilError::Option(_) => 2,
+            FilError::NotTheFirmwares { .. } | FilError::Condition(_) | FilError::Option(_) => 2,
             _ => 1,
         }
     }
@@ -286,73 +288,6 @@ fn check_elf(elf: &Path) -> Result<(), FilError> {
     }
 }
 
-/// One lifetime's world, with the trial under way: the raw value of a light is the
-/// layout's for *this* trial index, whatever attempts it took (`SimWorld`'s own
-/// `raw_value` counts trials begun, which a retried trial would advance).
-///
-/// A trial run again (its first attempt given up or abandoned on purpose) starts
-/// from the world as it was when that trial first began: the motor noise the failed
-/// attempt drew is drawn again, so the trial — and every trial after it — is the
-/// host-only run's, bit for bit.
-struct TrialWorld {
-    world: SimWorld,
-    trial: u32,
-    /// The world just before trial `.0` first began.
-    start: Option<(u32, SimWorld)>,
-}
-
-impl TrialWorld {
-    fn new(world: SimWorld) -> TrialWorld {
-        TrialWorld {
-            world,
-            trial: 0,
-            start: None,
-        }
-    }
-}
-
-impl Sensor for TrialWorld {
-    type Observation = CameraLine;
-    type Error = std::convert::Infallible;
-    fn sense(&mut self) -> Result<CameraLine, Self::Error> {
-        self.world.sense()
-    }
-}
-
-impl Actuator for TrialWorld {
-    type Command = WheelSpeeds;
-    type Error = std::convert::Infallible;
-    fn actuate(&mut self, speeds: WheelSpeeds) -> Result<(), Self::Error> {
-        self.world.actuate(speeds)
-    }
-    fn stop(&mut self) -> Result<(), Self::Error> {
-        self.world.stop()
-    }
-}
-
-impl ControlClock for TrialWorld {
-    type Error = std::convert::Infallible;
-    fn wait_for_tick(&mut self) -> Result<(), Self::Error> {
-        self.world.wait_for_tick()
-    }
-}
-
-impl Arena for TrialWorld {
-    type Event = LightColour;
-    type Value = f32;
-    type Error = std::convert::Infallible;
-    fn begin_trial(&mut self) -> Result<(), Self::Error> {
-        match &self.start {
-            Some((trial, world)) if *trial == self.trial => self.world = world.clone(),
-            _ => self.start = Some((self.trial, self.world.clone())),
-        }
-        self.world.begin_trial()
-    }
-    fn raw_value(&mut self, colour: LightColour) -> Result<f32, Self::Error> {
-        Ok(self.world.layout().value(colour, self.trial))
-    }
-}
-
 /// The controller the firmware runs for `condition`.
 pub(crate) fn controller_kind(condition: &dyn Condition) -> Result<ControllerKind, FilError> {
     match condition.name() {
@@ -368,27 +303,12 @@ pub fn reward_window(spec: &ExperimentSpec) -> u32 {
     u32::try_from(spec.window).unwrap_or(u32::MAX)
 }
 
-/// The digest of the controller the host-only run builds for this lifetime: what the
-/// firmware's [`LifetimeAck::digest`](ssrl_link::LifetimeAck::digest) must be.
+/// The digest of the controller the host-only run builds for a lifetime of the
+/// camera task: what the firmware's
+/// [`LifetimeAck::digest`](ssrl_link::LifetimeAck::digest) must be
+/// ([`FilTask::initial_digest`] for any task).
 pub fn expected_initial_digest(kind: ControllerKind, seed: u64, window: u32) -> Option<u64> {
-    let mut rng = DefaultRng::lifetime_start(seed);
-    match kind {
-        ControllerKind::Learner => {
-            let c = PaperLearner::new(
-                LearnerOptions {
-                    window: Some(window as usize),
-                    ..Config::PAPER.into()
-                },
-                &mut rng,
-            )
-            .ok()?;
-            Some(digest(c.mu(), c.sigma()))
-        }
-        ControllerKind::RandomControl => {
-            let c = PaperRandomControl::new(Config::PAPER).ok()?;
-            Some(digest(c.mu(), c.sigma()))
-        }
-    }
+    <Paper as FilTask>::initial_digest(kind, seed, window)
 }
 
 /// The most a byte error rate for the fault relay may be (`--fault-rate`): past it,
@@ -405,31 +325,26 @@ pub fn parse_fault_rate(text: &str) -> Result<f64, String> {
     }
 }
 
-/// Refuses an experiment the firmware does not run.
+/// Refuses a camera-task experiment the firmware does not run (the operator's check).
 pub(crate) fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
-    if spec.kind != TaskKind::Lights {
-        return Err(FilError::NotThePaper {
-            what: "task (this experiment is the obstacle task's)",
-        });
-    }
+    check_firmware::<Paper>(spec).map(|_| ())
+}
+
+/// The referee of `spec`'s task `K`, or why the firmware cannot give the host-only
+/// run's trials for `spec`: another task or wheel scale, other learner parameters, a
+/// window past the firmware's learner's capacity, a snapshot to start from. The
+/// trial limit t_m is the experiment's (the host sends it with every lifetime).
+pub(crate) fn check_firmware<K: FilTask>(spec: &ExperimentSpec) -> Result<K::Referee, FilError> {
+    let referee = K::referee(spec)?;
     if spec.config != Config::PAPER {
-        return Err(FilError::NotThePaper {
-            what: "learner parameters",
+        return Err(FilError::NotTheFirmwares {
+            what: "learner parameters (Config::PAPER)",
         });
     }
-    if spec.limits != TrialLimits::PAPER {
-        return Err(FilError::NotThePaper {
-            what: "trial limits",
-        });
-    }
-    if spec.task != PaperTask::PAPER {
-        return Err(FilError::NotThePaper {
-            what: "wheel scale",
-        });
-    }
-    if spec.window > PAPER_WINDOW {
+    if spec.window > K::WINDOW_CAPACITY {
         return Err(FilError::Option(format!(
-            "the firmware's learner holds a reward window of at most {PAPER_WINDOW} trials; this experiment's is {} (learner.window)",
+            "the firmware's learner holds a reward window of at most {} trials; this experiment's is {} (learner.window)",
+            K::WINDOW_CAPACITY,
             spec.window
         )));
     }
@@ -439,7 +354,7 @@ pub(crate) fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
                 .to_string(),
         ));
     }
-    Ok(())
+    Ok(referee)
 }
 
 /// Runs `experiment`'s lifetimes through the firmware in QEMU, and writes
@@ -462,9 +377,33 @@ pub fn run_observed(
     out: &Path,
     observer: &dyn Observer,
 ) -> Result<FilReport, FilError> {
+    match experiment.spec.kind {
+        TaskKind::Lights => run_task::<Paper>(experiment, options, out, observer),
+        TaskKind::Obstacles(_) => run_task::<Obstacle>(experiment, options, out, observer),
+    }
+}
+
+/// The firmware binary that serves `spec`'s task, built (with the other) into
+/// `target_dir` as [`build_firmware`] does: what `run` starts when given no ELF.
+pub fn build_firmware_for(spec: &ExperimentSpec, target_dir: &Path) -> Result<PathBuf, FilError> {
+    build_firmware(target_dir)?;
+    let binary = match spec.kind {
+        TaskKind::Lights => <Paper as FilTask>::BINARY,
+        TaskKind::Obstacles(_) => <Obstacle as FilTask>::BINARY,
+    };
+    Ok(firmware_elf(target_dir, binary))
+}
+
+/// [`run_observed`] for the experiment's task `K`.
+fn run_task<K: FilTask>(
+    experiment: &Experiment,
+    options: &FilOptions,
+    out: &Path,
+    observer: &dyn Observer,
+) -> Result<FilReport, FilError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
     spec.validate()?;
-    check_paper(spec)?;
+    let referee = check_firmware::<K>(spec)?;
     let kinds = conditions
         .iter()
         .map(|&c| controller_kind(c))
@@ -490,7 +429,7 @@ pub fn run_observed(
     let staging = Staging::new(out)?;
     let elf = match &options.elf {
         Some(elf) => elf.clone(),
-        None => build_firmware(Path::new(FIRMWARE_TARGET_DIR))?,
+        None => build_firmware_for(spec, Path::new(FIRMWARE_TARGET_DIR))?,
     };
     interrupt::check()?;
 
@@ -511,13 +450,14 @@ pub fn run_observed(
         relay.aim(way, index, fault);
     }
     let transport = Transport { inner: relay };
-    let mut host = Host::<Paper, _>::new(transport, options.host);
+    let mut host = Host::<K, _>::new(transport, options.host);
     let started = Instant::now();
     let (runs, lifetimes) = session(
         spec,
         conditions,
         &kinds,
         options,
+        &referee,
         &mut host,
         observer,
         &mut || qemu.log.text(),
@@ -597,24 +537,24 @@ pub fn run_observed(
 /// in QEMU, or an emulated robot (`ssrl_link::brain::Brain` in a thread): Hello, then
 /// every lifetime, in `reproduce`'s order (condition, then lifetime). Returns what
 /// `trials.csv` is written from and each lifetime's figures; sends no `Stop`.
-pub fn run_lifetimes<T: Read + Write, C: ssrl_link::host::Clock>(
+pub fn run_lifetimes<K: FilTask, T: Read + Write, C: ssrl_link::host::Clock>(
     experiment: &Experiment,
     options: &FilOptions,
-    host: &mut Host<Paper, T, C>,
+    host: &mut Host<K, T, C>,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
     run_lifetimes_observed(experiment, options, host, &Unwatched)
 }
 
 /// [`run_lifetimes`], telling `observer` as [`run_observed`] does.
-pub fn run_lifetimes_observed<T: Read + Write, C: ssrl_link::host::Clock>(
+pub fn run_lifetimes_observed<K: FilTask, T: Read + Write, C: ssrl_link::host::Clock>(
     experiment: &Experiment,
     options: &FilOptions,
-    host: &mut Host<Paper, T, C>,
+    host: &mut Host<K, T, C>,
     observer: &dyn Observer,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
     spec.validate()?;
-    check_paper(spec)?;
+    let referee = check_firmware::<K>(spec)?;
     let kinds = conditions
         .iter()
         .map(|&c| controller_kind(c))
@@ -624,6 +564,7 @@ pub fn run_lifetimes_observed<T: Read + Write, C: ssrl_link::host::Clock>(
         conditions,
         &kinds,
         options,
+        &referee,
         host,
         observer,
         &mut String::new,
@@ -634,12 +575,14 @@ pub fn run_lifetimes_observed<T: Read + Write, C: ssrl_link::host::Clock>(
 /// lifetime), told to `observer` trial by trial (a trial through the firmware takes
 /// milliseconds: the call is nothing beside it). `log` gives the robot's log for an
 /// error message.
-fn session<T: Read + Write, C: ssrl_link::host::Clock>(
+#[allow(clippy::too_many_arguments)] // the run's parts, each its own
+fn session<K: FilTask, T: Read + Write, C: ssrl_link::host::Clock>(
     spec: &ExperimentSpec,
     conditions: &[&dyn Condition],
     kinds: &[ControllerKind],
     options: &FilOptions,
-    host: &mut Host<Paper, T, C>,
+    referee: &K::Referee,
+    host: &mut Host<K, T, C>,
     observer: &dyn Observer,
     log: &mut dyn FnMut() -> String,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
@@ -669,19 +612,15 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
     for (&condition, &kind) in conditions.iter().zip(kinds) {
         for lifetime in 0..spec.lifetimes {
             let name = condition.name();
-            let seeds = LifetimeSeeds::derive(spec.master_seed, lifetime)
-                .condition(condition.seed_stream());
+            let lifetime_seeds = LifetimeSeeds::derive(spec.master_seed, lifetime);
+            let seeds = lifetime_seeds.condition(condition.seed_stream());
             let layout = spec.layout(lifetime);
-            let mut world = TrialWorld::new(SimWorld::new(
-                spec.world,
-                layout,
-                DefaultRng::seed_from_u64(seeds.world),
-            ));
+            let mut world = TrialWorld::new(K::world(spec, &lifetime_seeds, &seeds, &layout)?);
             let window = reward_window(spec);
             let begun = host
-                .begin_lifetime(kind, seeds.controller, window)
+                .begin_lifetime(kind, seeds.controller, window, &spec.limits)
                 .map_err(|e| link(name, lifetime, e.into(), qemu))?;
-            if Some(begun.digest) != expected_initial_digest(kind, seeds.controller, window) {
+            if Some(begun.digest) != K::initial_digest(kind, seeds.controller, window) {
                 return Err(FilError::Robot {
                     condition: name,
                     lifetime,
@@ -705,13 +644,14 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
                 // Set before the trial begins, so that a retried attempt, which starts
                 // from the world as the first one began, records too.
                 let watched = observer.wants_poses(name, lifetime, trial);
-                world.world.set_recording(watched);
+                K::set_recording(&mut world.world, watched);
+                let mut referee = referee.clone();
                 let completed = remote::drive_trial_recovering(
                     host,
                     &mut world,
                     trial,
                     &spec.limits,
-                    &spec.task,
+                    &mut referee,
                     &options.recovery,
                     abandon_at,
                     kind,
@@ -719,19 +659,14 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
                 .map_err(|e| link(name, lifetime, e, qemu))?;
                 failed_attempts += completed.failed_attempts;
                 forced.extend(completed.forced);
-                let record = TrialRecord {
-                    reward: completed.outcome.reward,
-                    reached: completed.outcome.reached,
-                    collision: false,
-                    steps: completed.outcome.steps,
-                };
-                if watched {
+                let record = K::record(&completed.outcome);
+                if let (true, Some(poses)) = (watched, K::trajectory(&world.world)) {
                     observer.trial_poses(&WatchedTrial {
                         condition: name,
                         lifetime,
                         layout: &layout,
                         trial,
-                        poses: world.world.trajectory(),
+                        poses,
                         outcome: record,
                     });
                 }
@@ -773,7 +708,7 @@ fn session<T: Read + Write, C: ssrl_link::host::Clock>(
             let run = LifetimeRun {
                 condition: name,
                 lifetime,
-                arena: LifetimeArena::Lights(layout),
+                arena: K::arena(spec, layout),
                 trials,
                 recorded: Vec::new(),
             };

@@ -75,6 +75,19 @@ pub fn build_firmware(target_dir: &Path) -> Result<PathBuf, FilError> {
     Ok(target_dir.join("thumbv7em-none-eabihf/release/fil"))
 }
 
+/// The ELF of firmware binary `binary` as [`build_firmware`] builds it into
+/// `target_dir` (relative to `firmware-example/`, or absolute).
+pub fn firmware_elf(target_dir: &Path, binary: &str) -> PathBuf {
+    let target_dir = if target_dir.is_absolute() {
+        target_dir.to_path_buf()
+    } else {
+        firmware_dir().join(target_dir)
+    };
+    target_dir
+        .join("thumbv7em-none-eabihf/release")
+        .join(binary)
+}
+
 /// The target folder `run` builds the firmware into, relative to `firmware-example/`.
 pub const FIRMWARE_TARGET_DIR: &str = "target/variants/fil";
 
