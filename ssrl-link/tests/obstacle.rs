@@ -380,3 +380,77 @@ fn an_operated_obstacle_lifetime_is_the_lifetime_without_the_link() {
     host.stop().unwrap();
     assert_eq!(robot.join().unwrap(), Ok(()));
 }
+
+/// The host's referee of the obstacle task sums the fitness of the speeds it saw
+/// driven, the robot of its activations: over 2000 trials of 200 steps, with wheel
+/// pairs equal, an ulp apart and far apart, the two rewards stay within a third of
+/// `OBSTACLE_REWARD_TOLERANCE`, while a robot that scores another t_m, one step more
+/// or one step less is caught.
+#[test]
+fn the_obstacle_referee_agrees_with_the_robot_and_catches_a_wrong_reward() {
+    use rand_core::{Rng, SeedableRng};
+    use ssrl_link::remote::{OBSTACLE_REWARD_TOLERANCE, ObstacleReferee, Referee};
+    use ssrl_nostd::{Task, TrialEnd};
+    let mut rng = DefaultRng::seed_from_u64(0x0B57);
+    let mut unit = move || (rng.next_u32() >> 8) as f32 / (1u32 << 24) as f32;
+    let (mut worst, mut caught) = (0.0f32, 0u32);
+    const STEPS: u32 = 200;
+    for trial in 0..2000u32 {
+        let mut robot = ObstacleTask::EPUCK;
+        let mut referee = ObstacleReferee::new(ObstacleTask::EPUCK);
+        Task::begin_trial(&mut robot);
+        Referee::begin_trial(&mut referee);
+        let mut last_step = 0.0;
+        for _ in 0..STEPS {
+            let mut readings = [0.0; 8];
+            for r in &mut readings {
+                *r = if unit() < 0.5 { 0.0 } else { unit() };
+            }
+            let sensed = Proximity {
+                readings,
+                contact: false,
+            };
+            robot.encode(&sensed).unwrap();
+            assert_eq!(referee.expected_end(&sensed), Ok(None));
+            let left = 2.0 * unit() - 1.0;
+            let right = match trial % 3 {
+                0 => left,
+                1 => f32::from_bits(left.to_bits() + 1),
+                _ => 2.0 * unit() - 1.0,
+            };
+            let before = robot.fitness_so_far();
+            let speeds = robot.command(&[left, right]);
+            last_step = robot.fitness_so_far() - before;
+            referee.drove(&speeds);
+        }
+        let end = |max_steps| TrialEnd::<Collision, ()> {
+            reached: None,
+            steps: STEPS,
+            max_steps,
+        };
+        let (robot_reward, host_reward) = (robot.reward(&end(STEPS)), referee.reward(&end(STEPS)));
+        worst = worst.max((robot_reward - host_reward).abs());
+        assert!(referee.agrees(robot_reward, host_reward), "trial {trial}");
+        // Wrong rewards: another t_m, a step's fitness more or less.
+        let wrong = [
+            robot.reward(&end(STEPS + 20)),
+            robot_reward + (last_step / STEPS as f32).max(0.01),
+            robot_reward - (last_step / STEPS as f32).max(0.01),
+        ];
+        caught += wrong
+            .iter()
+            .filter(|&&w| !referee.agrees(w, host_reward))
+            .count() as u32;
+    }
+    println!("worst |robot − host| reward difference: {worst:e}");
+    assert!(worst <= OBSTACLE_REWARD_TOLERANCE / 3.0, "worst {worst}");
+    assert_eq!(caught, 3 * 2000, "a wrong reward was accepted");
+    assert!(!referee_agrees_nan());
+}
+
+/// A NaN or out-of-range reward is never the referee's.
+fn referee_agrees_nan() -> bool {
+    use ssrl_link::remote::{ObstacleReferee, Referee};
+    let referee = ObstacleReferee::new(ObstacleTask::EPUCK);
+    referee.agrees(f32::NAN, 0.5) || referee.agrees(1.0005, 1.0) || referee.agrees(-0.0005, 0.0)
+}
