@@ -6,14 +6,20 @@
 //! | `self-test` (the default) | the paper's learner through the one control loop, host = target bit for bit, and every budget: flash, RAM, stack, a step's and an update's instructions | `cargo run --release` |
 //! | `persist` | learned state that survives power loss: snapshots in a power-fail-safe store, a simulated reset, the restore's cost | `cargo run --release --features persist --bin persist` |
 //! | `fil` | firmware in the loop: the learner in QEMU as the robot's brain, `sim-host fil` as its body | `sim-host fil` (builds and starts it) |
+//! | `fil-obstacle` | the same for the obstacle task: eight proximity readings in, wheel speeds out, the obstacle learner | `cargo build --release --features fil --bin fil-obstacle` |
 //!
 //! The library: [`say!`] and the panic handler and [`finish`] of every binary
 //! ([`console`]), the cost counter and the stack's high-water mark ([`measure`]), and
-//! the learner's static home ([`learner_in_static`]). It may not depend on any one
-//! binary's features beyond the console's `qemu`/`rtt` choice.
+//! the learner's static home ([`learner_in_static`]); with the feature `fil`, the
+//! two FIL binaries' shared code ([`fil`]: SysTick clock, USART1 driver, link meter,
+//! the serve-and-report sequence, generic over the task). Beyond that one module,
+//! which exists only in builds with the FIL binaries' feature, the library does not
+//! depend on any one binary's features, only on the console's `qemu`/`rtt` choice.
 #![no_std]
 
 pub mod console;
+#[cfg(feature = "fil")]
+pub mod fil;
 pub mod measure;
 
 use core::mem::MaybeUninit;

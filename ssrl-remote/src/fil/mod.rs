@@ -74,7 +74,9 @@ use ssrl_lab::{interrupt, summary};
 mod qemu;
 mod report;
 
-pub use qemu::{FIRMWARE_TARGET_DIR, Qemu, Transport, build_firmware, clean_command, firmware_dir};
+pub use qemu::{
+    FIRMWARE_TARGET_DIR, Qemu, Transport, build_firmware, clean_command, firmware_dir, firmware_elf,
+};
 pub use report::{FilLifetime, FilReport};
 
 use qemu::{connect, find_program};

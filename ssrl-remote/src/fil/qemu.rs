@@ -1,4 +1,4 @@
-//! The firmware and its emulator: `firmware-example`'s `fil` binary built (or
+//! The firmware and its emulator: `firmware-example`'s `fil` binaries built (or
 //! taken), `qemu-system-arm` started with the UART on a TCP chardev, the link's
 //! transport over it, and QEMU stopped on every path.
 
@@ -44,8 +44,22 @@ pub fn clean_command(program: &str) -> Command {
     command
 }
 
-/// Builds the `fil` firmware (`cargo build --release --features fil --bin fil` in
-/// `firmware-example/`, into `target_dir` relative to it) and returns its ELF.
+/// The FIL binaries' cargo build, in `firmware-example/`: both tasks' brains in one
+/// call (`fil`, the paper's camera task; `fil-obstacle`, the obstacle task).
+const BUILD_ARGS: [&str; 8] = [
+    "build",
+    "--release",
+    "--features",
+    "fil",
+    "--bin",
+    "fil",
+    "--bin",
+    "fil-obstacle",
+];
+
+/// Builds the FIL firmware, both tasks' binaries (`cargo build --release --features
+/// fil --bin fil --bin fil-obstacle` in `firmware-example/`, into `target_dir`
+/// relative to it), and returns the paper task's ELF; [`firmware_elf`] names either.
 pub fn build_firmware(target_dir: &Path) -> Result<PathBuf, FilError> {
     let dir = firmware_dir();
     if !dir.join("Cargo.toml").is_file() {
@@ -56,23 +70,36 @@ pub fn build_firmware(target_dir: &Path) -> Result<PathBuf, FilError> {
     }
     let status = clean_command("cargo")
         .current_dir(&dir)
-        .args(["build", "--release", "--features", "fil", "--bin", "fil"])
+        .args(BUILD_ARGS)
         .arg("--target-dir")
         .arg(target_dir)
         .status()
         .map_err(|e| FilError::Firmware(format!("cannot run cargo to build the firmware: {e}")))?;
     if !status.success() {
         return Err(FilError::Firmware(format!(
-            "the firmware build failed ({status}): cargo build --release --features fil --bin fil in {}",
+            "the firmware build failed ({status}): cargo {} in {}",
+            BUILD_ARGS.join(" "),
             dir.display()
         )));
     }
+    Ok(firmware_elf(target_dir, "paper"))
+}
+
+/// The ELF [`build_firmware`] builds for the task named `task` (`LinkTask::NAME`):
+/// `…/release/fil` for `"paper"`, `…/release/fil-<task>` for any other
+/// (`fil-obstacle`; a task without a binary names a file that does not exist).
+/// `target_dir` as given to [`build_firmware`].
+pub fn firmware_elf(target_dir: &Path, task: &str) -> PathBuf {
     let target_dir = if target_dir.is_absolute() {
         target_dir.to_path_buf()
     } else {
-        dir.join(target_dir)
+        firmware_dir().join(target_dir)
     };
-    Ok(target_dir.join("thumbv7em-none-eabihf/release/fil"))
+    let release = target_dir.join("thumbv7em-none-eabihf/release");
+    match task {
+        "paper" => release.join("fil"),
+        _ => release.join(format!("fil-{task}")),
+    }
 }
 
 /// The target folder `run` builds the firmware into, relative to `firmware-example/`.

@@ -8,7 +8,6 @@ use core::sync::atomic::{AtomicU32, Ordering, compiler_fence};
 
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
-use cortex_m_rt::exception;
 
 /// SysTick's reload: the whole 24-bit range.
 const RELOAD: u32 = 0x00ff_ffff;
@@ -16,8 +15,17 @@ const RELOAD: u32 = 0x00ff_ffff;
 /// Wraps of the counter so far.
 static WRAPS: AtomicU32 = AtomicU32::new(0);
 
-#[exception]
-fn SysTick() {
+/// Counts one wrap: the body of each FIL binary's SysTick exception handler.
+///
+/// The handler itself stays in each binary (`#[exception] fn SysTick() {
+/// fil::clock::wrapped() }`): an exception handler is a binary's vector-table
+/// entry, and defining it here would put it in every binary built with the `fil`
+/// feature (the self-test too), and make its presence depend on the linker keeping
+/// an exported symbol nothing calls. A binary without it gets cortex-m-rt's
+/// `DefaultHandler`, which spins forever: the firmware would hang at the counter's
+/// first wrap (2²⁴ ticks, about 0.1 s of virtual time).
+#[inline(always)]
+pub fn wrapped() {
     // One core, and the exception is the only writer: relaxed is enough.
     WRAPS.store(
         WRAPS.load(Ordering::Relaxed).wrapping_add(1),

@@ -32,7 +32,7 @@
 
 use core::ptr::{read_volatile, write_volatile};
 
-use crate::clock;
+use super::clock;
 
 const BASE: usize = 0x4001_1000;
 const SR: *mut u32 = BASE as *mut u32;
@@ -120,11 +120,13 @@ impl Usart1 {
     }
 
     /// SysTick ticks spent gathering received bytes so far.
+    #[inline]
     pub fn waited(&self) -> u64 {
         self.waited
     }
 
     /// Sends one byte.
+    #[inline]
     fn put(&mut self, byte: u8) {
         // SAFETY: SR and DR are USART1's registers; reading SR has no side effect
         // beyond the model's, writing DR when TXE is set sends the byte.
@@ -141,6 +143,7 @@ impl embedded_io::ErrorType for Usart1 {
 
 impl embedded_io::Read for Usart1 {
     /// Hands on gathered bytes; when none are left, gathers the next frame first.
+    #[inline]
     fn read(&mut self, buf: &mut [u8]) -> Result<usize, UsartError> {
         if buf.is_empty() {
             return Ok(0);
@@ -195,6 +198,7 @@ impl Usart1 {
 }
 
 impl embedded_io::Write for Usart1 {
+    #[inline]
     fn write(&mut self, buf: &[u8]) -> Result<usize, UsartError> {
         for &byte in buf {
             self.put(byte);
