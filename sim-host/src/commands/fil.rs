@@ -8,7 +8,7 @@ use clap::Args;
 use ssrl_lab::error::SimError;
 use ssrl_lab::experiment_file::Experiment;
 use ssrl_remote::fil::{
-    FIRMWARE_TARGET_DIR, Faults, FilError, FilOptions, OUTPUT_FILES, build_firmware, run,
+    FIRMWARE_TARGET_DIR, Faults, FilError, FilOptions, OUTPUT_FILES, build_firmware_for, run,
     run_observed,
 };
 
@@ -33,7 +33,7 @@ pub(crate) struct LinkArgs {
     /// Output folder (created if missing); files land there only when the whole run succeeded.
     #[arg(long, default_value = "out/fil")]
     out: PathBuf,
-    /// The firmware ELF (default: build firmware-example's `fil` binary).
+    /// The firmware ELF (default: build firmware-example's `fil` binary, or `fil-obstacle` for the obstacle task).
     #[arg(long)]
     elf: Option<PathBuf>,
     /// The QEMU program.
@@ -102,7 +102,7 @@ fn command_result(experiment: &Experiment, args: LinkArgs) -> Result<(), FilErro
     let watching = watch::can_show(args.watch);
     if watching && options.elf.is_none() {
         // Cargo's lines would land on the view: the build goes first.
-        options.elf = Some(build_firmware(Path::new(FIRMWARE_TARGET_DIR))?);
+        options.elf = Some(build_firmware_for(spec, Path::new(FIRMWARE_TARGET_DIR))?);
     }
     let report = if watching {
         // The view replaces the progress lines (they would land on it).

@@ -82,24 +82,7 @@ pub fn build_firmware(target_dir: &Path) -> Result<PathBuf, FilError> {
             dir.display()
         )));
     }
-    Ok(firmware_elf(target_dir, "paper"))
-}
-
-/// The ELF [`build_firmware`] builds for the task named `task` (`LinkTask::NAME`):
-/// `…/release/fil` for `"paper"`, `…/release/fil-<task>` for any other
-/// (`fil-obstacle`; a task without a binary names a file that does not exist).
-/// `target_dir` as given to [`build_firmware`].
-pub fn firmware_elf(target_dir: &Path, task: &str) -> PathBuf {
-    let target_dir = if target_dir.is_absolute() {
-        target_dir.to_path_buf()
-    } else {
-        firmware_dir().join(target_dir)
-    };
-    let release = target_dir.join("thumbv7em-none-eabihf/release");
-    match task {
-        "paper" => release.join("fil"),
-        _ => release.join(format!("fil-{task}")),
-    }
+    Ok(firmware_elf(target_dir, "fil"))
 }
 
 /// The ELF of firmware binary `binary` as [`build_firmware`] builds it into
