@@ -384,3 +384,27 @@ fn a_camera_experiment_is_refused_by_an_obstacle_host_before_any_request() {
     drop(host);
     assert!(robot.join().is_err(), "the robot served a session");
 }
+
+#[test]
+fn a_condition_the_firmware_does_not_run_is_refused_before_any_request() {
+    // experiments/obstacle.toml as it is: braitenberg, reinforce and srv beside the
+    // learner and the random control.
+    let experiment = ssrl_lab::experiment_file::Loaded::from_str(
+        "obstacle.toml",
+        include_str!("../../experiments/obstacle.toml"),
+    )
+    .and_then(|l| l.resolve())
+    .unwrap();
+    let (host_end, robot) = robot::<Obstacle>();
+    let options = FilOptions::default();
+    let mut host = Host::<Obstacle, _>::new(host_end, options.host);
+    let error = fil::run_lifetimes(&experiment, &options, &mut host).unwrap_err();
+    assert!(
+        matches!(&error, fil::FilError::Condition(name) if name == "braitenberg"),
+        "{error}"
+    );
+    assert!(error.to_string().contains("--conditions learner,random"));
+    assert_eq!(host.stats().requests, 0, "a request went out");
+    drop(host);
+    assert!(robot.join().is_err(), "the robot served a session");
+}

@@ -699,3 +699,36 @@ fn a_light_reported_after_the_trial_s_limit_is_refused_and_not_learned() {
     let csv = std::fs::read_to_string(out.join("trials.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2, "a header and trial 0: {csv}");
 }
+
+#[test]
+fn an_experiment_of_another_trial_limit_is_refused_before_any_request() {
+    // The e-puck2's operated mode reads the link only between trials and at a
+    // light; its dead-man timeout is sized for the paper's 1000 steps (FIL, whose
+    // robot answers every step, takes any t_m).
+    for max_steps in [999, 1001] {
+        let mut file = ExperimentFile {
+            conditions: vec!["learner".to_string()],
+            lifetimes: 1,
+            trials: 2,
+            seed: SEED,
+            ..ExperimentFile::default()
+        };
+        file.limits.max_steps = max_steps;
+        let experiment = file.resolve().unwrap_or_else(|e| panic!("{e:?}"));
+        let dir = tempfile::tempdir().unwrap();
+        let mut operator = Scripted::new(&experiment, new_world());
+        let (host_end, _robot_end) = UnixStream::pair().unwrap();
+        let options = OperatorOptions {
+            host: HostConfig::default(),
+            trial_patience: Duration::from_secs(1),
+        };
+        let mut host = Host::<Paper, _>::new(host_end, options.host);
+        let result = operator::run(&experiment, &mut host, &mut operator, &options, dir.path());
+        match result {
+            Err(OperatorError::Fil(e)) => assert!(e.to_string().contains("trial limit"), "{e}"),
+            other => panic!("t_m {max_steps}: {:?}", other.map(|r| r.runs.len())),
+        }
+        assert_eq!(host.stats().requests, 0, "a request went out");
+        assert!(operator.results.is_empty(), "something ran");
+    }
+}

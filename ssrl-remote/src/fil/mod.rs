@@ -112,7 +112,9 @@ pub enum FilError {
         what: &'static str,
     },
     /// A condition the firmware does not run.
-    #[error("the firmware runs the conditions `learner` and `random`; `{0}` is not one of them")]
+    #[error(
+        "the firmware runs the conditions `learner` and `random`; `{0}` is not one of them (choose them with `--conditions learner,random` or the file's `conditions`)"
+    )]
     Condition(String),
     /// A bad option: a fault rate out of range, a missing QEMU, an `--elf` that is
     /// missing or not an ELF file.
@@ -325,9 +327,18 @@ pub fn parse_fault_rate(text: &str) -> Result<f64, String> {
     }
 }
 
-/// Refuses a camera-task experiment the firmware does not run (the operator's check).
+/// Refuses a camera-task experiment the e-puck2's operated mode does not run (the
+/// operator's check): [`check_firmware`]'s, and the paper's t_m, which the board's
+/// dead-man timeout is sized for (it reads the link only between trials and at a
+/// light).
 pub(crate) fn check_paper(spec: &ExperimentSpec) -> Result<(), FilError> {
-    check_firmware::<Paper>(spec).map(|_| ())
+    check_firmware::<Paper>(spec)?;
+    if spec.limits != ssrl_nostd::TrialLimits::PAPER {
+        return Err(FilError::NotTheFirmwares {
+            what: "trial limit (TrialLimits::PAPER, 1000 steps)",
+        });
+    }
+    Ok(())
 }
 
 /// The referee of `spec`'s task `K`, or why the firmware cannot give the host-only
