@@ -28,7 +28,9 @@
 //! untouched), and runs the trial again, at most [`Recovery::max_attempts`] times. A
 //! trial whose update happened but whose acknowledgement was lost is recognised from
 //! the status, whose [`last_end`](Status::last_end) is that acknowledgement, and
-//! counted once.
+//! counted once. A status or abandon request given up in turn does not end the
+//! recovery: it counts as the attempt's, and the next attempt's own requests find
+//! the robot where it is.
 
 use std::format;
 use std::io::{Read, Write};
@@ -576,6 +578,9 @@ pub fn drive_trial_recovering<
     let mut failed_attempts = 0;
     let attempts = recovery.max_attempts.max(1);
     let mut last = HostError::Closed;
+    // The trial's end as the host sent it, once an attempt got that far: every
+    // attempt drives the same trial, so it is the one its acknowledgement answers.
+    let mut ending = None;
     while failed_attempts < attempts {
         let failed = match drive(host, world, trial, limits, referee, None) {
             Ok(Driven::Completed(outcome)) => {
@@ -593,21 +598,19 @@ pub fn drive_trial_recovering<
             }
             Err(failed) => failed,
         };
-        let error = match failed.error {
+        last = match failed.error {
             RemoteError::Host(e) if recoverable(&e) => e,
             other => return Err(other),
         };
+        ending = failed.ending.or(ending);
         failed_attempts += 1;
-        // Where is the robot? Abandon the trial if it is still under way there.
-        let mut status = host.status()?;
-        if let After::UnderWay = locate(&status, trial)? {
-            match host.abandon_trial(trial) {
-                Ok(()) | Err(HostError::Refused(Refusal::NotInTrial)) => {}
-                Err(e) => return Err(e.into()),
-            }
-            status = host.status()?;
-        }
-        match (locate(&status, trial)?, &failed.ending, &status.last_end) {
+        // Where is the robot? Unknown if the link gave that up too: the next
+        // attempt's own requests find out (a robot still in the trial refuses its
+        // begin `InTrial`, one past it `OutOfOrder`, and the status is asked again).
+        let Some(status) = settle(host, trial)? else {
+            continue;
+        };
+        match (locate(&status, trial)?, &ending, &status.last_end) {
             // The update happened; only its acknowledgement was lost. The status
             // carries it: checked as if it had arrived.
             (After::Completed, Some(ending), Some(ack)) if ack.trial == trial => {
@@ -627,13 +630,44 @@ pub fn drive_trial_recovering<
                 }));
             }
         }
-        last = error;
     }
     Err(RemoteError::Attempts {
         trial,
         attempts,
         last,
     })
+}
+
+/// The robot's status after a failed attempt at `trial`, the trial abandoned first
+/// if it is still under way there; `None` when the link gave one of these requests
+/// up as well (a lost or refused request, as [`recoverable`]), so where the robot
+/// stands is not known yet.
+fn settle<K: LinkTask, T: Read + Write, C: Clock>(
+    host: &mut Host<K, T, C>,
+    trial: u32,
+) -> Result<Option<Status>, RemoteError> {
+    let unknown = |e: HostError| {
+        if recoverable(&e) {
+            Ok(None)
+        } else {
+            Err(RemoteError::Host(e))
+        }
+    };
+    let status = match host.status() {
+        Ok(status) => status,
+        Err(e) => return unknown(e),
+    };
+    if let After::UnderWay = locate(&status, trial)? {
+        match host.abandon_trial(trial) {
+            Ok(()) | Err(HostError::Refused(Refusal::NotInTrial)) => {}
+            Err(e) => return unknown(e),
+        }
+        return match host.status() {
+            Ok(status) => Ok(Some(status)),
+            Err(e) => unknown(e),
+        };
+    }
+    Ok(Some(status))
 }
 
 /// Begins trial `trial`, abandons it at `step`, and checks from the robot's status

@@ -114,9 +114,9 @@ struct Session {
 /// The robot's end of the link for task `K` over a transport `T` (see the
 /// [module docs](self)).
 ///
-/// Memory: about 250 bytes besides `T` on a 32-bit target (a 48-byte request
-/// buffer, a 75-byte reply cache, a 16-byte read buffer, 76 bytes of counters; 264
-/// on a 64-bit host), no allocation, the same for every task; a call adds a 16-byte
+/// Memory: about 265 bytes besides `T` on a 32-bit target (a 48-byte request
+/// buffer, a 92-byte reply cache, a 16-byte read buffer, 76 bytes of counters; 280
+/// on a 64-bit host; 264 before protocol 5's larger status), no allocation, the same for every task; a call adds a 16-byte
 /// refusal buffer on the stack.
 pub struct Link<K: LinkTask, T> {
     io: T,

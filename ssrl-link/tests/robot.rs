@@ -450,5 +450,5 @@ fn the_link_fits_a_small_robot() {
     // The robot's whole link state besides its transport, on this 64-bit host (the
     // docs quote it; a 32-bit target's `usize` fields make it 16 bytes smaller).
     let size = std::mem::size_of::<Link<Paper, ()>>();
-    assert_eq!(size, 264);
+    assert_eq!(size, 280);
 }

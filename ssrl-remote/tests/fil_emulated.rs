@@ -408,3 +408,29 @@ fn a_condition_the_firmware_does_not_run_is_refused_before_any_request() {
     drop(host);
     assert!(robot.join().is_err(), "the robot served a session");
 }
+
+#[test]
+fn a_lost_acknowledgement_and_the_status_asked_after_it_are_survived() {
+    // The last trial's acknowledgement and the status asked after it both given up
+    // (three tries each): the next attempt's begin is refused (the robot is past the
+    // trial), the status asked again, and the update recognised from it.
+    let experiment = obstacle_experiment(2);
+    let dir = tempfile::tempdir().unwrap();
+    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
+    let clean =
+        watched_session::<Obstacle>(&experiment, &[], &dir.path().join("clean"), &Unwatched);
+    let ack = clean.replies - 3;
+    let s = watched_session::<Obstacle>(
+        &experiment,
+        &[(Way::FromPeer, ack, Aimed::Cut { frames: 6 })],
+        &dir.path().join("cut"),
+        &Unwatched,
+    );
+    assert!(s.csv == reference, "trials.csv changed");
+    assert_eq!(s.lost, 6);
+    assert_eq!(
+        s.failed_attempts, 1,
+        "one attempt found the robot past the trial"
+    );
+    // (The session's end checks the robot's count: 2 trials updated, none refused.)
+}
