@@ -27,7 +27,7 @@ use epuck2::stepper::StepRate;
 use ssrl_nostd::drive::WheelSpeeds;
 use ssrl_nostd::hal::{Actuator, Arena, ControlClock, Sensor};
 use ssrl_nostd::obstacle::{Collision, ObstacleLearner, ObstacleTask, Proximity};
-use ssrl_nostd::snapshot::{self, SnapshotError};
+use ssrl_nostd::snapshot;
 use ssrl_nostd::{Config, DefaultRng, TrialLimits, TrialRng};
 use ssrl_store::stm32f4::Stm32f4Flash;
 use ssrl_store::stm32f407::STORE_REGION;
@@ -168,27 +168,6 @@ fn stay_stopped(wheels: &mut Wheels, tick: &mut ControlTick) -> ! {
     }
 }
 
-fn reason(e: SnapshotError) -> &'static str {
-    match e {
-        SnapshotError::BufferTooSmall => "buffer_too_small",
-        SnapshotError::Truncated => "truncated",
-        SnapshotError::BadMagic => "bad_magic",
-        SnapshotError::UnknownVersion(_) => "unknown_version",
-        SnapshotError::TrailingBytes => "trailing_bytes",
-        SnapshotError::BadCrc => "bad_crc",
-        SnapshotError::Malformed => "malformed",
-        SnapshotError::Inputs { .. } => "inputs",
-        SnapshotError::Outputs { .. } => "outputs",
-        SnapshotError::WindowLength { .. } => "window_length",
-        SnapshotError::InvalidConfig(_) => "invalid_config",
-        SnapshotError::NonFiniteMean => "non_finite_mean",
-        SnapshotError::SigmaOutOfBounds => "sigma_out_of_bounds",
-        SnapshotError::InvalidReward => "invalid_reward",
-        SnapshotError::InconsistentWindow => "inconsistent_window",
-        _ => "other",
-    }
-}
-
 /// The learner at boot: the store's snapshot, else fresh. Returns the lifetime seed.
 #[inline(never)]
 fn boot(store: &mut Store, learner: &mut Learner, log: &mut Log) -> u64 {
@@ -208,7 +187,7 @@ fn boot(store: &mut Store, learner: &mut Learner, log: &mut Log) -> u64 {
                     );
                     return seed;
                 }
-                Err(e) => log!(log, "store=refused reason={} bytes={}", reason(e), len),
+                Err(e) => log!(log, "store=refused reason={} bytes={}", e.name(), len),
             }
         }
         Ok(None) => log!(log, "store=empty"),

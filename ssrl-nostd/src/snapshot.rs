@@ -156,6 +156,39 @@ pub enum SnapshotError {
     },
 }
 
+impl SnapshotError {
+    /// The refusal's name, one word in snake case, for a log line or a key (a
+    /// firmware's `reason=…`): every variant has its own.
+    ///
+    /// ```
+    /// use ssrl_nostd::snapshot::SnapshotError;
+    /// assert_eq!(SnapshotError::BadCrc.name(), "bad_crc");
+    /// assert_eq!(SnapshotError::UnknownVersion(7).name(), "unknown_version");
+    /// ```
+    pub const fn name(&self) -> &'static str {
+        match self {
+            SnapshotError::BufferTooSmall => "buffer_too_small",
+            SnapshotError::Truncated => "truncated",
+            SnapshotError::BadMagic => "bad_magic",
+            SnapshotError::UnknownVersion(_) => "unknown_version",
+            SnapshotError::TrailingBytes => "trailing_bytes",
+            SnapshotError::BadCrc => "bad_crc",
+            SnapshotError::Malformed => "malformed",
+            SnapshotError::Inputs { .. } => "inputs",
+            SnapshotError::Outputs { .. } => "outputs",
+            SnapshotError::WindowLength { .. } => "window_length",
+            SnapshotError::InvalidConfig(_) => "invalid_config",
+            SnapshotError::NonFiniteMean => "non_finite_mean",
+            SnapshotError::SigmaOutOfBounds => "sigma_out_of_bounds",
+            SnapshotError::InvalidReward => "invalid_reward",
+            SnapshotError::InconsistentWindow => "inconsistent_window",
+            SnapshotError::WindowKind(_) => "window_kind",
+            SnapshotError::InvalidOption => "invalid_option",
+            SnapshotError::Generator { .. } => "generator",
+        }
+    }
+}
+
 impl fmt::Display for SnapshotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

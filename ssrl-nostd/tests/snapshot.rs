@@ -522,3 +522,51 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn every_refusal_has_a_name_of_its_own() {
+    let all = [
+        SnapshotError::BufferTooSmall,
+        SnapshotError::Truncated,
+        SnapshotError::BadMagic,
+        SnapshotError::UnknownVersion(9),
+        SnapshotError::TrailingBytes,
+        SnapshotError::BadCrc,
+        SnapshotError::Malformed,
+        SnapshotError::Inputs {
+            expected: 19,
+            found: 9,
+        },
+        SnapshotError::Outputs {
+            expected: 2,
+            found: 3,
+        },
+        SnapshotError::WindowLength {
+            capacity: 800,
+            found: 801,
+        },
+        SnapshotError::InvalidConfig(ConfigField::EtaMu),
+        SnapshotError::NonFiniteMean,
+        SnapshotError::SigmaOutOfBounds,
+        SnapshotError::InvalidReward,
+        SnapshotError::InconsistentWindow,
+        SnapshotError::WindowKind(7),
+        SnapshotError::InvalidOption,
+        SnapshotError::Generator {
+            expected: *b"xo2a",
+            found: *b"pcg1",
+        },
+    ];
+    let names: std::collections::BTreeSet<&str> = all.iter().map(|e| e.name()).collect();
+    assert_eq!(
+        names.len(),
+        all.len(),
+        "two refusals share a name: {names:?}"
+    );
+    for name in names {
+        assert!(
+            !name.is_empty() && name.bytes().all(|b| b.is_ascii_lowercase() || b == b'_'),
+            "{name} is not one snake-case word"
+        );
+    }
+}

@@ -30,7 +30,7 @@ use embedded_storage::nor_flash::NorFlash;
 use firmware_example::{finish, learner_in_static, measure, say};
 use ssrl_nostd::paper::PaperLearner;
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, ScriptedWorld};
-use ssrl_nostd::snapshot::{self, SnapshotError};
+use ssrl_nostd::snapshot;
 use ssrl_nostd::{Config, DefaultRng, TrialRng};
 use ssrl_store::{BlockingAsync, SnapshotStore, scratch_len};
 
@@ -123,28 +123,6 @@ pub enum Boot {
     Fresh,
 }
 
-fn name(e: SnapshotError) -> &'static str {
-    match e {
-        SnapshotError::BufferTooSmall => "buffer_too_small",
-        SnapshotError::Truncated => "truncated",
-        SnapshotError::BadMagic => "bad_magic",
-        SnapshotError::UnknownVersion(_) => "unknown_version",
-        SnapshotError::TrailingBytes => "trailing_bytes",
-        SnapshotError::BadCrc => "bad_crc",
-        SnapshotError::Malformed => "malformed",
-        SnapshotError::Inputs { .. } => "inputs",
-        SnapshotError::Outputs { .. } => "outputs",
-        SnapshotError::WindowLength { .. } => "window_length",
-        SnapshotError::InvalidConfig(_) => "invalid_config",
-        SnapshotError::NonFiniteMean => "non_finite_mean",
-        SnapshotError::SigmaOutOfBounds => "sigma_out_of_bounds",
-        SnapshotError::InvalidReward => "invalid_reward",
-        SnapshotError::InconsistentWindow => "inconsistent_window",
-        // A refusal added to ssrl-nostd after this firmware was written.
-        _ => "other",
-    }
-}
-
 /// Instructions (QEMU) or cycles (silicon) of a span of SysTick/DWT ticks.
 struct Costs {
     calibration: u32,
@@ -181,7 +159,7 @@ fn boot<F: NorFlash>(
                     );
                     return Boot::Flash;
                 }
-                Err(e) => say!("boot_refused=flash reason={}", name(e)),
+                Err(e) => say!("boot_refused=flash reason={}", e.name()),
             }
         }
         Ok(None) => say!("boot_store=empty"),
@@ -197,7 +175,7 @@ fn boot<F: NorFlash>(
                 );
                 return Boot::Baked;
             }
-            Err(e) => say!("boot_refused=baked reason={}", name(e)),
+            Err(e) => say!("boot_refused=baked reason={}", e.name()),
         }
     }
     *seed = SELF_TEST_SEED;
