@@ -146,8 +146,10 @@ pub(crate) struct Lifetime {
 }
 
 /// The robot's brain for task `K`: both controllers, the lifetime under way, and what
-/// the session carries between trials. About 4.3 KiB for either task (the learner's
-/// 800-trial reward window most of it); give it a `static` home on a microcontroller.
+/// the session carries between trials. About 4.3 KiB for the camera task, 3.9 KiB for
+/// the obstacle task (the learner's 800-trial reward window most of either; the
+/// static RAM of `firmware-example`'s `fil` and `fil-obstacle`); give it a `static`
+/// home on a microcontroller.
 #[derive(Clone, Debug)]
 pub struct Brain<K: RobotTask> {
     pub(crate) controllers: K::Controllers,
