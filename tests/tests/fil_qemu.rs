@@ -518,3 +518,65 @@ fn a_firmware_of_the_other_task_is_refused_at_hello() {
     );
     assert!(!dir.path().join("fil").join("trials.csv").exists());
 }
+
+#[test]
+fn the_obstacle_task_in_the_loop_survives_a_noisy_line() {
+    let Some(elf) = obstacle_firmware("the_obstacle_task_in_the_loop_survives_a_noisy_line") else {
+        return;
+    };
+    // 1 % of the bytes damaged both ways (the obstacle task's observation frames are
+    // 50 bytes: about two in five damaged), a trial of the learner abandoned on
+    // purpose: the damaged frames are refused, the trials they break given up and
+    // run again from the world as they began, and trials.csv is reproduce's.
+    const TRIALS: u32 = 8;
+    let experiment = obstacle_experiment(TRIALS);
+    let options = FilOptions {
+        elf: Some(elf),
+        faults: Some(Faults {
+            rate: 0.01,
+            seed: 0x0B57,
+        }),
+        host: HostConfig {
+            reply_timeout: Duration::from_millis(20),
+            tries: 8,
+        },
+        abandon: vec![Abandon {
+            condition: conditions::LEARNER.name,
+            lifetime: 0,
+            trial: 3,
+            step: 40,
+        }],
+        ..FilOptions::default()
+    };
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let report = run_fil(&experiment, &options, &dir.path().join("fil"));
+    print_figures("obstacle task, 1 % byte errors", &report);
+    let (to_firmware, to_host) = report.faults;
+    assert!(to_firmware.damaged > 50 && to_host.damaged > 50);
+    assert!(report.final_status.link.frames_refused > 0);
+    assert!(report.host.frame_errors.total() > 0);
+    assert_eq!(
+        u64::from(report.final_status.link.frames_ok),
+        to_firmware.clean,
+        "the firmware accepted exactly the intact frames"
+    );
+    assert_eq!(
+        report.host_frames_ok, to_host.clean,
+        "the host accepted exactly the intact frames"
+    );
+    for life in &report.lifetimes {
+        assert_eq!((life.status.trials, life.status.refused), (TRIALS, 0));
+        assert!(life.status.healthy, "{}", life.condition);
+    }
+    let learner = &report.lifetimes[0];
+    assert_eq!(learner.forced.len(), 1);
+    assert_eq!(
+        learner.forced[0].before.digest,
+        learner.forced[0].after.digest
+    );
+    let csv = std::fs::read(dir.path().join("fil").join("trials.csv")).unwrap();
+    assert!(
+        csv == reproduce_csv(&experiment, &dir.path().join("host")),
+        "trials.csv differs from reproduce's"
+    );
+}
