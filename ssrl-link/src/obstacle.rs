@@ -105,17 +105,12 @@ impl LinkTask for Obstacle {
     }
     /// The readings as sent; one outside [0, 1] is refused, naming the first.
     fn sense(observation: &Readings) -> Result<Proximity, ssrl_nostd::Error> {
-        if let Some(index) = observation
-            .readings
-            .iter()
-            .position(|r| !(0.0..=1.0).contains(r))
-        {
-            return Err(ssrl_nostd::Error::InputOutOfRange { index });
-        }
-        Ok(Proximity {
+        let sensed = Proximity {
             readings: observation.readings,
             contact: observation.contact,
-        })
+        };
+        sensed.nearest()?;
+        Ok(sensed)
     }
     fn command(actuated: &ssrl_nostd::drive::WheelSpeeds) -> WheelSpeeds {
         (*actuated).into()

@@ -145,17 +145,13 @@ impl Referee<Obstacle> for ObstacleReferee {
         self.nearest = 0.0;
     }
     fn expected_end(&mut self, sensed: &Proximity) -> Result<Option<Collision>, String> {
-        if let Some(index) = sensed
-            .readings
-            .iter()
-            .position(|r| !(0.0..=1.0).contains(r))
-        {
-            return Err(format!(
+        self.nearest = sensed.nearest().map_err(|e| match e {
+            ssrl_nostd::Error::InputOutOfRange { index } => format!(
                 "proximity reading {index} of {PROXIMITY_SENSORS} is {}, not in [0, 1]",
                 sensed.readings[index]
-            ));
-        }
-        self.nearest = sensed.readings.iter().copied().fold(0.0, f32::max);
+            ),
+            other => format!("{other:?}"),
+        })?;
         Ok(sensed.contact.then_some(Collision))
     }
     fn drivable(&self, command: &WheelSpeeds) -> bool {
@@ -167,7 +163,7 @@ impl Referee<Obstacle> for ObstacleReferee {
             ssrl_nostd::obstacle::fitness(speeds.left / scale, speeds.right / scale, self.nearest);
     }
     fn reward(&mut self, end: &TrialEnd<Collision, ()>) -> f32 {
-        (self.fitness / end.max_steps.max(1) as f32).clamp(0.0, 1.0)
+        ssrl_nostd::obstacle::trial_reward(self.fitness, end)
     }
     fn agrees(&self, robot: f32, host: f32) -> bool {
         (0.0..=1.0).contains(&robot) && (robot - host).abs() <= OBSTACLE_REWARD_TOLERANCE

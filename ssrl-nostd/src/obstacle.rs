@@ -82,6 +82,27 @@ pub struct Proximity {
     pub contact: bool,
 }
 
+impl Proximity {
+    /// The largest reading, the i of Φ (the nearest obstacle), if every reading is
+    /// one the task takes; else `InputOutOfRange` naming the first outside [0, 1]
+    /// (NaN included). The one check of a reading: the task's, the link's and the
+    /// host's referee's.
+    ///
+    /// ```
+    /// use ssrl_nostd::obstacle::Proximity;
+    /// let mut p = Proximity { readings: [0.0, 0.5, 0.25, 0.0, 0.0, 0.0, 0.0, 0.0], contact: false };
+    /// assert_eq!(p.nearest(), Ok(0.5));
+    /// p.readings[3] = f32::NAN;
+    /// assert_eq!(p.nearest(), Err(ssrl_nostd::Error::InputOutOfRange { index: 3 }));
+    /// ```
+    pub fn nearest(&self) -> Result<f32, Error> {
+        if let Some(index) = self.readings.iter().position(|r| !(0.0..=1.0).contains(r)) {
+            return Err(Error::InputOutOfRange { index });
+        }
+        Ok(self.readings.iter().copied().fold(0.0, f32::max))
+    }
+}
+
 /// What ends a trial early: the body touched an obstacle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -161,6 +182,20 @@ pub fn fitness(left: f32, right: f32, nearest: f32) -> f32 {
     speed * (1.0 - libm::sqrtf(difference)) * (1.0 - nearest.clamp(0.0, 1.0))
 }
 
+/// A trial's reward from its summed fitness ΣΦ: ΣΦ / t_m in [0, 1] (a collision's
+/// trial is scored over t_m too, so it loses the steps it did not drive). The task's
+/// and the host's referee's.
+///
+/// ```
+/// use ssrl_nostd::TrialEnd;
+/// use ssrl_nostd::obstacle::{Collision, trial_reward};
+/// let end = TrialEnd::<Collision, ()> { reached: Some((Collision, ())), steps: 50, max_steps: 200 };
+/// assert_eq!(trial_reward(50.0, &end), 0.25);
+/// ```
+pub fn trial_reward(fitness: f32, end: &TrialEnd<Collision, ()>) -> f32 {
+    (fitness / end.max_steps.max(1) as f32).clamp(0.0, 1.0)
+}
+
 impl Task<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS> for ObstacleTask {
     type Observation = Proximity;
     type Inputs = RealInputs<OBSTACLE_INPUTS>;
@@ -177,14 +212,11 @@ impl Task<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS> for ObstacleTask {
     /// beyond 1) is refused with [`Error::InputOutOfRange`] naming it, and the task's
     /// state is left as it was.
     fn encode(&mut self, observation: &Proximity) -> Result<RealInputs<OBSTACLE_INPUTS>, Error> {
-        let readings = &observation.readings;
-        if let Some(index) = readings.iter().position(|r| !(0.0..=1.0).contains(r)) {
-            return Err(Error::InputOutOfRange { index });
-        }
+        let nearest = observation.nearest()?;
         let mut x = [1.0; OBSTACLE_INPUTS];
-        x[..PROXIMITY_SENSORS].copy_from_slice(readings);
+        x[..PROXIMITY_SENSORS].copy_from_slice(&observation.readings);
         let inputs = RealInputs::new(x)?;
-        self.nearest = readings.iter().copied().fold(0.0, f32::max);
+        self.nearest = nearest;
         Ok(inputs)
     }
 
@@ -205,7 +237,7 @@ impl Task<OBSTACLE_INPUTS, OBSTACLE_OUTPUTS> for ObstacleTask {
 
     /// ΣΦ / t_m, whether the trial ran to t_m or ended on a collision.
     fn reward(&mut self, end: &TrialEnd<Collision, ()>) -> f32 {
-        (self.fitness / end.max_steps.max(1) as f32).clamp(0.0, 1.0)
+        trial_reward(self.fitness, end)
     }
 }
 
