@@ -31,11 +31,11 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::Duration;
 
+use ssrl_link::Update;
 use ssrl_link::fault::{FaultRates, Faulty};
 use ssrl_link::host::{Host, HostConfig, HostError};
 use ssrl_link::paper::{Light, Paper, TrialReport, TrialResult};
 use ssrl_link::textlog::LogLines;
-use ssrl_link::{ControllerKind, Update};
 use ssrl_nostd::paper::vision::LightColour;
 
 use crate::fil::{self, FilError};
@@ -345,10 +345,7 @@ pub fn run<T: Read + Write, O: Operator>(
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
     spec.validate()?;
     fil::check_paper(spec)?;
-    let kinds = conditions
-        .iter()
-        .map(|&c| fil::controller_kind(c))
-        .collect::<Result<Vec<ControllerKind>, _>>()?;
+    let kinds = fil::controller_kinds(conditions)?;
     prepare_output_dir(out)?;
     // Its files appear trial by trial: the folder's previous run goes first, so the
     // folder never holds this run's files beside another's.

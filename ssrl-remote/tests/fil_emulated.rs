@@ -339,11 +339,11 @@ fn the_obstacle_task_over_the_link_gives_reproduces_trials_csv_whichever_reply_i
     );
 }
 
-#[test]
-fn an_end_of_trial_acknowledgement_lost_is_learned_from_the_status() {
-    // The obstacle task's reward is the robot's own (the host checks it within a
-    // bound): when its acknowledgement is lost for good, the status's copy of it
-    // gives the robot's reward, and trials.csv stays reproduce's.
+/// A two-trial obstacle session cut for `frames` replies from its last trial's
+/// acknowledgement on (the host tries each request three times: 3 frames give that
+/// request up, 6 the status asked after it too), and `reproduce`'s trials.csv of the
+/// same experiment.
+fn last_acknowledgement_cut(frames: u64) -> (Session, Vec<u8>) {
     let experiment = obstacle_experiment(2);
     let dir = tempfile::tempdir().unwrap();
     let reference = reproduce_csv(&experiment, &dir.path().join("host"));
@@ -352,12 +352,21 @@ fn an_end_of_trial_acknowledgement_lost_is_learned_from_the_status() {
     // The session's last replies: the last trial's acknowledgement, the lifetime's
     // status, the Stop's.
     let ack = clean.replies - 3;
-    let s = watched_session::<Obstacle>(
+    let cut = watched_session::<Obstacle>(
         &experiment,
-        &[(Way::FromPeer, ack, Aimed::Cut { frames: 3 })],
+        &[(Way::FromPeer, ack, Aimed::Cut { frames })],
         &dir.path().join("cut"),
         &Unwatched,
     );
+    (cut, reference)
+}
+
+#[test]
+fn an_end_of_trial_acknowledgement_lost_is_learned_from_the_status() {
+    // The obstacle task's reward is the robot's own (the host checks it within a
+    // bound): when its acknowledgement is lost for good, the status's copy of it
+    // gives the robot's reward, and trials.csv stays reproduce's.
+    let (s, reference) = last_acknowledgement_cut(3);
     assert!(
         s.csv == reference,
         "the lost acknowledgement changed trials.csv"
@@ -369,20 +378,27 @@ fn an_end_of_trial_acknowledgement_lost_is_learned_from_the_status() {
     );
 }
 
-#[test]
-fn a_camera_experiment_is_refused_by_an_obstacle_host_before_any_request() {
-    let experiment = experiment(2);
+/// Why an obstacle host refuses `experiment`, checked to come before any request:
+/// the robot saw no session.
+fn refused_by_an_obstacle_host(experiment: &Experiment) -> fil::FilError {
     let (host_end, robot) = robot::<Obstacle>();
     let options = FilOptions::default();
     let mut host = Host::<Obstacle, _>::new(host_end, options.host);
-    let error = fil::run_lifetimes(&experiment, &options, &mut host).unwrap_err();
+    let error = fil::run_lifetimes(experiment, &options, &mut host).unwrap_err();
+    assert_eq!(host.stats().requests, 0, "a request went out");
+    drop(host);
+    assert!(robot.join().is_err(), "the robot served a session");
+    error
+}
+
+#[test]
+fn a_camera_experiment_is_refused_by_an_obstacle_host_before_any_request() {
+    let experiment = experiment(2);
+    let error = refused_by_an_obstacle_host(&experiment);
     assert!(
         matches!(error, fil::FilError::NotTheFirmwares { what } if what.contains("camera")),
         "{error}"
     );
-    assert_eq!(host.stats().requests, 0, "a request went out");
-    drop(host);
-    assert!(robot.join().is_err(), "the robot served a session");
 }
 
 #[test]
@@ -395,18 +411,12 @@ fn a_condition_the_firmware_does_not_run_is_refused_before_any_request() {
     )
     .and_then(|l| l.resolve())
     .unwrap();
-    let (host_end, robot) = robot::<Obstacle>();
-    let options = FilOptions::default();
-    let mut host = Host::<Obstacle, _>::new(host_end, options.host);
-    let error = fil::run_lifetimes(&experiment, &options, &mut host).unwrap_err();
+    let error = refused_by_an_obstacle_host(&experiment);
     assert!(
         matches!(&error, fil::FilError::Condition(name) if name == "braitenberg"),
         "{error}"
     );
     assert!(error.to_string().contains("--conditions learner,random"));
-    assert_eq!(host.stats().requests, 0, "a request went out");
-    drop(host);
-    assert!(robot.join().is_err(), "the robot served a session");
 }
 
 #[test]
@@ -414,18 +424,7 @@ fn a_lost_acknowledgement_and_the_status_asked_after_it_are_survived() {
     // The last trial's acknowledgement and the status asked after it both given up
     // (three tries each): the next attempt's begin is refused (the robot is past the
     // trial), the status asked again, and the update recognised from it.
-    let experiment = obstacle_experiment(2);
-    let dir = tempfile::tempdir().unwrap();
-    let reference = reproduce_csv(&experiment, &dir.path().join("host"));
-    let clean =
-        watched_session::<Obstacle>(&experiment, &[], &dir.path().join("clean"), &Unwatched);
-    let ack = clean.replies - 3;
-    let s = watched_session::<Obstacle>(
-        &experiment,
-        &[(Way::FromPeer, ack, Aimed::Cut { frames: 6 })],
-        &dir.path().join("cut"),
-        &Unwatched,
-    );
+    let (s, reference) = last_acknowledgement_cut(6);
     assert!(s.csv == reference, "trials.csv changed");
     assert_eq!(s.lost, 6);
     assert_eq!(

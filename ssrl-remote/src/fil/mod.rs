@@ -291,12 +291,31 @@ fn check_elf(elf: &Path) -> Result<(), FilError> {
 }
 
 /// The controller the firmware runs for `condition`.
-pub(crate) fn controller_kind(condition: &dyn Condition) -> Result<ControllerKind, FilError> {
+fn controller_kind(condition: &dyn Condition) -> Result<ControllerKind, FilError> {
     match condition.name() {
         n if n == conditions::LEARNER.name => Ok(ControllerKind::Learner),
         n if n == conditions::RANDOM.name => Ok(ControllerKind::RandomControl),
         other => Err(FilError::Condition(other.to_string())),
     }
+}
+
+/// The controller the firmware runs for each of `conditions`, or the first it does
+/// not run.
+pub(crate) fn controller_kinds(
+    conditions: &[&dyn Condition],
+) -> Result<Vec<ControllerKind>, FilError> {
+    conditions.iter().map(|&c| controller_kind(c)).collect()
+}
+
+/// `experiment` checked before anything starts for task `K`'s firmware: a valid
+/// spec, one the firmware runs ([`check_firmware`]), conditions it has controllers
+/// for. Returns the task's referee and each condition's controller.
+fn prepare<K: FilTask>(
+    experiment: &Experiment,
+) -> Result<(K::Referee, Vec<ControllerKind>), FilError> {
+    experiment.spec.validate()?;
+    let referee = check_firmware::<K>(&experiment.spec)?;
+    Ok((referee, controller_kinds(&experiment.conditions)?))
 }
 
 /// The learner's reward-window length: the experiment's (`learner.window`, by
@@ -413,12 +432,7 @@ fn run_task<K: FilTask>(
     observer: &dyn Observer,
 ) -> Result<FilReport, FilError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
-    spec.validate()?;
-    let referee = check_firmware::<K>(spec)?;
-    let kinds = conditions
-        .iter()
-        .map(|&c| controller_kind(c))
-        .collect::<Result<Vec<_>, _>>()?;
+    let (referee, kinds) = prepare::<K>(experiment)?;
     if let Some(f) = options.faults {
         f.check()?;
     }
@@ -564,12 +578,7 @@ pub fn run_lifetimes_observed<K: FilTask, T: Read + Write, C: ssrl_link::host::C
     observer: &dyn Observer,
 ) -> Result<(Vec<LifetimeRun>, Vec<FilLifetime>), FilError> {
     let (spec, conditions) = (&experiment.spec, experiment.conditions.as_slice());
-    spec.validate()?;
-    let referee = check_firmware::<K>(spec)?;
-    let kinds = conditions
-        .iter()
-        .map(|&c| controller_kind(c))
-        .collect::<Result<Vec<_>, _>>()?;
+    let (referee, kinds) = prepare::<K>(experiment)?;
     session(
         spec,
         conditions,
@@ -719,7 +728,7 @@ fn session<K: FilTask, T: Read + Write, C: ssrl_link::host::Clock>(
             let run = LifetimeRun {
                 condition: name,
                 lifetime,
-                arena: K::arena(spec, layout),
+                arena: K::arena(spec, layout)?,
                 trials,
                 recorded: Vec::new(),
             };

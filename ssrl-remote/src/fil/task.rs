@@ -10,7 +10,8 @@ use ssrl_arena::lifetime::LightLayout;
 use ssrl_arena::{ObstacleWorld, SimWorld};
 use ssrl_lab::error::SimError;
 use ssrl_lab::experiment::{
-    ConditionSeeds, ExperimentSpec, LifetimeArena, LifetimeSeeds, TaskKind, TrialRecord,
+    ConditionSeeds, ExperimentSpec, LifetimeArena, LifetimeSeeds, ObstacleSetting, TaskKind,
+    TrialRecord,
 };
 use ssrl_link::ControllerKind;
 use ssrl_link::LinkTask;
@@ -35,8 +36,6 @@ pub trait FilTask: LinkTask + sealed::Sealed {
     type Referee: Referee<Self> + Clone;
     /// The firmware binary that serves this task (`firmware-example`'s).
     const BINARY: &'static str;
-    /// The task's name in messages.
-    const TASK: &'static str;
     /// The most trials the firmware's learner holds in its reward window.
     const WINDOW_CAPACITY: usize;
 
@@ -53,7 +52,7 @@ pub trait FilTask: LinkTask + sealed::Sealed {
     /// The row of `trials.csv` a trial's outcome is, as the host-only run writes it.
     fn record(outcome: &TrialOutcome<Self::Ending, Self::Worth>) -> TrialRecord;
     /// What `summary.json` records of the lifetime's arena.
-    fn arena(spec: &ExperimentSpec, lights: LightLayout) -> LifetimeArena;
+    fn arena(spec: &ExperimentSpec, lights: LightLayout) -> Result<LifetimeArena, FilError>;
     /// Records the robot's poses in the trials to come (`on`), or not.
     fn set_recording(world: &mut Self::World, on: bool);
     /// The poses of the trial just driven, if the world records them.
@@ -97,7 +96,6 @@ impl FilTask for Paper {
     type World = SimWorld;
     type Referee = PaperTask;
     const BINARY: &'static str = "fil";
-    const TASK: &'static str = "camera task";
     const WINDOW_CAPACITY: usize = PAPER_WINDOW;
 
     fn referee(spec: &ExperimentSpec) -> Result<PaperTask, FilError> {
@@ -133,8 +131,8 @@ impl FilTask for Paper {
             steps: outcome.steps,
         }
     }
-    fn arena(_: &ExperimentSpec, lights: LightLayout) -> LifetimeArena {
-        LifetimeArena::Lights(lights)
+    fn arena(_: &ExperimentSpec, lights: LightLayout) -> Result<LifetimeArena, FilError> {
+        Ok(LifetimeArena::Lights(lights))
     }
     fn set_recording(world: &mut SimWorld, on: bool) {
         world.set_recording(on);
@@ -153,15 +151,10 @@ impl FilTask for Obstacle {
     type World = ObstacleWorld;
     type Referee = ObstacleReferee;
     const BINARY: &'static str = "fil-obstacle";
-    const TASK: &'static str = "obstacle task";
     const WINDOW_CAPACITY: usize = OBSTACLE_WINDOW;
 
     fn referee(spec: &ExperimentSpec) -> Result<ObstacleReferee, FilError> {
-        let TaskKind::Obstacles(setting) = spec.kind else {
-            return Err(FilError::NotTheFirmwares {
-                what: "task (this experiment is the camera task's)",
-            });
-        };
+        let setting = obstacle_setting(spec)?;
         if setting.task != ObstacleTask::EPUCK {
             return Err(FilError::NotTheFirmwares {
                 what: "wheel scale (ObstacleTask::EPUCK, 12.8 cm/s)",
@@ -175,11 +168,7 @@ impl FilTask for Obstacle {
         seeds: &ConditionSeeds,
         _: &LightLayout,
     ) -> Result<ObstacleWorld, FilError> {
-        let TaskKind::Obstacles(setting) = spec.kind else {
-            return Err(FilError::NotTheFirmwares {
-                what: "task (this experiment is the camera task's)",
-            });
-        };
+        let setting = obstacle_setting(spec)?;
         // As the lab's obstacle runner: the condition's stream draws the noise, the
         // lifetime's layout stream the start poses, the same for every condition.
         ObstacleWorld::new(
@@ -197,14 +186,10 @@ impl FilTask for Obstacle {
             steps: outcome.steps,
         }
     }
-    fn arena(spec: &ExperimentSpec, _: LightLayout) -> LifetimeArena {
-        LifetimeArena::Obstacles {
-            // `referee` refused any other task before the first lifetime.
-            change_at: match spec.kind {
-                TaskKind::Obstacles(setting) => setting.world.change_at,
-                TaskKind::Lights => spec.trials,
-            },
-        }
+    fn arena(spec: &ExperimentSpec, _: LightLayout) -> Result<LifetimeArena, FilError> {
+        Ok(LifetimeArena::Obstacles {
+            change_at: obstacle_setting(spec)?.world.change_at,
+        })
     }
     fn set_recording(_: &mut ObstacleWorld, _: bool) {}
     fn trajectory(_: &ObstacleWorld) -> Option<&[Pose]> {
@@ -214,6 +199,16 @@ impl FilTask for Obstacle {
         digest_of::<{ ssrl_nostd::obstacle::OBSTACLE_INPUTS }, 2, OBSTACLE_WINDOW>(
             kind, seed, window,
         )
+    }
+}
+
+/// The obstacle setting of `spec`, or the refusal of a camera-task experiment.
+fn obstacle_setting(spec: &ExperimentSpec) -> Result<&'static ObstacleSetting, FilError> {
+    match spec.kind {
+        TaskKind::Obstacles(setting) => Ok(setting),
+        TaskKind::Lights => Err(FilError::NotTheFirmwares {
+            what: "task (this experiment is the camera task's)",
+        }),
     }
 }
 
