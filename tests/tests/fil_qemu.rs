@@ -120,19 +120,8 @@ fn the_firmware_in_the_loop_computes_the_host_only_bits() {
 
         // `reproduce`'s tables for the same experiment.
         let host = dir.path().join("host");
-        let staging = Staging::new(&host).unwrap();
-        let (_, files) =
-            run_staged(&experiment, 1, Outputs::Tables, &staging, &|_| {}, &|_| {}).unwrap();
-        staging.commit(&files).unwrap();
-        for file in ["experiment.toml", "trials.csv", "summary.json"] {
-            let fil_bytes = std::fs::read(dir.path().join("fil").join(file)).unwrap();
-            let host_bytes = std::fs::read(host.join(file)).unwrap();
-            assert!(
-                fil_bytes == host_bytes,
-                "{}: {file} differs from reproduce's",
-                condition.name()
-            );
-        }
+        reproduce_tables(&experiment, &host);
+        assert_reproduces(&dir.path().join("fil"), &host, condition.name());
         let csv = std::fs::read_to_string(host.join("trials.csv")).unwrap();
         assert_eq!(csv.lines().count(), trials as usize + 1);
 
@@ -262,20 +251,7 @@ fn the_firmware_in_the_loop_survives_a_noisy_line() {
         report.lifetimes[0].failed_attempts,
     );
 
-    // Faults were injected both ways, and every frame they touched was refused:
-    // exactly the intact copies were accepted.
-    assert!(to_firmware.damaged > 100 && to_host.damaged > 100);
-    assert!(report.final_status.link.frames_refused > 0);
-    assert!(report.host.frame_errors.total() > 0);
-    assert_eq!(
-        u64::from(report.final_status.link.frames_ok),
-        to_firmware.clean,
-        "the firmware accepted exactly the intact frames"
-    );
-    assert_eq!(
-        report.host_frames_ok, to_host.clean,
-        "the host accepted exactly the intact frames"
-    );
+    assert_exactly_the_intact_frames_accepted(&report, 100);
     assert_eq!(
         to_firmware.delivered,
         to_firmware.clean + to_firmware.damaged + to_firmware.run_into
@@ -320,13 +296,48 @@ fn the_firmware_in_the_loop_survives_a_noisy_line() {
     }
 }
 
-/// `reproduce`'s trials.csv for `experiment`, written into `dir`.
-fn reproduce_csv(experiment: &Experiment, dir: &Path) -> Vec<u8> {
+/// `reproduce`'s tables for `experiment`, written into `dir`.
+fn reproduce_tables(experiment: &Experiment, dir: &Path) {
     let staging = Staging::new(dir).unwrap();
     let (_, files) =
         run_staged(experiment, 1, Outputs::Tables, &staging, &|_| {}, &|_| {}).unwrap();
     staging.commit(&files).unwrap();
+}
+
+/// `reproduce`'s trials.csv for `experiment`, written into `dir`.
+fn reproduce_csv(experiment: &Experiment, dir: &Path) -> Vec<u8> {
+    reproduce_tables(experiment, dir);
     std::fs::read(dir.join("trials.csv")).unwrap()
+}
+
+/// The run in `fil` wrote `reproduce`'s tables, in `host`, byte for byte.
+fn assert_reproduces(fil: &Path, host: &Path, name: &str) {
+    for file in ["experiment.toml", "trials.csv", "summary.json"] {
+        let fil_bytes = std::fs::read(fil.join(file)).unwrap();
+        let host_bytes = std::fs::read(host.join(file)).unwrap();
+        assert!(
+            fil_bytes == host_bytes,
+            "{name}: {file} differs from reproduce's"
+        );
+    }
+}
+
+/// Faults were injected both ways (more than `damaged` frame copies each), and
+/// every frame they touched was refused: exactly the intact copies were accepted.
+fn assert_exactly_the_intact_frames_accepted(report: &FilReport, damaged: u64) {
+    let (to_firmware, to_host) = report.faults;
+    assert!(to_firmware.damaged > damaged && to_host.damaged > damaged);
+    assert!(report.final_status.link.frames_refused > 0);
+    assert!(report.host.frame_errors.total() > 0);
+    assert_eq!(
+        u64::from(report.final_status.link.frames_ok),
+        to_firmware.clean,
+        "the firmware accepted exactly the intact frames"
+    );
+    assert_eq!(
+        report.host_frames_ok, to_host.clean,
+        "the host accepted exactly the intact frames"
+    );
 }
 
 #[test]
@@ -448,15 +459,8 @@ fn the_obstacle_task_in_the_loop_gives_the_host_only_trials() {
     let report = run_fil(&experiment, &options, &dir.path().join("fil"));
     print_figures("obstacle task", &report);
     let host = dir.path().join("host");
-    let staging = Staging::new(&host).unwrap();
-    let (_, files) =
-        run_staged(&experiment, 1, Outputs::Tables, &staging, &|_| {}, &|_| {}).unwrap();
-    staging.commit(&files).unwrap();
-    for file in ["experiment.toml", "trials.csv", "summary.json"] {
-        let fil_bytes = std::fs::read(dir.path().join("fil").join(file)).unwrap();
-        let host_bytes = std::fs::read(host.join(file)).unwrap();
-        assert!(fil_bytes == host_bytes, "{file} differs from reproduce's");
-    }
+    reproduce_tables(&experiment, &host);
+    assert_reproduces(&dir.path().join("fil"), &host, "obstacle task");
     let csv = std::fs::read_to_string(host.join("trials.csv")).unwrap();
     assert!(csv.starts_with("condition,lifetime,trial,reward,collision,steps\n"));
     assert_eq!(csv.lines().count(), 2 * TRIALS as usize + 1);
@@ -551,19 +555,7 @@ fn the_obstacle_task_in_the_loop_survives_a_noisy_line() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let report = run_fil(&experiment, &options, &dir.path().join("fil"));
     print_figures("obstacle task, 1 % byte errors", &report);
-    let (to_firmware, to_host) = report.faults;
-    assert!(to_firmware.damaged > 50 && to_host.damaged > 50);
-    assert!(report.final_status.link.frames_refused > 0);
-    assert!(report.host.frame_errors.total() > 0);
-    assert_eq!(
-        u64::from(report.final_status.link.frames_ok),
-        to_firmware.clean,
-        "the firmware accepted exactly the intact frames"
-    );
-    assert_eq!(
-        report.host_frames_ok, to_host.clean,
-        "the host accepted exactly the intact frames"
-    );
+    assert_exactly_the_intact_frames_accepted(&report, 50);
     for life in &report.lifetimes {
         assert_eq!((life.status.trials, life.status.refused), (TRIALS, 0));
         assert!(life.status.healthy, "{}", life.condition);
