@@ -63,6 +63,14 @@ const CALIBRATION_LOOPS: u32 = 100_000;
 #[inline(never)]
 pub fn calibrate() -> u32 {
     let begin = now();
+    calibration_loop();
+    elapsed(begin, now())
+}
+
+/// The calibration loop: [`CALIBRATION_INSTRUCTIONS`] instructions, whatever clock
+/// times it (this module's, the FIL binaries' 64-bit SysTick count).
+#[inline(always)]
+pub fn calibration_loop() {
     // SAFETY: a register-only countdown loop; touches no memory and no stack.
     unsafe {
         core::arch::asm!(
@@ -73,7 +81,6 @@ pub fn calibrate() -> u32 {
             options(nomem, nostack),
         );
     }
-    elapsed(begin, now())
 }
 
 /// Count, sum, minimum and maximum of some ticks.

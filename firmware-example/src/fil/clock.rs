@@ -59,24 +59,13 @@ pub fn now() -> u64 {
     }
 }
 
-/// Instructions the calibration loop executes: `CALIBRATION_LOOPS` × (subs + bne).
-pub const CALIBRATION_INSTRUCTIONS: u32 = 2 * CALIBRATION_LOOPS;
-const CALIBRATION_LOOPS: u32 = 100_000;
+pub use crate::measure::CALIBRATION_INSTRUCTIONS;
 
-/// Ticks the calibration loop takes: with [`CALIBRATION_INSTRUCTIONS`], turns ticks
-/// into instructions.
+/// Ticks the calibration loop ([`crate::measure::calibration_loop`]) takes: with
+/// [`CALIBRATION_INSTRUCTIONS`], turns ticks into instructions.
 #[inline(never)]
 pub fn calibrate() -> u64 {
     let begin = now();
-    // SAFETY: a register-only countdown loop; touches no memory and no stack.
-    unsafe {
-        core::arch::asm!(
-            "2:",
-            "subs {n}, #1",
-            "bne 2b",
-            n = inout(reg) CALIBRATION_LOOPS => _,
-            options(nomem, nostack),
-        );
-    }
+    crate::measure::calibration_loop();
     now().saturating_sub(begin)
 }
