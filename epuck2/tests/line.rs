@@ -202,7 +202,7 @@ fn column_zero_is_the_robot_s_left_unless_the_image_is_mirrored() {
     assert!(line[..49].iter().all(|&p| p == Pixel::Background));
     let inputs = vision::encode(&line);
     assert!(
-        inputs[vision::input_index(LightColour::Red, 0)],
+        inputs.contains(vision::input_index(LightColour::Red, 0)),
         "far-left region"
     );
     let mirrored = LineReducer {
@@ -335,7 +335,7 @@ fn a_light_filling_the_band_is_reached_and_a_centred_one_sets_the_middle_regions
         &full.render([1.1, 1.0, 0.9], 12.0, 21),
     );
     assert_eq!(
-        vision::reached_light(&vision::encode(&line)),
+        vision::reached_light(vision::encode(&line)),
         Some(LightColour::Green)
     );
     // Columns 54–106 are line pixels 20–39: regions 3 and 2 (the centre).
@@ -345,7 +345,9 @@ fn a_light_filling_the_band_is_reached_and_a_centred_one_sets_the_middle_regions
     };
     let line = reduce(&LineReducer::default(), &centre.render([1.0; 3], 12.0, 22));
     let inputs = vision::encode(&line);
-    let set: Vec<usize> = (0..vision::BIAS_INPUT).filter(|&i| inputs[i]).collect();
+    let set: Vec<usize> = (0..vision::BIAS_INPUT)
+        .filter(|&i| inputs.contains(i))
+        .collect();
     assert_eq!(
         set,
         [
@@ -353,7 +355,7 @@ fn a_light_filling_the_band_is_reached_and_a_centred_one_sets_the_middle_regions
             vision::input_index(LightColour::Blue, 3)
         ]
     );
-    assert_eq!(vision::reached_light(&inputs), None);
+    assert_eq!(vision::reached_light(inputs), None);
 }
 
 #[test]

@@ -56,12 +56,12 @@ fn a_light_ahead_fills_the_centre_regions() {
     for region in 0..vision::REGIONS {
         let expected = region == 2 || region == 3;
         assert_eq!(
-            inputs[vision::input_index(LightColour::Green, region)],
+            inputs.contains(vision::input_index(LightColour::Green, region)),
             expected,
             "region {region}"
         );
     }
-    assert_eq!(vision::reached_light(&inputs), None);
+    assert_eq!(vision::reached_light(inputs), None);
 }
 
 #[test]
@@ -114,8 +114,8 @@ fn reached_fires_at_the_documented_distance() {
     assert!((d - expected).abs() < 1e-4, "{d} vs {expected}");
     let near = vision::encode(&line_at(facing_middle(d - 0.01)));
     let far = vision::encode(&line_at(facing_middle(d + 0.01)));
-    assert_eq!(vision::reached_light(&near), Some(LightColour::Green));
-    assert_eq!(vision::reached_light(&far), None);
+    assert_eq!(vision::reached_light(near), Some(LightColour::Green));
+    assert_eq!(vision::reached_light(far), None);
 }
 
 #[test]
@@ -127,5 +127,5 @@ fn a_light_seen_at_an_angle_from_close_by_is_not_reached() {
         heading: 0.0,
     };
     let inputs = vision::encode(&line_at(pose));
-    assert_eq!(vision::reached_light(&inputs), None);
+    assert_eq!(vision::reached_light(inputs), None);
 }

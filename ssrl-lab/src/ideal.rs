@@ -53,7 +53,7 @@ fn steps_to(config: &WorldConfig, limits: &TrialLimits, position: usize) -> Opti
     let body = noiseless.body;
     let target = noiseless.arena.light_centre(position);
     for steps in 0..=limits.max_steps() {
-        if vision::reached_light(&vision::encode(&world.render())).is_some() {
+        if vision::reached_light(vision::encode(&world.render())).is_some() {
             return Some(steps);
         }
         let Pose { position, heading } = world.pose();

@@ -23,7 +23,7 @@ fn benches(c: &mut Criterion) {
     });
 
     let mut learner = PaperLearner::new(Config::PAPER, &mut rng).unwrap();
-    let inputs = vision::encode(&frame());
+    let inputs = vision::encode(&frame()); // as the task gives them: an `InputBits`
     // The frame lights the bias and two green regions: 3 active inputs, 6 weights drawn.
     c.bench_function(
         "learner step (3 active inputs: 6 draws, 2 tanh, traces)",
@@ -31,7 +31,7 @@ fn benches(c: &mut Criterion) {
     );
     // The same three inputs, real-valued: the same draws, and x·e where the binary path
     // has e.
-    let real = RealInputs::new(inputs.map(|x| if x { 0.75 } else { 0.0 })).unwrap();
+    let real = RealInputs::new(inputs.to_bools().map(|x| if x { 0.75 } else { 0.0 })).unwrap();
     c.bench_function(
         "learner step, real-valued inputs (3 active: 6 draws, 2 tanh, traces)",
         |b| b.iter(|| learner.step(black_box(&real), &mut rng, &mut ())),

@@ -32,8 +32,8 @@ use crate::{Controller, Inputs, StepObserver};
 pub trait Task<const I: usize, const O: usize> {
     /// What the robot's [`Sensor`] reads.
     type Observation;
-    /// What the network takes: `[bool; I]` (binary, the fast path) or
-    /// [`RealInputs<I>`](crate::RealInputs).
+    /// What the network takes: [`InputBits<I>`](crate::InputBits) (binary, the fast
+    /// path), `[bool; I]` or [`RealInputs<I>`](crate::RealInputs).
     type Inputs: Inputs<I>;
     /// What ends a trial early (the paper: the light reached, by colour).
     type Event: Copy;

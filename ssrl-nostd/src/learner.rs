@@ -357,8 +357,9 @@ impl<const I: usize, const O: usize, const W: usize> Learner<I, O, W> {
         u32::from(self.tick.get())
     }
 
-    /// One control step on binary inputs (`[bool; I]`, the fast path) or real-valued
-    /// ones ([`RealInputs`](crate::RealInputs), valid by construction). Returns the
+    /// One control step on binary inputs ([`InputBits`](crate::InputBits), the fast
+    /// path, or `[bool; I]`) or real-valued ones ([`RealInputs`](crate::RealInputs),
+    /// valid by construction). Returns the
     /// activations a_j ∈ [−1, 1].
     ///
     /// Every multiplication by x_i of Eq. 2, 4 and 7 is by the constant 1 for binary

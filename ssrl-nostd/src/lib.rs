@@ -32,7 +32,7 @@
 //! | module | paper | what |
 //! |---|---|---|
 //! | [`config`] | §II–III | [`Config`]: the learner's parameters, paper values, `validate()` |
-//! | [`inputs`] | Eq. 2 | [`Inputs`]: binary `[bool; I]` or [`RealInputs`] in [−1, 1] |
+//! | [`inputs`] | Eq. 2 | [`Inputs`]: binary ([`InputBits`], `[bool; I]`) or [`RealInputs`] in [−1, 1] |
 //! | [`gaussian`] | Eq. 1 | ziggurat N(0, 1), uniform draws |
 //! | [`network`] | Eq. 1, 2 | [`Synapses`], drawing the used weights, tanh outputs, [`StepObserver`] |
 //! | [`tanh`] | Eq. 2 | the outputs' tanh: error measured over every `f32`, the same bits everywhere |
@@ -137,7 +137,7 @@ pub use control::{
 };
 pub use controller::{Controller, MAX_ABS_REWARD, TrialReport};
 pub use error::{ConfigField, Error};
-pub use inputs::{Inputs, RealInputs};
+pub use inputs::{InputBits, Inputs, RealInputs};
 pub use learner::{Learner, LearnerOptions, SigmaEligibility};
 pub use network::{StepObserver, StepRecord, Synapses};
 pub use rand_core;

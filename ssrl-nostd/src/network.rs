@@ -323,7 +323,7 @@ impl<const I: usize> Iterator for ActiveInputs<'_, I> {
 
 /// Bit k set when input `base + k` is active, k < 32.
 #[inline(always)]
-fn mask_of<const I: usize>(inputs: &[bool; I], base: usize) -> u32 {
+pub(crate) fn mask_of<const I: usize>(inputs: &[bool; I], base: usize) -> u32 {
     let chunk = inputs.get(base..I.min(base + 32)).unwrap_or(&[]);
     let mut mask = 0u32;
     let word = |quad: &[bool; 4]| u32::from_le_bytes(quad.map(u8::from));

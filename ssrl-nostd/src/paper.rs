@@ -12,7 +12,7 @@ use crate::control::{Task, TrialEnd};
 use crate::controller::MAX_ABS_REWARD;
 use crate::drive::WheelSpeeds;
 use crate::error::{ConfigField, Error};
-use crate::{Learner, RandomControl};
+use crate::{InputBits, Learner, RandomControl};
 use vision::{CameraLine, LightColour, PAPER_INPUTS, PAPER_OUTPUTS};
 
 /// Reward-window length of the paper: 20 % of a 4000-trial lifetime.
@@ -106,13 +106,13 @@ impl Default for PaperTask {
 
 impl Task<PAPER_INPUTS, PAPER_OUTPUTS> for PaperTask {
     type Observation = CameraLine;
-    type Inputs = [bool; PAPER_INPUTS];
+    type Inputs = InputBits<PAPER_INPUTS>;
     type Event = LightColour;
     type Value = f32;
     type Command = WheelSpeeds;
 
     #[inline]
-    fn encode(&mut self, line: &CameraLine) -> Result<[bool; PAPER_INPUTS], Error> {
+    fn encode(&mut self, line: &CameraLine) -> Result<InputBits<PAPER_INPUTS>, Error> {
         Ok(vision::encode(line))
     }
 
@@ -120,9 +120,9 @@ impl Task<PAPER_INPUTS, PAPER_OUTPUTS> for PaperTask {
     fn terminal(
         &mut self,
         _line: &CameraLine,
-        inputs: &[bool; PAPER_INPUTS],
+        inputs: &InputBits<PAPER_INPUTS>,
     ) -> Option<LightColour> {
-        vision::reached_light(inputs)
+        vision::reached_light(*inputs)
     }
 
     #[inline]

@@ -5,7 +5,7 @@ mod common;
 use common::Recorder;
 use proptest::prelude::*;
 use rand_core::SeedableRng;
-use ssrl_nostd::{Config, DefaultRng, Learner, RealInputs, Synapses};
+use ssrl_nostd::{Config, DefaultRng, InputBits, Learner, RealInputs, Synapses};
 
 type L = Learner<4, 2, 8>;
 
@@ -237,16 +237,19 @@ fn a_long_trial_and_a_careful_update_stay_bit_identical() {
     lazy_equals_plain(wide, 10, 500, [255, 40, 3, 128, 1], 13);
 }
 
-/// The promise of `inputs`' docs: real inputs of 0 and 1 give the binary path's bits —
-/// the same activations, traces and updates, step after step, trial after trial.
+/// The promise of `inputs`' docs: real inputs of 0 and 1, and the same inputs as an
+/// [`InputBits`], give the binary path's bits — the same activations, traces and
+/// updates, step after step, trial after trial.
 #[test]
 fn real_inputs_of_zero_and_one_give_the_binary_bits() {
     type L19 = Learner<19, 2, 16>;
     for seed in 0..8 {
         let mut rng_b = DefaultRng::seed_from_u64(seed);
         let mut rng_r = rng_b.clone();
+        let mut rng_s = rng_b.clone();
         let mut binary = L19::new(Config::PAPER, &mut rng_b).unwrap();
         let mut real = L19::new(Config::PAPER, &mut rng_r).unwrap();
+        let mut set = L19::new(Config::PAPER, &mut rng_s).unwrap();
         let mut inputs_rng = DefaultRng::seed_from_u64(seed ^ 0x5eed);
         for trial in 0..20 {
             for _ in 0..50 {
@@ -256,14 +259,22 @@ fn real_inputs_of_zero_and_one_give_the_binary_bits() {
                 let as_real = RealInputs::new(x.map(f32::from)).unwrap();
                 let a = binary.step(&x, &mut rng_b, &mut ());
                 let b = real.step(&as_real, &mut rng_r, &mut ());
+                let c = set.step(&InputBits::from_bools(&x), &mut rng_s, &mut ());
                 assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits), "seed {seed}");
+                assert_eq!(a.map(f32::to_bits), c.map(f32::to_bits), "seed {seed}");
             }
             assert_eq!(bits(&binary.trace_mu()), bits(&real.trace_mu()));
             assert_eq!(bits(&binary.trace_sigma()), bits(&real.trace_sigma()));
+            assert_eq!(bits(&binary.trace_mu()), bits(&set.trace_mu()));
+            assert_eq!(bits(&binary.trace_sigma()), bits(&set.trace_sigma()));
             let reward = 0.05 * trial as f32 - 0.3;
-            assert_eq!(binary.end_trial(reward), real.end_trial(reward));
+            let report = binary.end_trial(reward);
+            assert_eq!(report, real.end_trial(reward));
+            assert_eq!(report, set.end_trial(reward));
             assert_eq!(bits(binary.mu()), bits(real.mu()), "seed {seed}");
             assert_eq!(bits(binary.sigma()), bits(real.sigma()), "seed {seed}");
+            assert_eq!(bits(binary.mu()), bits(set.mu()), "seed {seed}");
+            assert_eq!(bits(binary.sigma()), bits(set.sigma()), "seed {seed}");
         }
     }
 }

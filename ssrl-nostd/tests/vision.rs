@@ -20,14 +20,14 @@ fn four_pixels_of_ten_are_not_enough_five_are() {
             let mut line = blank();
             line[pixels.start..pixels.start + 4].fill(Pixel::Light(colour));
             assert!(
-                !encode(&line)[input_index(colour, region)],
+                !encode(&line).to_bools()[input_index(colour, region)],
                 "4 px, region {region}"
             );
             // Five pixels, even scattered across the region, register.
             for p in pixels.clone().step_by(2) {
                 line[p] = Pixel::Light(colour);
             }
-            let inputs = encode(&line);
+            let inputs = encode(&line).to_bools();
             assert!(inputs[input_index(colour, region)], "5 px, region {region}");
             assert_eq!(
                 inputs.iter().filter(|&&x| x).count(),
@@ -44,7 +44,7 @@ fn regions_run_from_far_left_to_far_right_and_pixel_zero_is_right() {
     assert_eq!(region_pixels(5), 0..10); // far right: pixel 0 looks 30° right
     let mut line = blank();
     line[0..10].fill(Pixel::BLUE);
-    let inputs = encode(&line);
+    let inputs = encode(&line).to_bools();
     assert!(inputs[input_index(LightColour::Blue, 5)]);
     assert!(!inputs[input_index(LightColour::Blue, 0)]);
     // Input layout: colour-major, then region, then the bias at 18.
@@ -56,27 +56,30 @@ fn regions_run_from_far_left_to_far_right_and_pixel_zero_is_right() {
 
 #[test]
 fn the_bias_is_always_on() {
-    assert!(encode(&blank())[BIAS_INPUT]);
-    assert_eq!(encode(&blank()).iter().filter(|&&x| x).count(), 1);
+    assert!(encode(&blank()).to_bools()[BIAS_INPUT]);
+    assert_eq!(
+        encode(&blank()).to_bools().iter().filter(|&&x| x).count(),
+        1
+    );
 }
 
 #[test]
 fn reached_only_when_all_six_regions_show_the_same_light() {
     let mut line = [Pixel::GREEN; CAMERA_PIXELS];
-    assert_eq!(reached_light(&encode(&line)), Some(LightColour::Green));
+    assert_eq!(reached_light(encode(&line)), Some(LightColour::Green));
     // One region drops to 4 green pixels: not reached.
     line[50..56].fill(Pixel::Background);
-    assert_eq!(reached_light(&encode(&line)), None);
+    assert_eq!(reached_light(encode(&line)), None);
     // Every region registers a light, but not all the same one.
     let mut mixed = [Pixel::RED; CAMERA_PIXELS];
     mixed[0..10].fill(Pixel::BLUE);
-    assert_eq!(reached_light(&encode(&mixed)), None);
+    assert_eq!(reached_light(encode(&mixed)), None);
     // 5 of 10 in every region suffices.
     let mut sparse = blank();
     for p in (0..CAMERA_PIXELS).step_by(2) {
         sparse[p] = Pixel::RED;
     }
-    assert_eq!(reached_light(&encode(&sparse)), Some(LightColour::Red));
+    assert_eq!(reached_light(encode(&sparse)), Some(LightColour::Red));
 }
 
 #[test]
@@ -174,7 +177,7 @@ proptest::proptest! {
             2 => Pixel::BLUE,
             _ => Pixel::Background,
         });
-        proptest::prop_assert_eq!(encode(&line), encode_by_pixels(&line));
+        proptest::prop_assert_eq!(encode(&line).to_bools(), encode_by_pixels(&line));
     }
 }
 
@@ -190,7 +193,7 @@ fn every_count_of_every_colour_in_every_region_is_thresholded_at_five() {
                     line[pixels.clone()].fill(other);
                     line[pixels.start..pixels.start + n].fill(Pixel::Light(colour));
                     assert_eq!(
-                        encode(&line),
+                        encode(&line).to_bools(),
                         encode_by_pixels(&line),
                         "{n} {colour:?} {other:?}"
                     );
@@ -226,10 +229,10 @@ fn encode_and_reached_light_match_pixel_counts_on_many_random_lines() {
             };
             PIXELS[kind as usize]
         });
-        let inputs = encode(&line);
+        let inputs = encode(&line).to_bools();
         assert_eq!(inputs, encode_by_pixels(&line), "line {n}: {line:?}");
         assert_eq!(
-            reached_light(&inputs),
+            reached_light(encode(&line)),
             reached_by_inputs(&inputs),
             "line {n}"
         );
@@ -257,13 +260,13 @@ fn four_five_and_six_pixels_of_a_colour_beside_any_other_two_in_any_order() {
                         kinds.swap(i, rng.next_u32() as usize % (i + 1));
                     }
                     line[region_pixels(region)].copy_from_slice(&kinds);
-                    let inputs = encode(&line);
+                    let inputs = encode(&line).to_bools();
                     assert_eq!(
                         inputs,
                         encode_by_pixels(&line),
                         "{region} {a} {b} {c} {n_a} {n_b}"
                     );
-                    assert_eq!(reached_light(&inputs), reached_by_inputs(&inputs));
+                    assert_eq!(reached_light(encode(&line)), reached_by_inputs(&inputs));
                 }
             }
         }

@@ -70,6 +70,10 @@ mod bound {
     /// Instructions of an end-of-trial update with the full 800-slot window and every
     /// synapse's traces in use.
     pub const UPDATE_FULL_WINDOW_INSTRUCTIONS: u64 = 1850;
+    /// Instructions to encode one camera line into the inputs' bits, and to check
+    /// them for a light reached (177 and 23 when the inputs were 19 bools).
+    pub const ENCODE_INSTRUCTIONS: u64 = 180;
+    pub const REACHED_LIGHT_INSTRUCTIONS: u64 = 18;
 }
 
 /// The targets.
@@ -492,6 +496,16 @@ fn firmware_runs_in_qemu_within_budgets_and_matches_the_host() {
             "update_full_window",
             num(&values(&out, "profile_update "), "update_full_window"),
             bound::UPDATE_FULL_WINDOW_INSTRUCTIONS,
+        ),
+        (
+            "encode",
+            num(&values(&out, "profile "), "encode"),
+            bound::ENCODE_INSTRUCTIONS,
+        ),
+        (
+            "reached_light",
+            num(&values(&out, "profile "), "reached_light"),
+            bound::REACHED_LIGHT_INSTRUCTIONS,
         ),
     ];
     assert_eq!(
@@ -1123,9 +1137,9 @@ fn step_profile(out: &str, (real_out, extra_flash): (&str, u64)) -> String {
     r += "\nThe floor for this algorithm, counted by hand from the instructions each phase needs on ARMv7E-M\n";
     r += "(no spills, no reloaded constants): per active input two draws (xoshiro ~9 + fast path ~10 each),\n";
     r += "μ + σz and the sum (~8), the deviations (~6), the decay factor (~5) and four trace updates with\n";
-    r += "their one combined normal-range test (~4 × 4 + 6) — about 80; per step the input mask (~20), two\n";
-    r += "tanh (~46), entry and exit (~15) — about 85. So about 85 + 80·k: the fit above is that plus the\n";
-    r += "register spills and reloads LLVM adds in the loop.\n";
+    r += "their one combined normal-range test (~4 × 4 + 6) — about 80; per step two tanh (~46), entry and\n";
+    r += "exit (~15) — about 65, the inputs arriving as the encoder's bit set (no mask to gather). So about\n";
+    r += "65 + 80·k: the fit above is that plus the register spills and reloads LLVM adds in the loop.\n";
     r
 }
 

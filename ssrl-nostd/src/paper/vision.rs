@@ -4,19 +4,22 @@
 //! **right**, pixel 59 30° to its left. The six regions of ten pixels are numbered
 //! from the far left (region 0 = pixels 50–59) to the far right (region 5 = pixels
 //! 0–9). Input `colour × 6 + region` is 1 when at least 5 of the region's 10 pixels
-//! show that colour; input 18 is the bias, always 1.
+//! show that colour; input 18 is the bias, always 1. The inputs come as an
+//! [`InputBits`], bit i for input i: the word the step walks as it is.
 //!
 //! ```
 //! use ssrl_nostd::paper::vision::{self, LightColour, Pixel, CAMERA_PIXELS};
 //!
 //! let mut line = [Pixel::Background; CAMERA_PIXELS];
 //! line[50..55].fill(Pixel::RED); // 5 of the far-left region's 10 pixels
-//! let inputs = vision::encode(&line);
-//! assert!(inputs[vision::input_index(LightColour::Red, 0)]);
-//! assert!(inputs[vision::BIAS_INPUT]);
-//! assert_eq!(inputs.iter().filter(|&&x| x).count(), 2);
-//! assert_eq!(vision::reached_light(&inputs), None);
+//! let inputs = vision::encode(&line); // an `InputBits`: bit i is input i
+//! assert!(inputs.contains(vision::input_index(LightColour::Red, 0)));
+//! assert!(inputs.contains(vision::BIAS_INPUT));
+//! assert_eq!(inputs.bits().count_ones(), 2);
+//! assert_eq!(vision::reached_light(inputs), None);
 //! ```
+
+use crate::InputBits;
 
 /// Pixels in the camera line.
 pub const CAMERA_PIXELS: usize = 60;
@@ -118,11 +121,12 @@ pub const fn input_index(colour: LightColour, region: usize) -> usize {
 /// Four pixels a 32-bit word and all six regions at once (it runs every control
 /// step, beside the learner's step): each word's pixel bits summed per byte lane, a
 /// region's lanes added by one multiply, the six regions' counts a nibble each in
-/// three words, the eighteen thresholds as SWAR additions, and the bools copied from
-/// a table in four words and a halfword. Region by region it cost 319 instructions a
+/// three words, the eighteen thresholds as SWAR additions, and the inputs' bits
+/// gathered from them by five multiplies. Region by region it cost 319 instructions a
 /// line with [`reached_light`] on the Cortex-M4F, pixel by pixel 549
 /// (firmware-example's BUDGETS.md has today's figure).
-pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
+#[inline]
+pub fn encode(line: &CameraLine) -> InputBits<PAPER_INPUTS> {
     // A pixel's byte: red 0x00, green 0x01, blue 0x02, background 0xFF (the byte
     // rustc stores for `Background` today, so this map compiles to a copy; any other
     // layout is as correct, and slower). So bit 0 is set for green and background,
@@ -152,7 +156,7 @@ pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
     // each in the low nibble: a halfword pack and a byte insert, no masking of lane
     // 0, which keeps a partial sum of pair 2's lanes (the counts of some of its
     // pixels: counts like any other, so no borrow or carry in `thresholds`; ignored
-    // by `indices`). Packed lane by lane it was 4 instructions more.
+    // by `input_bits`). Packed lane by lane it was 4 instructions more.
     let pack = |q: usize| {
         let [m0, m1, m2] = [sums[0][q], sums[1][q], sums[2][q]];
         let halves = (m1 & 0xFFFF_0000) | (m2 >> 16);
@@ -160,39 +164,7 @@ pub fn encode(line: &CameraLine) -> [bool; PAPER_INPUTS] {
     };
     let (bits_low, bits_high, blue) = (pack(0), pack(1), pack(2));
     let [red, green, blue] = thresholds(bits_low, bits_high, blue);
-    // Each group of four inputs as a 4-bit index and its bools copied from a table:
-    // four word stores and a halfword (19 byte stores, each with its bit extracted,
-    // cost 36 instructions; rustc's bools cannot be written as words otherwise).
-    let [a, b, c, d, e] = indices(red, green, blue);
-    let pattern = |table: usize, index: u32| PATTERNS[table][(index >> 28) as usize];
-    let mut inputs = [false; PAPER_INPUTS];
-    let (groups, rest) = inputs.as_chunks_mut::<4>();
-    groups[0] = pattern(0, a);
-    groups[1] = pattern(0, b);
-    groups[2] = pattern(1, c);
-    groups[3] = pattern(0, d);
-    rest[..2].copy_from_slice(&pattern(0, e)[..2]);
-    rest[2] = true; // the bias
-    inputs
-}
-
-/// `PATTERNS[0][i]`: bit k of `i` as entry k; `PATTERNS[1][i]`, for green 2–5 (whose
-/// region 3 can only be index bit 3): bits 0, 3, 1, 2 of `i`. One array, one address.
-const PATTERNS: [[[bool; 4]; 16]; 2] = [patterns([0, 1, 2, 3]), patterns([0, 3, 1, 2])];
-
-/// Entry k of pattern i: bit `bits[k]` of i.
-const fn patterns(bits: [usize; 4]) -> [[bool; 4]; 16] {
-    let mut patterns = [[false; 4]; 16];
-    let mut i = 0;
-    while i < 16 {
-        let mut k = 0;
-        while k < 4 {
-            patterns[i][k] = i >> bits[k] & 1 != 0;
-            k += 1;
-        }
-        i += 1;
-    }
-    patterns
+    InputBits::from_bits_masked(input_bits(red, green, blue))
 }
 
 /// One in each byte lane.
@@ -261,45 +233,47 @@ fn thresholds(bits_low: u32, bits_high: u32, blue: u32) -> [u32; 3] {
     [red_at, green.wrapping_add(0x3333_3333), blue_at]
 }
 
-/// The five groups of four inputs (red 0–3; red 4–5 and green 0–1; green 2–5; blue
-/// 0–3; blue 4–5) as indices into [`PATTERNS`], in the top nibble: a multiply shifts
-/// each group's threshold bits (bit 3 of their nibbles n, the rest masked off) there,
-/// by 28 + k − (4n + 3) for index bit k (the group's k-th input, but for green 2–5,
-/// see `PATTERNS`). Every other partial product lands on a bit of its own below bit
-/// 28 or beyond bit 31, so none carries into the index; lane 0 (nibbles 0 and 1,
+/// The inputs' bits from the threshold words (bit 3 of a region's nibble; see
+/// [`thresholds`]), four inputs at a time: a multiply moves a group's threshold bits
+/// (the rest masked off) into the top nibble, by 28 + k − (4n + 3) for the group's
+/// k-th input in nibble n. Every other partial product lands on a bit of its own below
+/// bit 28 or beyond bit 31, so none carries into the group; lane 0 (nibbles 0 and 1,
 /// whatever they hold) falls out the same way. The tests check every count of every
 /// colour in every region.
 #[inline(always)]
-fn indices(red: u32, green: u32, blue: u32) -> [u32; 5] {
+fn input_bits(red: u32, green: u32, blue: u32) -> u32 {
     const AT: u32 = 0x8888_8888;
     let (red, green, blue) = (red & AT, green & AT, blue & AT);
-    // Regions 0–3 (nibbles 2, 3, 6, 7) to index bits 0–3; regions 4–5 (nibbles 4, 5)
-    // to bits 0–1; regions 0–1 to bits 2–3; regions 2, 4, 5, 3 to bits 0–3.
+    // Regions 0–3 (nibbles 2, 3, 6, 7) to bits 28–31; regions 4–5 (nibbles 4, 5) to
+    // bits 28–29; regions 0–1 to bits 30–31.
     const FROM_0: u32 = (1 << 17) | (1 << 14) | (1 << 3) | 1;
     const FROM_4: u32 = (1 << 9) | (1 << 6);
     const FROM_0_TO_2: u32 = (1 << 19) | (1 << 16);
-    const FROM_2: u32 = (1 << 1) | (1 << 10) | (1 << 7) | 1;
-    let mul = |x: u32, by: u32| x.wrapping_mul(by);
-    [
-        mul(red, FROM_0),
-        mul(red, FROM_4).wrapping_add(mul(green, FROM_0_TO_2)),
-        mul(green, FROM_2),
-        mul(blue, FROM_0),
-        mul(blue, FROM_4),
-    ]
+    let group = |x: u32, by: u32| x.wrapping_mul(by) >> 28;
+    let red_4_to_5_green_0_to_1 = red
+        .wrapping_mul(FROM_4)
+        .wrapping_add(green.wrapping_mul(FROM_0_TO_2))
+        >> 28;
+    // Green 2–5 sit in nibbles 6, 7, 4, 5: region 3 above region 4, which no shift
+    // up puts in order within 32 bits. The high word of a 64-bit product does: bits
+    // 27, 31, 19 and 23 move by 5, 2, 15 and 12 to bits 32–35 (one `umull`).
+    const GREEN_2_TO_5: u64 = (1 << 5) | (1 << 2) | (1 << 15) | (1 << 12);
+    let green_2_to_5 = ((u64::from(green) * GREEN_2_TO_5) >> 32) as u32 & 0xF;
+    group(red, FROM_0)
+        | red_4_to_5_green_0_to_1 << 4
+        | green_2_to_5 << 8
+        | group(blue, FROM_0) << 12
+        | (group(blue, FROM_4) & 0b11) << 16
+        | 1 << BIAS_INPUT
 }
 
 /// The light reached, if any: the trial ends when all six regions register the same
 /// light. Ties (two colours in all six regions, possible only at exactly 5 + 5 pixels)
 /// go to the colour earlier in [`LightColour::ALL`].
-pub fn reached_light(inputs: &[bool; PAPER_INPUTS]) -> Option<LightColour> {
-    // A colour's six inputs are bytes 6c … 6c + 5: two overlapping words of them,
-    // ANDed, are 1 in every lane exactly when all six are true.
-    // (Byte by byte, not `inputs.map(u8::from)`: the host's build left that a call.)
-    let byte = |at: usize| u8::from(inputs[at]);
-    let word = |at: usize| u32::from_le_bytes([byte(at), byte(at + 1), byte(at + 2), byte(at + 3)]);
-    LightColour::ALL.into_iter().find(|&colour| {
-        let first = input_index(colour, 0);
-        word(first) & word(first + 2) == LANES
-    })
+pub fn reached_light(inputs: InputBits<PAPER_INPUTS>) -> Option<LightColour> {
+    const ALL_SIX: u32 = (1 << REGIONS) - 1;
+    let regions_of = |colour: LightColour| inputs.bits() >> input_index(colour, 0) & ALL_SIX;
+    LightColour::ALL
+        .into_iter()
+        .find(|&colour| regions_of(colour) == ALL_SIX)
 }

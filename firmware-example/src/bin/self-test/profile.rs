@@ -4,10 +4,10 @@
 //! build) the step on the self-test's lifetime of before the per-trial streams.
 
 use firmware_example::{measure, say};
-use ssrl_nostd::DefaultRng;
 use ssrl_nostd::paper::{PaperLearner, PaperTask};
 #[cfg(feature = "real-inputs")]
 use ssrl_nostd::self_test::{self, SELF_TEST_SEED, SELF_TEST_TRIALS, ScriptedWorld};
+use ssrl_nostd::{DefaultRng, InputBits};
 
 /// Where a loop iteration's instructions go: its phases timed alone, each averaged
 /// over [`PROFILE_ROUNDS`] calls on the trained learner (the last use of it: the steps
@@ -63,7 +63,7 @@ pub fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: im
     });
     let inputs = vision::encode(&line);
     let reached_light = time(&mut || {
-        black_box(vision::reached_light(black_box(&inputs)));
+        black_box(vision::reached_light(black_box(inputs)));
     });
     let mut task = PaperTask::PAPER;
     let command = time(&mut || {
@@ -89,11 +89,13 @@ pub fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: im
         window_mean
     );
     for k in [1, 2, 3, 4, 6, 10, 19] {
-        let mut inputs = [false; vision::PAPER_INPUTS];
-        inputs[vision::BIAS_INPUT] = true;
-        for x in inputs.iter_mut().take(k - 1) {
+        let mut active = [false; vision::PAPER_INPUTS];
+        active[vision::BIAS_INPUT] = true;
+        for x in active.iter_mut().take(k - 1) {
             *x = true;
         }
+        // As the camera task's encoder gives them (one step's code in the firmware).
+        let inputs = InputBits::from_bools(&active);
         let mut rng3 = rng.clone();
         let forward = time(&mut || {
             black_box(network::forward(
@@ -112,7 +114,7 @@ pub fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: im
         // and x·e in the traces. Only in the `real-inputs` build (Cargo.toml).
         #[cfg(feature = "real-inputs")]
         let (real_step, real_forward, nalgebra_forward) = {
-            let x = inputs.map(|x| if x { 0.75 } else { 0.0 });
+            let x = active.map(|x| if x { 0.75 } else { 0.0 });
             let real = ssrl_nostd::RealInputs::new(x)
                 .unwrap_or_else(|_| unreachable!("0.75 and 0 are inputs"));
             let mut rng7 = rng.clone();
@@ -152,7 +154,7 @@ pub fn profile(learner: &mut PaperLearner, rng: &DefaultRng, to_instructions: im
     for _ in 0..ssrl_nostd::paper::PAPER_WINDOW {
         let _ = learner.end_trial(0.0);
     }
-    let all = [true; vision::PAPER_INPUTS];
+    let all = InputBits::from_bools(&[true; vision::PAPER_INPUTS]);
     let mut ticks = 0u64;
     for _ in 0..PROFILE_ROUNDS {
         black_box(learner.step(black_box(&all), &mut rng, &mut ()));
