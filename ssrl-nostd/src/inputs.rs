@@ -94,7 +94,14 @@ impl<const I: usize> Inputs<I> for [bool; I] {
 /// assert_eq!(InputBits::<19>::from_bits(1 << 19), Err(Error::InputOutOfRange { index: 19 }));
 /// # Ok::<(), ssrl_nostd::Error>(())
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+///
+/// 33 inputs do not fit, and the build says so:
+///
+/// ```compile_fail,E0080
+/// let _ = ssrl_nostd::InputBits::<33>::from_bits(0);
+/// ```
+// No `Default`: every constructor checks that I fits (a derived one would not).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct InputBits<const I: usize> {
     bits: u32,
