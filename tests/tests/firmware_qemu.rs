@@ -51,17 +51,19 @@ mod bound {
     /// Instructions of the longest control step and of the mean one. Both depend on
     /// the self-test's lifetime (how many inputs are active a step), which changed with
     /// the per-trial random streams: 416 at 2.37 active inputs a step before, 517 at
-    /// the new lifetime's mean (BUDGETS.md); the step's own cost is guarded apart from
-    /// the lifetime by [`STEP_INSTRUCTIONS_AT_3_ACTIVE`].
+    /// the new lifetime's mean, 494 with the inputs' bit set (BUDGETS.md); the step's
+    /// own cost is guarded apart from the lifetime by [`STEP_INSTRUCTIONS_AT_3_ACTIVE`].
     pub const STEP_INSTRUCTIONS_MAX: u64 = 1700;
-    pub const STEP_INSTRUCTIONS_MEAN: u64 = 540;
+    pub const STEP_INSTRUCTIONS_MEAN: u64 = 520;
     /// The mean step on the self-test's lifetime of before the per-trial streams (one
-    /// stream for the whole lifetime: the load the step's budget was set on, 416 then).
-    pub const ONE_STREAM_STEP_INSTRUCTIONS_MEAN: u64 = 430;
+    /// stream for the whole lifetime: the load the step's budget was set on, 416 then,
+    /// 386 with the inputs' bit set).
+    pub const ONE_STREAM_STEP_INSTRUCTIONS_MEAN: u64 = 410;
     /// Instructions of one step with 3 active inputs, the same inputs every time (the
     /// profile's k = 3): the binary path's cost whatever the lifetime (509 before
-    /// real-valued inputs and the per-trial streams, 507 after).
-    pub const STEP_INSTRUCTIONS_AT_3_ACTIVE: u64 = 525;
+    /// real-valued inputs and the per-trial streams, 500 before the inputs' bit set,
+    /// 485 with it).
+    pub const STEP_INSTRUCTIONS_AT_3_ACTIVE: u64 = 505;
     /// Instructions of the longest end-of-trial update in the self-test, whose 200
     /// trials fill a quarter of the window (the mean is O(1): the fill does not
     /// matter), and whose idle inputs' traces are replayed: it depends on the lifetime
