@@ -9,13 +9,18 @@ fn plain<const I: usize>(x: &[bool; I]) -> Vec<usize> {
     (0..I).filter(|&i| x[i]).collect()
 }
 
-fn masked<const I: usize>(x: &[bool; I]) -> Vec<usize> {
-    ActiveInputs::new(x)
+/// The indices an active-input walk yields, each checked to have x_i = 1.
+fn indices(active: impl Iterator<Item = (usize, f32)>) -> Vec<usize> {
+    active
         .map(|(i, x_i)| {
             assert_eq!(x_i, 1.0);
             i
         })
         .collect()
+}
+
+fn masked<const I: usize>(x: &[bool; I]) -> Vec<usize> {
+    indices(ActiveInputs::new(x))
 }
 
 /// The same inputs as a bit set (I ≤ 32): the same indices, and the bools kept.
@@ -25,12 +30,7 @@ fn as_bit_set<const I: usize>(x: &[bool; I]) -> Vec<usize> {
     assert_eq!(bits.values(), x.map(f32::from));
     assert!((0..I + 40).all(|i| bits.is_active(i) == (i < I && x[i])));
     assert_eq!(InputBits::from_bits(bits.bits()), Ok(bits));
-    bits.active()
-        .map(|(i, x_i)| {
-            assert_eq!(x_i, 1.0);
-            i
-        })
-        .collect()
+    indices(bits.active())
 }
 
 #[test]
@@ -42,26 +42,22 @@ fn every_pattern_of_the_paper_s_19_inputs() {
     }
 }
 
-fn random_patterns<const I: usize>() {
+/// 2000 random patterns of I inputs (from `seed`), all on and all off: `walk` gives
+/// the plain filter's indices.
+fn random_patterns<const I: usize>(walk: fn(&[bool; I]) -> Vec<usize>, seed: u64) {
     use ssrl_nostd::rand_core::{Rng, SeedableRng};
-    let mut rng = ssrl_nostd::DefaultRng::seed_from_u64(I as u64);
+    let mut rng = ssrl_nostd::DefaultRng::seed_from_u64(seed);
     for _ in 0..2000 {
         let x: [bool; I] = core::array::from_fn(|_| rng.next_u32() % 3 == 0);
-        assert_eq!(masked(&x), plain(&x), "I = {I}");
+        assert_eq!(walk(&x), plain(&x), "I = {I}");
     }
-    assert_eq!(masked(&[true; I]), (0..I).collect::<Vec<_>>());
-    assert!(masked(&[false; I]).is_empty());
+    assert_eq!(walk(&[true; I]), (0..I).collect::<Vec<_>>());
+    assert!(walk(&[false; I]).is_empty());
 }
 
+/// [`as_bit_set`] over [`random_patterns`] (bit sets hold at most 32 inputs).
 fn random_bit_sets<const I: usize>() {
-    use ssrl_nostd::rand_core::{Rng, SeedableRng};
-    let mut rng = ssrl_nostd::DefaultRng::seed_from_u64(I as u64 ^ 0xB175);
-    for _ in 0..2000 {
-        let x: [bool; I] = core::array::from_fn(|_| rng.next_u32() % 3 == 0);
-        assert_eq!(as_bit_set(&x), plain(&x), "I = {I}");
-    }
-    assert_eq!(as_bit_set(&[true; I]), (0..I).collect::<Vec<_>>());
-    assert!(as_bit_set(&[false; I]).is_empty());
+    random_patterns::<I>(as_bit_set, I as u64 ^ 0xB175);
 }
 
 #[test]
@@ -77,18 +73,18 @@ fn random_bit_sets_of_every_size_they_hold() {
 
 #[test]
 fn random_patterns_of_other_sizes_across_the_32_input_chunks() {
-    random_patterns::<1>();
-    random_patterns::<4>();
-    random_patterns::<7>();
-    random_patterns::<8>();
-    random_patterns::<9>();
-    random_patterns::<12>();
-    random_patterns::<16>();
-    random_patterns::<31>();
-    random_patterns::<32>();
-    random_patterns::<33>();
-    random_patterns::<41>();
-    random_patterns::<70>();
+    random_patterns::<1>(masked, 1);
+    random_patterns::<4>(masked, 4);
+    random_patterns::<7>(masked, 7);
+    random_patterns::<8>(masked, 8);
+    random_patterns::<9>(masked, 9);
+    random_patterns::<12>(masked, 12);
+    random_patterns::<16>(masked, 16);
+    random_patterns::<31>(masked, 31);
+    random_patterns::<32>(masked, 32);
+    random_patterns::<33>(masked, 33);
+    random_patterns::<41>(masked, 41);
+    random_patterns::<70>(masked, 70);
 }
 
 /// A bit set is built of the inputs it has: a bit at or past I is refused, naming the

@@ -20,20 +20,19 @@ fn four_pixels_of_ten_are_not_enough_five_are() {
             let mut line = blank();
             line[pixels.start..pixels.start + 4].fill(Pixel::Light(colour));
             assert!(
-                !encode(&line).to_bools()[input_index(colour, region)],
+                !encode(&line).contains(input_index(colour, region)),
                 "4 px, region {region}"
             );
             // Five pixels, even scattered across the region, register.
             for p in pixels.clone().step_by(2) {
                 line[p] = Pixel::Light(colour);
             }
-            let inputs = encode(&line).to_bools();
-            assert!(inputs[input_index(colour, region)], "5 px, region {region}");
-            assert_eq!(
-                inputs.iter().filter(|&&x| x).count(),
-                2,
-                "only this bit and the bias"
+            let inputs = encode(&line);
+            assert!(
+                inputs.contains(input_index(colour, region)),
+                "5 px, region {region}"
             );
+            assert_eq!(inputs.bits().count_ones(), 2, "only this bit and the bias");
         }
     }
 }
@@ -44,9 +43,9 @@ fn regions_run_from_far_left_to_far_right_and_pixel_zero_is_right() {
     assert_eq!(region_pixels(5), 0..10); // far right: pixel 0 looks 30° right
     let mut line = blank();
     line[0..10].fill(Pixel::BLUE);
-    let inputs = encode(&line).to_bools();
-    assert!(inputs[input_index(LightColour::Blue, 5)]);
-    assert!(!inputs[input_index(LightColour::Blue, 0)]);
+    let inputs = encode(&line);
+    assert!(inputs.contains(input_index(LightColour::Blue, 5)));
+    assert!(!inputs.contains(input_index(LightColour::Blue, 0)));
     // Input layout: colour-major, then region, then the bias at 18.
     assert_eq!(input_index(LightColour::Red, 0), 0);
     assert_eq!(input_index(LightColour::Green, 2), 8);
@@ -56,11 +55,8 @@ fn regions_run_from_far_left_to_far_right_and_pixel_zero_is_right() {
 
 #[test]
 fn the_bias_is_always_on() {
-    assert!(encode(&blank()).to_bools()[BIAS_INPUT]);
-    assert_eq!(
-        encode(&blank()).to_bools().iter().filter(|&&x| x).count(),
-        1
-    );
+    assert!(encode(&blank()).contains(BIAS_INPUT));
+    assert_eq!(encode(&blank()).bits().count_ones(), 1);
 }
 
 #[test]
@@ -229,13 +225,10 @@ fn encode_and_reached_light_match_pixel_counts_on_many_random_lines() {
             };
             PIXELS[kind as usize]
         });
-        let inputs = encode(&line).to_bools();
+        let bits = encode(&line);
+        let inputs = bits.to_bools();
         assert_eq!(inputs, encode_by_pixels(&line), "line {n}: {line:?}");
-        assert_eq!(
-            reached_light(encode(&line)),
-            reached_by_inputs(&inputs),
-            "line {n}"
-        );
+        assert_eq!(reached_light(bits), reached_by_inputs(&inputs), "line {n}");
     }
 }
 
@@ -260,13 +253,14 @@ fn four_five_and_six_pixels_of_a_colour_beside_any_other_two_in_any_order() {
                         kinds.swap(i, rng.next_u32() as usize % (i + 1));
                     }
                     line[region_pixels(region)].copy_from_slice(&kinds);
-                    let inputs = encode(&line).to_bools();
+                    let bits = encode(&line);
+                    let inputs = bits.to_bools();
                     assert_eq!(
                         inputs,
                         encode_by_pixels(&line),
                         "{region} {a} {b} {c} {n_a} {n_b}"
                     );
-                    assert_eq!(reached_light(encode(&line)), reached_by_inputs(&inputs));
+                    assert_eq!(reached_light(bits), reached_by_inputs(&inputs));
                 }
             }
         }

@@ -148,16 +148,7 @@ fn the_firmware_in_the_loop_computes_the_host_only_bits() {
             u64::from(report.final_status.link.frames_ok),
             report.faults.0.clean
         );
-        assert_eq!(
-            report
-                .firmware
-                .get("end")
-                .and_then(|e| e.get("result"))
-                .and_then(|r| r.as_str()),
-            Some("stopped"),
-            "the firmware ended cleanly:\n{}",
-            report.qemu_log
-        );
+        assert_ended_cleanly(&report);
         let steps: u64 = csv
             .lines()
             .skip(1)
@@ -294,6 +285,20 @@ fn the_firmware_in_the_loop_survives_a_noisy_line() {
             "{row}"
         );
     }
+}
+
+/// The firmware's last line says it stopped when told to (not a fault or a hang).
+fn assert_ended_cleanly(report: &FilReport) {
+    assert_eq!(
+        report
+            .firmware
+            .get("end")
+            .and_then(|e| e.get("result"))
+            .and_then(|r| r.as_str()),
+        Some("stopped"),
+        "the firmware ended cleanly:\n{}",
+        report.qemu_log
+    );
 }
 
 /// `reproduce`'s tables for `experiment`, written into `dir`.
@@ -489,16 +494,7 @@ fn the_obstacle_task_in_the_loop_gives_the_host_only_trials() {
         "{}",
         report.qemu_log
     );
-    assert_eq!(
-        report
-            .firmware
-            .get("end")
-            .and_then(|e| e.get("result"))
-            .and_then(|r| r.as_str()),
-        Some("stopped"),
-        "the firmware ended cleanly:\n{}",
-        report.qemu_log
-    );
+    assert_ended_cleanly(&report);
 }
 
 #[test]
